@@ -1,0 +1,1 @@
+"""Analysis of closed loops: equilibrium, linearization, eigenvalues, checks, frequency response."""

@@ -1,0 +1,143 @@
+"""Analysis of the 1-DOF loop (14)-(15) and its compensated twin with (18)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.linear import (
+    frequency_grid,
+    frequency_response,
+    is_hurwitz,
+    positive_real_test,
+)
+from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
+from fts_analysis.case import OneDofCase
+from fts_analysis.loops.one_dof import OUTPUT_NAMES, STATE_NAMES, OneDofLoop, one_dof_loop
+
+
+def state_space(loop: OneDofLoop):
+    """The python-control model: states (x, x_d, x', x_d'), input F_ext, outputs x and x'."""
+    import control
+
+    a, b = loop.linearize()
+    c, d = loop.output_matrices()
+    return control.ss(a, b, c, d, states=list(STATE_NAMES), inputs=["F_ext"],
+                      outputs=list(OUTPUT_NAMES))
+
+
+def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
+    """Eigenvalues, equilibrium, achieved stiffness, checks and Bode data of a 1-DOF case."""
+    loop = one_dof_loop(case)
+    imp, ctl = case.impedance, case.controller
+    checks = [positive_gains(case), inertia_condition(case)]
+    if case.variant == "compensated":
+        checks.append(stiffness_bound(case))
+    if not loop.is_defined:
+        checks.append(Check("stable", False, undefined_reason(loop)))
+        return AnalysisResult("one-dof", case.name, case.variant, False, np.zeros(0, complex),
+                              {"x": None, "x_d": None}, None, imp.stiffness, tuple(checks), None)
+    sys = state_space(loop)
+    eigenvalues = np.linalg.eigvals(sys.A)
+    stable = is_hurwitz(eigenvalues)
+    checks.append(stability_check(eigenvalues, stable))
+    checks.extend(proof_checks(case))
+    checks.append(passivity_check(sys, eigenvalues))
+    offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
+    dc_x = float(np.real(sys.dcgain()).ravel()[0])
+    return AnalysisResult(
+        kind="one-dof",
+        name=case.name,
+        variant=case.variant,
+        stable=stable,
+        eigenvalues=eigenvalues,
+        equilibrium={"x": float(offsets[0]), "x_d": float(offsets[1])},
+        effective_stiffness=1.0 / dc_x,
+        desired_stiffness=imp.stiffness,
+        checks=tuple(checks),
+        frequency_response=admittance_response(sys, eigenvalues, case),
+    )
+
+
+def admittance_response(sys, eigenvalues: np.ndarray, case: OneDofCase) -> FrequencyResponse:
+    """Achieved x/F_ext of the loop next to the desired 1/(M_d s^2 + D_d s + K_d)."""
+    omega = frequency_grid(eigenvalues)
+    achieved = frequency_response(sys.A, sys.B, sys.C[:1], sys.D[:1], omega)[:, :, 0]
+    s = 1j * omega
+    imp = case.impedance
+    desired = 1.0 / (imp.inertia * s**2 + imp.damping * s + imp.stiffness)
+    return FrequencyResponse(omega, achieved, desired[:, None], ("x",))
+
+
+def undefined_reason(loop: OneDofLoop) -> str:
+    if loop.admittance_inertia == 0.0:
+        return ("M_d = M: the admittance inertia M_d - M vanishes, (13) loses its inertia and "
+                "the loop (14)-(15) is not defined")
+    return "K_d = P: the compensated stiffness K_d P/(P - K_d) of (18) is infinite"
+
+
+def positive_gains(case: OneDofCase) -> Check:
+    p, d = case.controller.p, case.controller.d
+    return Check("positive_gains", p > 0 and d > 0, f"P = {p:g} N/m, D = {d:g} N s/m",
+                 {"p": p, "d": d})
+
+
+def inertia_condition(case: OneDofCase) -> Check:
+    """M_d > M, from (12): the admittance inertia M_d - M must be positive."""
+    m_d, m = case.impedance.inertia, case.mass
+    ok = m_d > m
+    relation = ">" if ok else "<="
+    return Check("inertia_condition", ok,
+                 f"M_d = {m_d:g} kg {relation} M = {m:g} kg (margin {m_d - m:g} kg)",
+                 {"M_d": m_d, "M": m, "margin": m_d - m})
+
+
+def stiffness_bound(case: OneDofCase) -> Check:
+    """K_d < P, required by (18)."""
+    k, p = case.impedance.stiffness, case.controller.p
+    ok = k < p
+    relation = "<" if ok else ">="
+    return Check("stiffness_bound", ok,
+                 f"K_d = {k:g} N/m {relation} P = {p:g} N/m (margin {p - k:g} N/m)",
+                 {"K_d": k, "P": p, "margin": p - k})
+
+
+def stability_check(eigenvalues: np.ndarray, stable: bool) -> Check:
+    worst = float(eigenvalues.real.max())
+    word = "asymptotically stable" if stable else "not asymptotically stable"
+    return Check("stable", stable, f"{word}: largest real part {worst:.6g} 1/s",
+                 {"max_real_eig": worst})
+
+
+def proof_checks(case: OneDofCase) -> list[Check]:
+    """Symbolic V' identities of Section III, and definiteness of V and S at the case's numbers."""
+    from fts_analysis.symbolic.section3 import evaluate_forms, lyapunov_proof, storage_proof
+
+    values = {"M": case.mass, "M_d": case.impedance.inertia, "D_d": case.impedance.damping,
+              "K_d": case.impedance.stiffness, "P": case.controller.p, "D": case.controller.d}
+    checks = []
+    for proof, label in ((lyapunov_proof(case.variant), "Lyapunov function V"),
+                         (storage_proof(case.variant), "storage function S")):
+        checks.append(Check(f"{proof.name}_derivative", proof.holds,
+                            f"{label}: derived d/dt = {proof.derivative}; "
+                            f"{'equals' if proof.holds else 'differs from'} {proof.expected}"))
+        mins = [float(np.linalg.eigvalsh(np.array(f))[0]) for f in evaluate_forms(proof, values)]
+        ok = min(mins) > 0
+        what = "positive_definite" if proof.name == "lyapunov" else "bounded_below"
+        checks.append(Check(f"{proof.name}_{what}", ok,
+                            f"{label}: smallest eigenvalue of the velocity form {mins[0]:.6g}, "
+                            f"of the position form {mins[1]:.6g}",
+                            {"velocity_form_min_eig": mins[0], "position_form_min_eig": mins[1]}))
+    return checks
+
+
+def passivity_check(sys, eigenvalues: np.ndarray) -> Check:
+    """Numerical positive-real test of F_ext -> x' on the state-space model."""
+    test = positive_real_test(sys.A, sys.B, sys.C[1:], sys.D[1:], eigenvalues)
+    if not test.stable:
+        detail = "not passive: the loop is not asymptotically stable"
+    else:
+        detail = (f"min Re G(jw) of F_ext -> x' = {test.min_hermitian_eig:.3g} at "
+                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g})")
+    return Check("passive", test.passive, detail,
+                 {"min_hermitian_eig": test.min_hermitian_eig, "at_omega": test.at_omega})

@@ -1,0 +1,79 @@
+"""Analysis results: frozen dataclasses of plain NumPy arrays, serialisable to JSON as they are."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fts_analysis.analysis.checks import Check
+
+
+def complex_pairs(values: np.ndarray) -> list[list[float]]:
+    """Complex numbers as JSON-friendly ``[re, im]`` pairs."""
+    return [[float(z.real), float(z.imag)] for z in np.asarray(values).ravel()]
+
+
+@dataclass(frozen=True)
+class FrequencyResponse:
+    """Achieved and desired admittance x/F_ext per Cartesian axis.
+
+    ``omega`` has shape (N,) [rad/s]; ``achieved`` and ``desired`` shape (N, axes), complex [m/N].
+    """
+
+    omega: np.ndarray
+    achieved: np.ndarray
+    desired: np.ndarray
+    axes: tuple[str, ...]
+
+    def to_json_dict(self) -> dict:
+        def bode(g: np.ndarray) -> dict:
+            return {
+                "magnitude_db": (20 * np.log10(np.abs(g))).T.tolist(),
+                "phase_deg": np.degrees(np.unwrap(np.angle(g), axis=0)).T.tolist(),
+            }
+
+        return {"axes": list(self.axes), "omega": self.omega.tolist(),
+                "achieved": bode(self.achieved), "desired": bode(self.desired)}
+
+
+@dataclass(frozen=True)
+class AnalysisResult:
+    """Everything ``analyze`` reports for one case.
+
+    ``eigenvalues`` is complex, shape (n_states,); ``equilibrium`` maps names to offsets from
+    x_0 (floats for 1-DOF, lists for Cartesian cases); ``effective_stiffness`` is the stiffness
+    the loop achieves (None where the loop is undefined), ``desired_stiffness`` K_d.
+    """
+
+    kind: str
+    name: str
+    variant: str
+    stable: bool
+    eigenvalues: np.ndarray
+    equilibrium: dict
+    effective_stiffness: float | list | None
+    desired_stiffness: float | list
+    checks: tuple[Check, ...]
+    frequency_response: FrequencyResponse | None
+
+    @property
+    def passed(self) -> bool:
+        """Stable and every check passed: the verdict ``check`` gates on."""
+        return self.stable and all(c.passed for c in self.checks)
+
+    def to_json_dict(self) -> dict:
+        fr = self.frequency_response
+        return {
+            "kind": self.kind,
+            "name": self.name,
+            "variant": self.variant,
+            "stable": bool(self.stable),
+            "passed": bool(self.passed),
+            "eigenvalues": complex_pairs(self.eigenvalues),
+            "equilibrium": self.equilibrium,
+            "effective_stiffness": self.effective_stiffness,
+            "desired_stiffness": self.desired_stiffness,
+            "checks": [c.to_json_dict() for c in self.checks],
+            "frequency_response": fr.to_json_dict() if fr is not None else None,
+        }

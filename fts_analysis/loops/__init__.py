@@ -1,0 +1,1 @@
+"""Closed loops: plant, position controller, measured base wrench and admittance in one object."""

@@ -1,0 +1,1 @@
+"""Figures drawn from results; every function returns a matplotlib Figure (no pyplot state)."""

@@ -1,0 +1,42 @@
+"""Plain-text summaries of results, for people at a terminal."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fts_analysis.analysis.result import AnalysisResult
+
+
+def _eigenvalue_lines(eigenvalues: np.ndarray) -> list[str]:
+    lines = []
+    for z in sorted(eigenvalues, key=lambda z: (z.real, -z.imag)):
+        if z.imag < 0 and np.conj(z) in eigenvalues:
+            continue
+        pair = f" ± {abs(z.imag):.6g}j" if z.imag != 0 else ""
+        lines.append(f"  {z.real:.6g}{pair}")
+    return lines
+
+
+def _number(value) -> str:
+    if value is None:
+        return "undefined"
+    if isinstance(value, list):
+        return "[" + ", ".join(_number(v) for v in value) + "]"
+    return f"{value:.6g}"
+
+
+def analysis_text(result: AnalysisResult, force: float) -> str:
+    """A readable report of an analysis: verdict, eigenvalues, equilibrium, stiffness, checks."""
+    bad = [c.name for c in result.checks if not c.passed]
+    verdict = (f"PASS: stable, all {len(result.checks)} checks passed" if result.passed
+               else f"FAIL: {', '.join(bad)}")
+    lines = [f"case: {result.name or '(unnamed)'} ({result.kind}, variant {result.variant})",
+             f"verdict: {verdict}", "eigenvalues [1/s]:"]
+    lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
+    eq = ", ".join(f"{k} - x0 = {_number(v)}" for k, v in result.equilibrium.items())
+    lines.append(f"equilibrium under F_ext = {_number(force)}: {eq}")
+    lines.append(f"effective stiffness: {_number(result.effective_stiffness)} "
+                 f"(desired K_d = {_number(result.desired_stiffness)})")
+    lines.append("checks:")
+    lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
+    return "\n".join(lines)
