@@ -39,11 +39,13 @@ class Number:
 
 
 def positive(unit: str = "", required: bool = True, default: float | None = None) -> Number:
-    return Number(required=required, default=default, minimum=0.0, strict=True, unit=unit)
+    return Number(required=required and default is None, default=default, minimum=0.0,
+                  strict=True, unit=unit)
 
 
 def nonnegative(unit: str = "", required: bool = True, default: float | None = None) -> Number:
-    return Number(required=required, default=default, minimum=0.0, strict=False, unit=unit)
+    return Number(required=required and default is None, default=default, minimum=0.0,
+                  strict=False, unit=unit)
 
 
 @dataclass(frozen=True)
@@ -91,7 +93,7 @@ ONE_DOF = {
     },
     "admittance": {"variant": Choice(("basic", "compensated"), default="basic")},
     "load": {
-        "force": Number(default=0.0, unit="N"),
+        "force": Number(required=False, default=0.0, unit="N"),
         "step_time": nonnegative("s", default=0.0),
         "duration": positive("s", default=3.0),
     },
@@ -100,11 +102,12 @@ ONE_DOF = {
 SCHEMAS = {"one-dof": ONE_DOF}
 
 
-def _check_keys(where: str, given: dict, allowed: dict) -> None:
+def _check_keys(given: dict, allowed: dict, unknown: str) -> None:
+    """Raise for the first key of ``given`` not in ``allowed``; ``unknown`` formats the name."""
     for key in given:
         if key not in allowed:
             names = ", ".join(sorted(allowed))
-            raise CaseError(f"unknown {where} '{key}'; allowed: {names}")
+            raise CaseError(f"unknown {unknown.format(key=key)}; allowed: {names}")
 
 
 def validate_document(doc: dict) -> dict:
@@ -121,13 +124,13 @@ def validate_document(doc: dict) -> dict:
     TOP_LEVEL["kind"].validate("kind", kind)
     schema = SCHEMAS[kind]
     top_keys = {k for k, v in doc.items() if not isinstance(v, dict)}
-    _check_keys("case key", {k: None for k in top_keys}, TOP_LEVEL)
+    _check_keys(dict.fromkeys(top_keys), TOP_LEVEL, "case key '{key}'")
     sections = {k: v for k, v in doc.items() if isinstance(v, dict)}
-    _check_keys(f"section for kind '{kind}'", sections, schema)
+    _check_keys(sections, schema, f"section [{{key}}] for kind '{kind}'")
     resolved: dict = {"kind": kind, "name": TOP_LEVEL["name"].validate("name", doc.get("name", ""))}
     for section, fields in schema.items():
         given = sections.get(section, {})
-        _check_keys(f"key in [{section}]", given, fields)
+        _check_keys(given, fields, f"key '{section}.{{key}}'")
         resolved[section] = {}
         for key, field in fields.items():
             dotted = f"{section}.{key}"

@@ -1,0 +1,36 @@
+"""Shared fixtures: case documents and files written on the fly."""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import tomli_w
+
+ONE_DOF_DOC = {
+    "kind": "one-dof",
+    "name": "test mass",
+    "robot": {"mass": 1.0},
+    "impedance": {"inertia": 5.0, "damping": 31.3, "stiffness": 100.0},
+    "position_controller": {"p": 5000.0, "damping_ratio": 0.7},
+    "admittance": {"variant": "basic"},
+    "load": {"force": 1.0, "step_time": 0.0, "duration": 3.0},
+}
+
+
+@pytest.fixture
+def one_dof_doc() -> dict:
+    return copy.deepcopy(ONE_DOF_DOC)
+
+
+@pytest.fixture
+def write_case(tmp_path):
+    """Write a case document (dict) or raw text to a TOML file and return its path as str."""
+
+    def write(content, name: str = "case.toml") -> str:
+        path = tmp_path / name
+        text = content if isinstance(content, str) else tomli_w.dumps(content)
+        path.write_text(text)
+        return str(path)
+
+    return write
