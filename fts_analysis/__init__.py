@@ -4,7 +4,7 @@ The method is Ott & Nakamura, "Base Force/Torque Sensing for Position based Cart
 Impedance Control". Data flows one way: case -> model -> closed loop -> results.
 """
 
-from fts_analysis.errors import CaseError, FtsError
+from fts_analysis.errors import CaseError, ConfigurationError, FtsError
 
 __version__ = "0.1.0"
-__all__ = ["CaseError", "FtsError", "__version__"]
+__all__ = ["CaseError", "ConfigurationError", "FtsError", "__version__"]

@@ -7,3 +7,7 @@ class FtsError(Exception):
 
 class CaseError(FtsError, ValueError):
     """A case file, preset or override is malformed or out of range (exit code 2 in the CLI)."""
+
+
+class ConfigurationError(FtsError, ValueError):
+    """A robot configuration the computation cannot use: out of reach, or a singular Jacobian."""
