@@ -9,14 +9,15 @@ import timeit
 
 import numpy as np
 
-from fts_analysis.models import PlanarArm
+from fts_analysis.models import Contact, PlanarArm
+from fts_analysis.models.base import base_wrench_from_terms, tip_torques
 
 
 def full_evaluation(arm: PlanarArm, q, dq, ddq, f_ext) -> np.ndarray:
-    arm.kinematics(q, dq)
-    dyn = arm.dynamics(q, dq)
-    tau_b, _ = arm.external_torques(q, f_ext)
-    return tau_b - dyn.coupling @ ddq - dyn.base_bias - dyn.base_gravity
+    """Every term at (q, q') in one call, tau_ext of (2) at the tip, and F_b of (5)."""
+    kin, dyn = arm.terms(q, dq)
+    tau_b, _ = tip_torques(kin, f_ext)
+    return base_wrench_from_terms(dyn, ddq, tau_b)
 
 
 def main() -> None:
@@ -27,7 +28,10 @@ def main() -> None:
     cases = {
         "kinematics(q, dq)": lambda: arm.kinematics(q, dq),
         "dynamics(q, dq)": lambda: arm.dynamics(q, dq),
-        "external_torques(q, f)": lambda: arm.external_torques(q, f_ext),
+        "terms(q, dq)": lambda: arm.terms(q, dq),
+        "external_torques(q, f) at the tip": lambda: arm.external_torques(q, f_ext),
+        "external_torques(q, f, contact)": lambda: arm.external_torques(q, f_ext, Contact(2, 0.25)),
+        "base_wrench(q, dq, ddq, f)": lambda: arm.base_wrench(q, dq, ddq, f_ext),
         "full evaluation (all terms + F_b)": lambda: full_evaluation(arm, q, dq, ddq, f_ext),
     }
     for name, call in cases.items():

@@ -87,14 +87,10 @@ def test_terms_match_the_sympy_floating_base_lagrangian(reference, arm, q, dq, d
     m_bar = np.array(mass_bar(q, dq), float)
     h_bar = np.array(bias_bar(q, dq), float).ravel()
     g_bar = np.array(gravity_bar(q, dq), float).ravel()
-    dyn = arm.dynamics(q, dq)
     tol = dict(rtol=0, atol=1e-10)
-    np.testing.assert_allclose(dyn.mass, m_bar[3:, 3:], **tol)
-    np.testing.assert_allclose(dyn.coupling, m_bar[:3, 3:], **tol)
-    np.testing.assert_allclose(dyn.bias, h_bar[3:], **tol)
-    np.testing.assert_allclose(dyn.base_bias, h_bar[:3], **tol)
-    np.testing.assert_allclose(dyn.gravity, g_bar[3:], **tol)
-    np.testing.assert_allclose(dyn.base_gravity, g_bar[:3], **tol)
+    # both routes: the sympy-generated closed form (3 links) and the generic NumPy one
+    for dyn in (arm.dynamics(q, dq), arm._dynamics_numpy(q, dq)):
+        assert_terms_equal(dyn, m_bar, h_bar, g_bar, tol)
     f_ext = np.array([2.0, -1.5, 0.3])
     for contact, (link, distance) in ((None, (2, LENGTHS[2])), (Contact(2, 0.1), (1, 0.1))):
         generalized = np.array(point_force(link, distance)(q), float) @ f_ext
@@ -104,6 +100,42 @@ def test_terms_match_the_sympy_floating_base_lagrangian(reference, arm, q, dq, d
         # (5), with every term from the Lagrangian
         expected = generalized[:3] - m_bar[:3, 3:] @ ddq - h_bar[:3] - g_bar[:3]
         np.testing.assert_allclose(arm.base_wrench(q, dq, ddq, f_ext, contact), expected, **tol)
+
+
+def assert_terms_equal(dyn, m_bar, h_bar, g_bar, tol):
+    n = dyn.mass.shape[0]
+    np.testing.assert_allclose(dyn.mass, m_bar[3:, 3:], **tol)
+    np.testing.assert_allclose(dyn.coupling, m_bar[:3, 3:], **tol)
+    np.testing.assert_allclose(dyn.bias, h_bar[3:], **tol)
+    np.testing.assert_allclose(dyn.base_bias, h_bar[:3], **tol)
+    np.testing.assert_allclose(dyn.gravity, g_bar[3:], **tol)
+    np.testing.assert_allclose(dyn.base_gravity, g_bar[:3], **tol)
+    assert dyn.coupling.shape == (3, n)
+
+
+def test_two_link_arm_terms_match_the_lagrangian():
+    lengths, masses, inertias = (0.7, 0.3), (2.0, 0.5), (0.1, 0.0)
+    mass_bar, bias_bar, gravity_bar, _ = floating_base_lagrangian(lengths, masses, inertias, G)
+    arm = PlanarArm(lengths, masses, gravity=G, link_inertias=inertias)
+    rng = np.random.default_rng(11)
+    for _ in range(3):
+        q, dq = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+        assert_terms_equal(arm.dynamics(q, dq), np.array(mass_bar(q, dq), float),
+                           np.array(bias_bar(q, dq), float).ravel(),
+                           np.array(gravity_bar(q, dq), float).ravel(), dict(rtol=0, atol=1e-10))
+
+
+def test_generated_code_is_up_to_date():
+    from fts_analysis.symbolic.planar_codegen import TARGET, generate
+
+    assert TARGET.read_text() == generate(), "run python -m fts_analysis.symbolic.planar_codegen"
+
+
+def test_generated_kinematics_match_the_numpy_route(arm):
+    q, dq, _ = random_states(1, seed=9)[0]
+    fast, slow = arm.kinematics(q, dq), arm._kinematics_numpy(q, dq)
+    for name in ("x", "jacobian", "base_jacobian", "jdot_qdot"):
+        np.testing.assert_allclose(getattr(fast, name), getattr(slow, name), atol=1e-13)
 
 
 def centre_positions(q, lengths):

@@ -71,6 +71,11 @@ class RobotModel(Protocol):
     def inverse_kinematics(self, x: np.ndarray, q_guess: np.ndarray | None = None) -> np.ndarray: ...
 
 
+def tip_torques(kin: Kinematics, f_ext: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(tau_ext,b, tau_ext,m) of (2) for a wrench at the end effector: (J_b^T F, J^T F)."""
+    return kin.base_jacobian.T @ f_ext, kin.jacobian.T @ f_ext
+
+
 def base_wrench_from_terms(dyn: Dynamics, ddq: np.ndarray, tau_ext_b: np.ndarray) -> np.ndarray:
     """F_b of (5): tau_ext,b - M_c q'' - C_1 q' - g_b; shape (m,)."""
     return tau_ext_b - dyn.coupling @ ddq - dyn.base_bias - dyn.base_gravity

@@ -23,12 +23,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.errors import ConfigurationError
+from fts_analysis.models.planar3_terms import planar3_terms
 from fts_analysis.models.base import (
     Contact,
     Dynamics,
     Kinematics,
     base_wrench_from_terms,
     forward_dynamics_from_terms,
+    tip_torques,
 )
 
 SINGULAR_SINE = 1e-6  # |sin q_2| below this: the 3-link Jacobian is treated as singular
@@ -78,6 +80,7 @@ class PlanarArm:
     _masses: np.ndarray = field(init=False, repr=False, compare=False)
     _inertias: np.ndarray = field(init=False, repr=False, compare=False)
     _lower: np.ndarray = field(init=False, repr=False, compare=False)
+    _parameters: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         lengths = np.asarray(self.link_lengths, dtype=float)
@@ -100,6 +103,8 @@ class PlanarArm:
         object.__setattr__(self, "_inertias", inertias)
         # _lower[k, i] = 1 where joint i moves link k (i <= k)
         object.__setattr__(self, "_lower", np.tril(np.ones((lengths.size, lengths.size))))
+        object.__setattr__(self, "_parameters", (*lengths.tolist(), *masses.tolist(),
+                                                 *inertias.tolist(), float(self.gravity)))
 
     @property
     def n_joints(self) -> int:
@@ -126,8 +131,35 @@ class PlanarArm:
         before = np.vstack([np.zeros(2), np.cumsum(ends, axis=0)])
         return -(before[:-1] + 0.5 * ends), -before[-1]
 
+    def terms(self, q: np.ndarray, dq: np.ndarray) -> tuple[Kinematics, Dynamics]:
+        """Kinematics and dynamics at (q, q') in one evaluation (the simulation's hot path).
+
+        The 3-link arm uses closed-form code generated with sympy; other arms the NumPy route.
+        """
+        if self.n_joints != 3:
+            return self._kinematics_numpy(q, dq), self._dynamics_numpy(q, dq)
+        v = np.array(planar3_terms(*np.asarray(q, float).tolist(),
+                                   *np.asarray(dq, float).tolist(), *self._parameters))
+        x, jac, jdq, mass, coupling = v[0:3], v[3:12], v[12:15], v[15:24], v[24:33]
+        tip_x, tip_y = v[0], v[1]
+        base_jac = np.array([[1.0, 0.0, -tip_y], [0.0, 1.0, tip_x], [0.0, 0.0, 1.0]])
+        return (Kinematics(x, jac.reshape(3, 3), base_jac, jdq),
+                Dynamics(mass.reshape(3, 3), coupling.reshape(3, 3), v[33:36], v[36:39],
+                         v[39:42], v[42:45]))
+
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
-        """Tip pose x = (x, y, phi), J (3, n), J_b (3, 3) and J' q' (3,)."""
+        """Tip pose x = (x, y, phi), J (3, n), J_b (3, 3) and J' q' (3,) (zero without q')."""
+        if self.n_joints == 3:
+            return self.terms(q, np.zeros(3) if dq is None else dq)[0]
+        return self._kinematics_numpy(q, dq)
+
+    def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
+        """M, M_c, C q', C_1 q', g, g_b at (q, q'); base rows are (f_x, f_y, m_z)."""
+        if self.n_joints == 3:
+            return self.terms(q, dq)[1]
+        return self._dynamics_numpy(q, dq)
+
+    def _kinematics_numpy(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         q = np.asarray(q, dtype=float)
         geo = self._geometry(q)
         tip = geo.joints[-1]
@@ -140,8 +172,7 @@ class PlanarArm:
             jdq[:2] = self._centripetal(geo, np.asarray(dq, dtype=float))[1]
         return Kinematics(np.array([tip[0], tip[1], geo.theta[-1]]), jac, base_jac, jdq)
 
-    def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
-        """M, M_c, C q', C_1 q', g, g_b at (q, q'); base rows are (f_x, f_y, m_z)."""
+    def _dynamics_numpy(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
         q, dq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float)
         geo = self._geometry(q)
         jac = self._point_jacobians(geo.centres, geo)  # (n, 2, n)
@@ -170,6 +201,8 @@ class PlanarArm:
         The point is the tip unless ``contact`` names a link and a distance from its joint.
         """
         q, f_ext = np.asarray(q, dtype=float), np.asarray(f_ext, dtype=float)
+        if contact is None:
+            return tip_torques(self.kinematics(q), f_ext)
         geo = self._geometry(q)
         link, distance = self._contact_point(contact)
         point = geo.joints[link] + distance * geo.unit[link]
@@ -195,10 +228,13 @@ class PlanarArm:
 
     def base_wrench(self, q, dq, ddq, f_ext=None, contact: Contact | None = None) -> np.ndarray:
         """F_b of (5) for the motion (q, q', q''), shape (3,); f_ext at the tip or ``contact``."""
+        kin, dyn = self.terms(q, dq)
         tau_b = np.zeros(3)
         if f_ext is not None:
-            tau_b = self.external_torques(q, f_ext, contact)[0]
-        return base_wrench_from_terms(self.dynamics(q, dq), np.asarray(ddq, float), tau_b)
+            f_ext = np.asarray(f_ext, dtype=float)
+            tau_b = (tip_torques(kin, f_ext)[0] if contact is None
+                     else self.external_torques(q, f_ext, contact)[0])
+        return base_wrench_from_terms(dyn, np.asarray(ddq, float), tau_b)
 
     def forward_dynamics(self, q, dq, tau, f_ext=None, contact: Contact | None = None):
         """q'' of (4), shape (n,), under joint torques ``tau`` and f_ext at the tip or ``contact``."""
