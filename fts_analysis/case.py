@@ -12,7 +12,10 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from fts_analysis.errors import CaseError
+from fts_analysis.models.base import Contact
 from fts_analysis.schema import validate_document
 
 
@@ -55,6 +58,65 @@ class OneDofCase:
     document: dict = field(repr=False, compare=False)  # resolved, as ``show`` prints it
 
     kind = "one-dof"
+
+
+@dataclass(frozen=True)
+class PlanarRobot:
+    """The planar arm of a case: link lengths [m], masses [kg], inertias [kg m^2], q0 [rad]."""
+
+    link_lengths: tuple[float, ...]
+    link_masses: tuple[float, ...]
+    link_inertias: tuple[float, ...]
+    gravity: float
+    q0: np.ndarray
+    elbow: str
+
+
+@dataclass(frozen=True)
+class CartesianImpedance:
+    """Desired impedance (19): Lambda_d, D_d, K_d, each (m, m)."""
+
+    inertia: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray
+
+
+@dataclass(frozen=True)
+class JointController:
+    """Joint PD (25): P (n, n), and D (n, n) or a damping ratio for double diagonalization."""
+
+    p: np.ndarray
+    d: np.ndarray | None
+    damping_ratio: float | None
+
+
+@dataclass(frozen=True)
+class CartesianLoad:
+    """A constant wrench (f_x, f_y, m_z) at the tip or at ``contact``, stepped at ``step_time``."""
+
+    force: np.ndarray
+    contact: Contact | None
+    step_time: float
+    duration: float
+
+
+@dataclass(frozen=True)
+class PlanarCase:
+    """A Cartesian design on the planar arm (Section V)."""
+
+    name: str
+    robot: PlanarRobot
+    impedance: CartesianImpedance
+    controller: JointController
+    variant: str
+    solver: str
+    load: CartesianLoad
+    document: dict = field(repr=False, compare=False)
+
+    kind = "planar"
+
+
+Case = OneDofCase | PlanarCase
 
 
 def preset_names() -> list[str]:
@@ -118,15 +180,79 @@ def apply_overrides(doc: dict, overrides: list[str]) -> dict:
     return doc
 
 
-def load_case(source: str, overrides: list[str] | tuple[str, ...] = ()) -> OneDofCase:
+def load_case(source: str, overrides: list[str] | tuple[str, ...] = ()) -> Case:
     """Load, override and validate a case; the single entry point for every command."""
     doc = validate_document(apply_overrides(read_document(source), list(overrides)))
     return build_case(doc)
 
 
-def build_case(doc: dict) -> OneDofCase:
+def build_case(doc: dict) -> Case:
     """The typed case of a validated document."""
+    if doc["kind"] == "planar":
+        return _planar_case(doc)
     return _one_dof_case(doc)
+
+
+PLANAR_TASK = ("x", "y", "phi")
+
+
+def _sized(doc: dict, section: str, key: str, size: int, what: str) -> np.ndarray:
+    value = np.array(doc[section][key], dtype=float)
+    if value.shape[0] != size:
+        raise CaseError(f"case key '{section}.{key}' is {value.shape[0]}x{value.shape[0]}; "
+                        f"expected {size}x{size} ({what})" if value.ndim == 2 else
+                        f"case key '{section}.{key}' has {value.shape[0]} entries; "
+                        f"expected {size} ({what})")
+    return value
+
+
+def _planar_case(doc: dict) -> PlanarCase:
+    robot = doc["robot"]
+    n = len(robot["link_lengths"])
+    if n != len(PLANAR_TASK):
+        raise CaseError(f"case key 'robot.link_lengths' has {n} entries; the planar task "
+                        "(x, y, phi) needs exactly 3 joints (the paper's non-redundant case)")
+    masses = _sized(doc, "robot", "link_masses", n, "one per link")
+    inertias = (_sized(doc, "robot", "link_inertias", n, "one per link")
+                if "link_inertias" in robot else np.zeros(n))
+    q0 = _sized(doc, "robot", "q0", n, "one angle per joint")
+    elbow = robot.get("elbow", "up" if q0[1] <= 0 else "down")
+    if (elbow == "up") != (q0[1] <= 0):
+        raise CaseError(f"case key 'robot.elbow' = {elbow!r} does not match q0: q0[1] = "
+                        f"{q0[1]:g} rad is on the \"{'up' if q0[1] <= 0 else 'down'}\" branch")
+    pc = doc["position_controller"]
+    d = _sized(doc, "position_controller", "d", n, "joints") if "d" in pc else None
+    if d is None and "damping_ratio" not in pc:
+        raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
+    load = doc["load"]
+    contact = None
+    if ("contact_link" in load) != ("contact_distance" in load):
+        raise CaseError("case keys 'load.contact_link' and 'load.contact_distance' go together")
+    if "contact_link" in load:
+        link, distance = load["contact_link"], load["contact_distance"]
+        if link > n:
+            raise CaseError(f"case key 'load.contact_link' = {link}: expected 1 to {n}")
+        if distance > robot["link_lengths"][link - 1]:
+            raise CaseError(f"case key 'load.contact_distance' = {distance:g}: expected 0 to "
+                            f"{robot['link_lengths'][link - 1]:g} m (link {link}'s length)")
+        contact = Contact(link, distance)
+    task = len(PLANAR_TASK)
+    return PlanarCase(
+        name=doc["name"],
+        robot=PlanarRobot(tuple(robot["link_lengths"]), tuple(masses.tolist()),
+                          tuple(inertias.tolist()),
+                          robot["gravity"], q0, elbow),
+        impedance=CartesianImpedance(
+            *(_sized(doc, "impedance", k, task, "task (x, y, phi)")
+              for k in ("inertia", "damping", "stiffness"))),
+        controller=JointController(_sized(doc, "position_controller", "p", n, "joints"), d,
+                                   pc.get("damping_ratio")),
+        variant=doc["admittance"]["variant"],
+        solver=doc["admittance"]["solver"],
+        load=CartesianLoad(_sized(doc, "load", "force", task, "f_x, f_y, m_z"), contact,
+                           load["step_time"], load["duration"]),
+        document=doc,
+    )
 
 
 def _one_dof_case(doc: dict) -> OneDofCase:

@@ -76,7 +76,92 @@ class Text:
         return value
 
 
-KINDS = ("one-dof",)
+@dataclass(frozen=True)
+class Integer:
+    """A whole number of at least ``minimum``."""
+
+    required: bool = False
+    default: int | None = None
+    minimum: int = 1
+
+    def validate(self, key: str, value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise CaseError(f"case key '{key}' = {value!r}: expected a whole number")
+        if value < self.minimum:
+            raise CaseError(f"case key '{key}' = {value}: must be >= {self.minimum}")
+        return value
+
+
+def _finite_number(key: str, value: Any) -> float:
+    return Number(minimum=None).validate(key, value)
+
+
+@dataclass(frozen=True)
+class Vector:
+    """A list of finite numbers; ``positive`` / ``nonnegative`` bound every entry."""
+
+    required: bool = True
+    default: tuple | None = None
+    positive: bool = False
+    nonnegative: bool = False
+    unit: str = ""
+
+    def validate(self, key: str, value: Any) -> list[float]:
+        if not isinstance(value, list) or not value:
+            raise CaseError(f"case key '{key}' = {value!r}: expected a list of numbers")
+        entries = [_finite_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
+        for i, v in enumerate(entries):
+            if self.positive and v <= 0:
+                raise CaseError(f"case key '{key}[{i}]' = {v:g}: must be > 0")
+            if self.nonnegative and v < 0:
+                raise CaseError(f"case key '{key}[{i}]' = {v:g}: must be >= 0")
+        return entries
+
+
+@dataclass(frozen=True)
+class Matrix:
+    """A symmetric positive definite matrix, given as its diagonal or as a list of rows.
+
+    Returns the full matrix as a list of rows; the size is checked where it is known.
+    """
+
+    required: bool = True
+    default: tuple | None = None
+    unit: str = ""
+
+    def validate(self, key: str, value: Any) -> list[list[float]]:
+        if isinstance(value, list) and value and all(isinstance(r, list) for r in value):
+            rows = [[_finite_number(f"{key}[{i}][{j}]", v) for j, v in enumerate(r)]
+                    for i, r in enumerate(value)]
+            size = len(rows)
+            if any(len(r) != size for r in rows):
+                shape = "x".join(str(len(r)) for r in rows)
+                raise CaseError(f"case key '{key}': rows of lengths {shape}; expected a square "
+                                f"{size}x{size} matrix or a list of diagonal entries")
+        elif isinstance(value, list) and value:
+            diag = [_finite_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
+            rows = [[d if i == j else 0.0 for j in range(len(diag))] for i, d in enumerate(diag)]
+        else:
+            raise CaseError(f"case key '{key}' = {value!r}: expected a list of diagonal entries "
+                            "or a list of rows")
+        _require_spd(key, rows)
+        return rows
+
+
+def _require_spd(key: str, rows: list[list[float]]) -> None:
+    import numpy as np
+
+    a = np.array(rows)
+    scale = max(np.abs(a).max(), 1e-300)
+    if np.abs(a - a.T).max() > 1e-12 * scale:
+        raise CaseError(f"case key '{key}': the matrix is not symmetric")
+    smallest = float(np.linalg.eigvalsh(a)[0])
+    if smallest <= 0:
+        raise CaseError(f"case key '{key}': must be positive definite (smallest eigenvalue "
+                        f"{smallest:.6g})")
+
+
+KINDS = ("one-dof", "planar")
 TOP_LEVEL = {"kind": Choice(KINDS, required=True), "name": Text(default="")}
 
 ONE_DOF = {
@@ -99,7 +184,39 @@ ONE_DOF = {
     },
 }
 
-SCHEMAS = {"one-dof": ONE_DOF}
+PLANAR = {
+    "robot": {
+        "link_lengths": Vector(positive=True, unit="m"),
+        "link_masses": Vector(positive=True, unit="kg"),
+        "link_inertias": Vector(required=False, nonnegative=True, unit="kg m^2"),
+        "gravity": nonnegative("m/s^2", default=9.81),
+        "q0": Vector(unit="rad"),
+        "elbow": Choice(("up", "down")),
+    },
+    "impedance": {
+        "inertia": Matrix(unit="kg | kg m^2"),
+        "damping": Matrix(unit="N s/m | N m s/rad"),
+        "stiffness": Matrix(unit="N/m | N m/rad"),
+    },
+    "position_controller": {
+        "p": Matrix(unit="N m/rad"),
+        "d": Matrix(required=False, unit="N m s/rad"),
+        "damping_ratio": positive(required=False),
+    },
+    "admittance": {
+        "variant": Choice(("basic", "compensated"), default="basic"),
+        "solver": Choice(("first-order", "exact"), default="first-order"),
+    },
+    "load": {
+        "force": Vector(required=False, default=(0.0, 0.0, 0.0), unit="N, N, N m"),
+        "contact_link": Integer(),
+        "contact_distance": nonnegative("m", required=False),
+        "step_time": nonnegative("s", default=0.0),
+        "duration": positive("s", default=3.0),
+    },
+}
+
+SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR}
 
 
 def _check_keys(given: dict, allowed: dict, unknown: str) -> None:
@@ -139,5 +256,6 @@ def validate_document(doc: dict) -> dict:
             elif field.required:
                 raise CaseError(f"case key '{dotted}' is missing; it is required for kind '{kind}'")
             elif field.default is not None:
-                resolved[section][key] = field.default
+                default = field.default
+                resolved[section][key] = list(default) if isinstance(default, tuple) else default
     return resolved

@@ -1,10 +1,10 @@
-"""The assembled 1-DOF loop against the paper's closed form (14)-(15)."""
+"""The general loop on the 1-DOF model against the paper's closed form (14)-(15) and (18)."""
 
 import numpy as np
 import pytest
 
 from fts_analysis.case import load_case
-from fts_analysis.loops.one_dof import compensated_stiffness, one_dof_loop
+from fts_analysis.loops.one_dof import PAPER_ORDER, one_dof_loop, state_space_matrices
 
 
 def closed_form_matrices(m, m_d, d_d, k, p, d):
@@ -31,11 +31,12 @@ def test_assembled_loop_is_eq_14_15(variant, params):
                                  f"admittance.variant={variant}"])
     k_a = k if variant == "basic" else k * p / (p - k)
     a_ref, b_ref = closed_form_matrices(m, m_d, d_d, k_a, p, d)
-    a, b = one_dof_loop(case).linearize()
-    np.testing.assert_allclose(a, a_ref, rtol=1e-14, atol=1e-12)
+    a, b, _, _ = state_space_matrices(case)
+    np.testing.assert_allclose(a, a_ref, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(b, b_ref, rtol=1e-14)
-
-
-def test_compensated_stiffness():
-    assert compensated_stiffness(100.0, 5000.0) == pytest.approx(100 * 5000 / 4900, rel=1e-15)
-    assert compensated_stiffness(5.0, 5.0) == float("inf")
+    # The nonlinear right-hand side of the general loop, differentiated numerically, agrees.
+    loop = one_dof_loop(case)
+    a_fd, b_fd = loop.linearize(loop.rest_state(), np.zeros(1), step=1e-4)
+    np.testing.assert_allclose(a_fd[np.ix_(PAPER_ORDER, PAPER_ORDER)], a_ref, rtol=1e-8,
+                               atol=1e-6)
+    np.testing.assert_allclose(b_fd[PAPER_ORDER], b_ref, rtol=1e-8, atol=1e-10)

@@ -13,31 +13,33 @@ from fts_analysis.analysis.linear import (
 )
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
 from fts_analysis.case import OneDofCase
-from fts_analysis.loops.one_dof import OUTPUT_NAMES, STATE_NAMES, OneDofLoop, one_dof_loop
+from fts_analysis.loops.one_dof import (
+    OUTPUT_NAMES,
+    STATE_NAMES,
+    is_defined,
+    state_space_matrices,
+)
 
 
-def state_space(loop: OneDofLoop):
+def state_space(case: OneDofCase):
     """The python-control model: states (x, x_d, x', x_d'), input F_ext, outputs x and x'."""
     import control
 
-    a, b = loop.linearize()
-    c, d = loop.output_matrices()
-    return control.ss(a, b, c, d, states=list(STATE_NAMES), inputs=["F_ext"],
+    return control.ss(*state_space_matrices(case), states=list(STATE_NAMES), inputs=["F_ext"],
                       outputs=list(OUTPUT_NAMES))
 
 
 def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
     """Eigenvalues, equilibrium, achieved stiffness, checks and Bode data of a 1-DOF case."""
-    loop = one_dof_loop(case)
-    imp, ctl = case.impedance, case.controller
+    imp = case.impedance
     checks = [positive_gains(case), inertia_condition(case)]
     if case.variant == "compensated":
         checks.append(stiffness_bound(case))
-    if not loop.is_defined:
-        checks.append(Check("stable", False, undefined_reason(loop)))
+    if not is_defined(case):
+        checks.append(Check("stable", False, undefined_reason(case)))
         return AnalysisResult("one-dof", case.name, case.variant, False, np.zeros(0, complex),
                               {"x": None, "x_d": None}, None, imp.stiffness, tuple(checks), None)
-    sys = state_space(loop)
+    sys = state_space(case)
     eigenvalues = np.linalg.eigvals(sys.A)
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
@@ -69,8 +71,8 @@ def admittance_response(sys, eigenvalues: np.ndarray, case: OneDofCase) -> Frequ
     return FrequencyResponse(omega, achieved, desired[:, None], ("x",))
 
 
-def undefined_reason(loop: OneDofLoop) -> str:
-    if loop.admittance_inertia == 0.0:
+def undefined_reason(case: OneDofCase) -> str:
+    if case.impedance.inertia == case.mass:
         return ("M_d = M: the admittance inertia M_d - M vanishes, (13) loses its inertia and "
                 "the loop (14)-(15) is not defined")
     return "K_d = P: the compensated stiffness K_d P/(P - K_d) of (18) is infinite"

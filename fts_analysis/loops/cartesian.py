@@ -1,0 +1,256 @@
+"""The Cartesian admittance loop of Fig. 4 for any robot model.
+
+Plant (4) under the joint PD with gravity compensation (25); set-points q_d = f^-1(x_d),
+q_d' = J^-1(q_d) x_d'; the base wrench F_b (5) measured on the plant; the admittance (24), or
+(28) with q^(q_d, x_0) from (27), evaluated at q_d as the paper writes it.
+
+State z = (q, q', x_d, x_d'), shape (2 n + 2 m,). With the 1-DOF model (M_c = M, J = J_b = 1,
+C_1 = 0, g_b = 0) the loop is (14)-(15), and (28) is (18).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fts_analysis.errors import ConfigurationError
+from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
+
+EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
+EXACT_MAX_ITERATIONS = 50
+
+
+def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
+    """D of the double diagonalization design: M = Q^T Q, P = Q^T K0 Q, D = Q^T 2 zeta K0^1/2 Q.
+
+    With M = L L^T and L^-1 P L^-T = W diag(k) W^T: D = L W diag(2 zeta sqrt(k)) W^T L^T.
+    """
+    chol = np.linalg.cholesky(mass)
+    inv = np.linalg.inv(chol)
+    k, w = np.linalg.eigh(inv @ p @ inv.T)
+    lw = chol @ w
+    return (lw * (2.0 * ratio * np.sqrt(k))) @ lw.T
+
+
+@dataclass(frozen=True)
+class Impedance:
+    """Desired impedance (19), matrices (m, m)."""
+
+    inertia: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray
+
+
+@dataclass(frozen=True)
+class CartesianLoop:
+    """Closed loop: robot model + joint PD (25) + measured F_b + admittance (24) or (28).
+
+    Parameters
+    ----------
+    model : RobotModel
+    impedance : Impedance
+    p : ndarray (n, n)
+        PD stiffness gain P.
+    d : ndarray (n, n) or None
+        PD damping; None designs it by double diagonalization of P against M(q).
+    damping_ratio : float
+        zeta for the double diagonalization.
+    q0 : ndarray (n,)
+        Initial configuration; x_0 = f(q0).
+    variant : "basic" (24) or "compensated" (28)
+    solver : "first-order" or "exact" solution of (27)
+    contact : Contact or None
+        Where the external wrench acts (None: the tip).
+    """
+
+    model: RobotModel
+    impedance: Impedance
+    p: np.ndarray
+    d: np.ndarray | None
+    damping_ratio: float
+    q0: np.ndarray
+    variant: str = "basic"
+    solver: str = "first-order"
+    contact: Contact | None = None
+    elbow: str = "up"
+
+    @property
+    def n(self) -> int:
+        return self.model.n_joints
+
+    @property
+    def m(self) -> int:
+        return self.model.task_dim
+
+    @property
+    def x0(self) -> np.ndarray:
+        """Virtual equilibrium x_0 = f(q0), shape (m,)."""
+        return self.model.kinematics(self.q0).x
+
+    def rest_state(self) -> np.ndarray:
+        """The unloaded equilibrium: q = q_d = q0 at rest, x_d = x_0."""
+        return np.concatenate([self.q0, np.zeros(self.n), self.x0, np.zeros(self.m)])
+
+    def split(self, z: np.ndarray):
+        n, m = self.n, self.m
+        return z[:n], z[n:2 * n], z[2 * n:2 * n + m], z[2 * n + m:]
+
+    def setpoints(self, x_d: np.ndarray, dx_d: np.ndarray):
+        """q_d = f^-1(x_d) and q_d' = J^-1(q_d) x_d', with the kinematics at q_d."""
+        q_d = self.model.inverse_kinematics(x_d, elbow=self.elbow)
+        dq_d = np.linalg.solve(self.model.kinematics(q_d).jacobian, dx_d)
+        return q_d, dq_d
+
+    def joint_damping(self, mass: np.ndarray) -> np.ndarray:
+        """D of (25): given, or double diagonalization against M(q)."""
+        if self.d is not None:
+            return self.d
+        return double_diagonalization_damping(mass, self.p, self.damping_ratio)
+
+    def plant(self, q, dq, q_d, dq_d, f_ext):
+        """Joint accelerations (4) under (25), and the measured base wrench F_b (5).
+
+        Returns (ddq (n,), f_b (m,)).
+        """
+        kin, dyn = self.model.terms(q, dq)
+        tau = self.p @ (q_d - q) + self.joint_damping(dyn.mass) @ (dq_d - dq) + dyn.gravity
+        tau_b, tau_m = self._external(q, kin, f_ext)
+        ddq = np.linalg.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
+        return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
+
+    def _external(self, q, kin, f_ext):
+        if not np.any(f_ext):
+            return np.zeros(self.m), np.zeros(self.n)
+        if self.contact is None:
+            return kin.base_jacobian.T @ f_ext, kin.jacobian.T @ f_ext
+        return self.model.external_torques(q, f_ext, self.contact)
+
+    def stiffness_term(self, x_d: np.ndarray, q_d: np.ndarray, jacobian: np.ndarray):
+        """K_d (x_d - x_0) for (24); K_d (f(q^(q_d, x_0)) - x_0) for (28)."""
+        k, x0 = self.impedance.stiffness, self.x0
+        if self.variant == "basic":
+            return k @ (x_d - x0)
+        if self.solver == "first-order":
+            return k @ (x_d - x0 + jacobian @ self.first_order_offset(x_d, jacobian))
+        return k @ (self.model.kinematics(self.exact_q_hat(q_d)).x - x0)
+
+    def first_order_offset(self, x_d: np.ndarray, jacobian: np.ndarray) -> np.ndarray:
+        """q^ - q_d from (27) linearized about q_d: (P - J^T K_d J)^-1 J^T K_d (x_d - x_0)."""
+        jk = jacobian.T @ self.impedance.stiffness
+        return np.linalg.solve(self.p - jk @ jacobian, jk @ (x_d - self.x0))
+
+    def exact_q_hat(self, q_d: np.ndarray) -> np.ndarray:
+        """q^ solving (27) P (q_d - q^) = -J^T(q^) K_d (f(q^) - x_0), by Newton iteration.
+
+        The iteration matrix P - J^T K_d J drops the second derivatives of f; the residual is
+        exact, so the fixed point is the exact solution. Raises ConfigurationError when it
+        does not converge (J^T K_d J < P is violated, or the offset is too large).
+        """
+        k, x0 = self.impedance.stiffness, self.x0
+        q_hat = q_d.copy()
+        for _ in range(EXACT_MAX_ITERATIONS):
+            kin = self.model.kinematics(q_hat)
+            residual = self.p @ (q_d - q_hat) + kin.jacobian.T @ k @ (kin.x - x0)
+            if np.max(np.abs(residual)) < EXACT_TOLERANCE * max(1.0, np.abs(self.p).max()):
+                return q_hat
+            step = np.linalg.solve(self.p - kin.jacobian.T @ k @ kin.jacobian, residual)
+            q_hat = q_hat + step
+        raise ConfigurationError(
+            f"(27) did not converge in {EXACT_MAX_ITERATIONS} Newton steps at q_d = "
+            f"{np.round(q_d, 6).tolist()}: is J^T K_d J < P?")
+
+    def admittance(self, x_d, dx_d, q_d, dq_d, f_b):
+        """x_d'' from (24) or (28), every term at (q_d, q_d') as the paper writes it."""
+        kin, dyn = self.model.terms(q_d, dq_d)
+        jb_t = kin.base_jacobian.T
+        coupling = np.linalg.solve(kin.jacobian.T, dyn.coupling.T).T  # Lambda_c = M_c J^-1
+        mu1_dx = dyn.base_bias - coupling @ kin.jdot_qdot  # mu_1 x_d' = C_1 q_d' - Lambda_c J' q_d'
+        imp = self.impedance
+        inertia = imp.inertia - np.linalg.solve(jb_t, coupling)
+        rhs = (np.linalg.solve(jb_t, f_b + dyn.base_gravity + mu1_dx) - imp.damping @ dx_d
+               - self.stiffness_term(x_d, q_d, kin.jacobian))
+        return np.linalg.solve(inertia, rhs)
+
+    def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
+        """z' of the closed loop under the wrench ``f_ext`` (m,) at the tip or the contact."""
+        q, dq, x_d, dx_d = self.split(z)
+        q_d, dq_d = self.setpoints(x_d, dx_d)
+        ddq, f_b = self.plant(q, dq, q_d, dq_d, f_ext)
+        ddx_d = self.admittance(x_d, dx_d, q_d, dq_d, f_b)
+        return np.concatenate([dq, ddq, dx_d, ddx_d])
+
+    def linearize(self, z: np.ndarray, f_ext: np.ndarray, step: float = 1e-6):
+        """(A, B) of the rhs at (z, f_ext) by central differences; A (N, N), B (N, m)."""
+        def column(direction_z, direction_f):
+            up = self.rhs(0.0, z + step * direction_z, f_ext + step * direction_f)
+            down = self.rhs(0.0, z - step * direction_z, f_ext - step * direction_f)
+            return (up - down) / (2 * step)
+
+        zeros_z, zeros_f = np.zeros(z.size), np.zeros(self.m)
+        a = np.column_stack([column(e, zeros_f) for e in np.eye(z.size)])
+        b = np.column_stack([column(zeros_z, e) for e in np.eye(self.m)])
+        return a, b
+
+    def base_gravity_jacobian(self, q: np.ndarray, step: float = 1e-5) -> np.ndarray:
+        """d g_b / dq at q by central differences, shape (m, n)."""
+        zero = np.zeros(self.n)
+        cols = [(self.model.dynamics(q + step * e, zero).base_gravity
+                 - self.model.dynamics(q - step * e, zero).base_gravity) / (2 * step)
+                for e in np.eye(self.n)]
+        return np.column_stack(cols)
+
+    def wrench_maps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """d tau_ext,b / dF (m, m) and d tau_ext,m / dF (n, m) of (2) at the tip or contact."""
+        pairs = [self.model.external_torques(q, e, self.contact) for e in np.eye(self.m)]
+        return (np.column_stack([b for b, _ in pairs]), np.column_stack([t for _, t in pairs]))
+
+    def admittance_stiffness_at_rest(self, jacobian: np.ndarray) -> np.ndarray:
+        """d(stiffness term)/dx_d at x_d = x_0: K_d for (24); K_d J (P - J^T K_d J)^-1 P J^-1
+        for (28), which both solvers of (27) share to first order."""
+        k = self.impedance.stiffness
+        if self.variant == "basic":
+            return k
+        inner = np.linalg.solve(self.p - jacobian.T @ k @ jacobian, self.p)
+        return k @ jacobian @ inner @ np.linalg.inv(jacobian)
+
+    def linearize_at_rest(self) -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) at the unloaded equilibrium, derived in closed form.
+
+        At rest every velocity-quadratic term (C q', C_1 q', mu_1) and every term multiplying
+        F_b + g_b = 0 has zero derivative, and the PD's gravity compensation cancels g:
+          M dq'' = P (J^-1 dx_d - dq) + D (J^-1 dx_d' - dq') + T_m dF
+          dF_b = T_b dF - M_c dq'' - G_b dq
+          (Lambda_d - J_b^-T Lambda_c) dx_d'' = J_b^-T (dF_b + G_b J^-1 dx_d) - D_d dx_d' - K_s dx_d
+        the Cartesian analogue of (14)-(15), with G_b = dg_b/dq and K_s the stiffness term's slope.
+        """
+        n, m, q0 = self.n, self.m, self.q0
+        kin, dyn = self.model.terms(q0, np.zeros(n))
+        j_inv = np.linalg.inv(kin.jacobian)
+        jb_inv_t = np.linalg.inv(kin.base_jacobian.T)
+        mass_inv = np.linalg.inv(dyn.mass)
+        damping = self.joint_damping(dyn.mass)
+        g_b = self.base_gravity_jacobian(q0)
+        t_b, t_m = self.wrench_maps(q0)
+        # rows of dq'' in terms of (dq, dq', dx_d, dx_d') and dF
+        ddq = mass_inv @ np.hstack([-self.p, -damping, self.p @ j_inv, damping @ j_inv])
+        ddq_f = mass_inv @ t_m
+        gravity_rows = np.hstack([-g_b, np.zeros((m, n)), g_b @ j_inv, np.zeros((m, m))])
+        f_b = -dyn.coupling @ ddq + gravity_rows
+        inertia = self.impedance.inertia - jb_inv_t @ dyn.coupling @ j_inv
+        own = np.hstack([np.zeros((m, 2 * n)), -self.admittance_stiffness_at_rest(kin.jacobian),
+                         -self.impedance.damping])
+        ddx_d = np.linalg.solve(inertia, jb_inv_t @ f_b + own)
+        ddx_d_f = np.linalg.solve(inertia, jb_inv_t @ (t_b - dyn.coupling @ ddq_f))
+        size = 2 * n + 2 * m
+        a = np.zeros((size, size))
+        a[:n, n:2 * n] = np.eye(n)
+        a[n:2 * n] = ddq
+        a[2 * n:2 * n + m, 2 * n + m:] = np.eye(m)
+        a[2 * n + m:] = ddx_d
+        b = np.vstack([np.zeros((n, m)), ddq_f, np.zeros((m, m)), ddx_d_f])
+        return a, b
+
+    def pose(self, z: np.ndarray) -> np.ndarray:
+        """End-effector pose f(q) of a state, shape (m,)."""
+        return self.model.kinematics(self.split(z)[0]).x
