@@ -20,7 +20,7 @@ def _eigenvalue_lines(eigenvalues: np.ndarray) -> list[str]:
 def _number(value) -> str:
     if value is None:
         return "undefined"
-    if isinstance(value, list):
+    if isinstance(value, (list, tuple)):
         return "[" + ", ".join(_number(v) for v in value) + "]"
     return f"{value:.6g}"
 
@@ -33,8 +33,9 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines = [f"case: {result.name or '(unnamed)'} ({result.kind}, variant {result.variant})",
              f"verdict: {verdict}", "eigenvalues [1/s]:"]
     lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
-    eq = ", ".join(f"{k} - x0 = {_number(v)}" for k, v in result.equilibrium.items())
-    lines.append(f"equilibrium under F_ext = {_number(force)}: {eq}")
+    eq = ", ".join(f"{k} = {_number(v)}" if k == "q" else f"{k} - x0 = {_number(v)}"
+                   for k, v in result.equilibrium.items())
+    lines.append(f"equilibrium under F_ext = {_number(np.asarray(force).tolist())}: {eq}")
     lines.append(f"effective stiffness: {_number(result.effective_stiffness)} "
                  f"(desired K_d = {_number(result.desired_stiffness)})")
     lines.append("checks:")

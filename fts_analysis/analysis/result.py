@@ -56,6 +56,7 @@ class AnalysisResult:
     desired_stiffness: float | list
     checks: tuple[Check, ...]
     frequency_response: FrequencyResponse | None
+    extra: dict | None = None  # kind-specific plain data, merged into the JSON
 
     @property
     def passed(self) -> bool:
@@ -76,4 +77,5 @@ class AnalysisResult:
             "desired_stiffness": self.desired_stiffness,
             "checks": [c.to_json_dict() for c in self.checks],
             "frequency_response": fr.to_json_dict() if fr is not None else None,
+            **(self.extra or {}),
         }

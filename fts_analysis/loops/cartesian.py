@@ -251,6 +251,32 @@ class CartesianLoop:
         b = np.vstack([np.zeros((n, m)), ddq_f, np.zeros((m, m)), ddx_d_f])
         return a, b
 
+    def equilibrium(self, f_ext: np.ndarray, step_tolerance: float = 1e-12,
+                    max_iterations: int = 30) -> np.ndarray:
+        """The static equilibrium state under a constant wrench, by Newton's method.
+
+        Unknowns (q, x_d) with all velocities zero; the equations are q'' = 0 and x_d'' = 0 of
+        the full nonlinear loop, i.e. P (q_d - q) + tau_ext,m = 0 and the static admittance.
+        Stops when a Newton step is below ``step_tolerance`` [rad, m] (the accelerations then
+        sit at their round-off floor, about 1e-11). Returns the state z (2 n + 2 m,).
+        Raises ConfigurationError when it does not converge.
+        """
+        n, m = self.n, self.m
+        z = self.rest_state()
+        positions = np.r_[0:n, 2 * n:2 * n + m]
+        accelerations = np.r_[n:2 * n, 2 * n + m:2 * n + 2 * m]
+        for _ in range(max_iterations):
+            residual = self.rhs(0.0, z, f_ext)[accelerations]
+            a, _ = self.linearize(z, f_ext)
+            step = np.linalg.solve(a[np.ix_(accelerations, positions)], residual)
+            z = z.copy()
+            z[positions] -= step
+            if np.max(np.abs(step)) < step_tolerance:
+                return z
+        raise ConfigurationError(
+            f"no equilibrium found under the load {np.asarray(f_ext).tolist()} within "
+            f"{max_iterations} Newton steps")
+
     def pose(self, z: np.ndarray) -> np.ndarray:
         """End-effector pose f(q) of a state, shape (m,)."""
         return self.model.kinematics(self.split(z)[0]).x

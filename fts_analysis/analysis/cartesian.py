@@ -1,0 +1,193 @@
+"""Analysis of the Cartesian loop (24)/(28) on the planar arm: the paper gives none; we linearize.
+
+Linearization at the unloaded equilibrium (closed form, see CartesianLoop.linearize_at_rest),
+equilibrium of the full nonlinear loop under the case's load, the achieved stiffness from the
+equilibrium's sensitivity to the load, checks, and per-axis frequency responses.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.linear import (
+    frequency_grid,
+    frequency_response,
+    is_hurwitz,
+    positive_real_test,
+)
+from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
+from fts_analysis.case import PLANAR_TASK, PlanarCase
+from fts_analysis.loops.cartesian import CartesianLoop, Impedance
+from fts_analysis.models.planar_arm import PlanarArm, require_regular
+
+CONDITION_LIMIT = 1e4  # cond(J), cond(J_b) above this at q0 fail the conditioning check
+
+
+def planar_loop(case: PlanarCase) -> CartesianLoop:
+    """The closed loop of a planar case; raises ConfigurationError at a singular q0."""
+    r = case.robot
+    arm = PlanarArm(r.link_lengths, r.link_masses, r.gravity, r.link_inertias)
+    require_regular(arm, r.q0)
+    imp = case.impedance
+    return CartesianLoop(
+        model=arm,
+        impedance=Impedance(imp.inertia, imp.damping, imp.stiffness),
+        p=case.controller.p,
+        d=case.controller.d,
+        damping_ratio=case.controller.damping_ratio or 0.0,
+        q0=r.q0,
+        variant=case.variant,
+        solver=case.solver,
+        contact=case.load.contact,
+        elbow=r.elbow,
+    )
+
+
+def output_rows(loop: CartesianLoop) -> tuple[np.ndarray, np.ndarray]:
+    """C_x (m, N) and C_v (m, N): dx = J dq and dx' = J dq' at q0."""
+    n, m = loop.n, loop.m
+    jac = loop.model.kinematics(loop.q0).jacobian
+    c_x, c_v = np.zeros((m, 2 * n + 2 * m)), np.zeros((m, 2 * n + 2 * m))
+    c_x[:, :n] = jac
+    c_v[:, n:2 * n] = jac
+    return c_x, c_v
+
+
+def analyze_cartesian(case: PlanarCase) -> AnalysisResult:
+    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a planar case."""
+    loop = planar_loop(case)
+    k_d = case.impedance.stiffness
+    checks = [positive_gains(loop), inertia_condition(loop)]
+    if case.variant == "compensated":
+        checks.append(stiffness_bound(loop))
+    checks.append(jacobian_condition(loop))
+    if case.variant == "compensated" and not checks[2].passed:
+        checks.append(Check("stable", False, "(28) needs J^T K_d J < P: the loop is not built"))
+        return AnalysisResult("planar", case.name, case.variant, False, np.zeros(0, complex),
+                              {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
+                              tuple(checks), None)
+    a, b = loop.linearize_at_rest()
+    eigenvalues = np.linalg.eigvals(a)
+    stable = is_hurwitz(eigenvalues)
+    c_x, c_v = output_rows(loop)
+    checks.append(stability_check(eigenvalues, stable))
+    checks.append(lyapunov_equation(a, stable))
+    checks.append(passivity_check(a, b, c_v, eigenvalues))
+    z_eq = loop.equilibrium(case.load.force)
+    q_eq, _, xd_eq, _ = loop.split(z_eq)
+    effective = effective_stiffness(loop, z_eq, case.load.force)
+    return AnalysisResult(
+        kind="planar",
+        name=case.name,
+        variant=case.variant,
+        stable=stable,
+        eigenvalues=eigenvalues,
+        equilibrium={"q": q_eq.tolist(), "x": (loop.pose(z_eq) - loop.x0).tolist(),
+                     "x_d": (xd_eq - loop.x0).tolist()},
+        effective_stiffness=effective.tolist(),
+        desired_stiffness=k_d.tolist(),
+        checks=tuple(checks),
+        frequency_response=axis_responses(a, b, c_x, eigenvalues, case),
+        extra={"x0": loop.x0.tolist(), "series_stiffness": series_stiffness(loop).tolist()},
+    )
+
+
+def effective_stiffness(loop: CartesianLoop, z_eq: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
+    """(dx/dF)^-1 at the equilibrium: implicit-function derivative of the static equations."""
+    a, b = loop.linearize(z_eq, f_ext)
+    n = loop.n
+    jac = loop.model.kinematics(loop.split(z_eq)[0]).jacobian
+    compliance = jac @ -np.linalg.solve(a, b)[:n]
+    return np.linalg.inv(compliance)
+
+
+def series_stiffness(loop: CartesianLoop) -> np.ndarray:
+    """(K_d^-1 + J P^-1 J^T)^-1 at q0: admittance in series with the PD, to first order."""
+    jac = loop.model.kinematics(loop.q0).jacobian
+    compliance = np.linalg.inv(loop.impedance.stiffness) + jac @ np.linalg.solve(loop.p, jac.T)
+    return np.linalg.inv(compliance)
+
+
+def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase) -> FrequencyResponse:
+    """x_i/F_i per Cartesian axis next to the desired (Lambda_d s^2 + D_d s + K_d)^-1 diagonal."""
+    omega = frequency_grid(eigenvalues)
+    g = frequency_response(a, b, c_x, np.zeros((c_x.shape[0], b.shape[1])), omega)
+    imp = case.impedance
+    s = 1j * omega[:, None, None]
+    desired = np.linalg.inv(imp.inertia * s**2 + imp.damping * s + imp.stiffness)
+    return FrequencyResponse(omega, np.diagonal(g, axis1=1, axis2=2),
+                             np.diagonal(desired, axis1=1, axis2=2), PLANAR_TASK)
+
+
+def _min_eig(matrix: np.ndarray) -> float:
+    return float(np.linalg.eigvalsh((matrix + matrix.T) / 2)[0])
+
+
+def positive_gains(loop: CartesianLoop) -> Check:
+    mass = loop.model.dynamics(loop.q0, np.zeros(loop.n)).mass
+    p_min, d_min = _min_eig(loop.p), _min_eig(loop.joint_damping(mass))
+    return Check("positive_gains", p_min > 0 and d_min > 0,
+                 f"smallest eigenvalue of P {p_min:.6g}, of D(q0) {d_min:.6g}",
+                 {"p_min_eig": p_min, "d_min_eig": d_min})
+
+
+def inertia_condition(loop: CartesianLoop) -> Check:
+    """Symmetric part of Lambda_d - J_b^-T Lambda_c positive definite at x_0 (analogue of M_d > M)."""
+    kin, dyn = loop.model.terms(loop.q0, np.zeros(loop.n))
+    coupling = dyn.coupling @ np.linalg.inv(kin.jacobian)
+    effective = loop.impedance.inertia - np.linalg.solve(kin.base_jacobian.T, coupling)
+    smallest = _min_eig(effective)
+    word = "positive definite" if smallest > 0 else "not positive definite"
+    return Check("inertia_condition", smallest > 0,
+                 f"sym(Lambda_d - J_b^-T Lambda_c) at x_0 is {word}: smallest eigenvalue "
+                 f"{smallest:.6g}", {"min_eig": smallest, "matrix": effective.tolist()})
+
+
+def stiffness_bound(loop: CartesianLoop) -> Check:
+    """J^T K_d J < P at q0, needed to solve (27)."""
+    jac = loop.model.kinematics(loop.q0).jacobian
+    smallest = _min_eig(loop.p - jac.T @ loop.impedance.stiffness @ jac)
+    return Check("stiffness_bound", smallest > 0,
+                 f"P - J^T K_d J at q0: smallest eigenvalue {smallest:.6g} "
+                 f"({'positive definite' if smallest > 0 else 'not positive definite'})",
+                 {"min_eig": smallest})
+
+
+def jacobian_condition(loop: CartesianLoop) -> Check:
+    kin = loop.model.kinematics(loop.q0)
+    cond_j, cond_b = float(np.linalg.cond(kin.jacobian)), float(np.linalg.cond(kin.base_jacobian))
+    ok = max(cond_j, cond_b) < CONDITION_LIMIT
+    return Check("jacobian_condition", ok,
+                 f"cond(J) = {cond_j:.4g}, cond(J_b) = {cond_b:.4g} at q0 (limit "
+                 f"{CONDITION_LIMIT:g})", {"cond_j": cond_j, "cond_jb": cond_b})
+
+
+def stability_check(eigenvalues: np.ndarray, stable: bool) -> Check:
+    worst = float(eigenvalues.real.max())
+    word = "asymptotically stable" if stable else "not asymptotically stable"
+    return Check("stable", stable, f"linearization {word}: largest real part {worst:.6g} 1/s",
+                 {"max_real_eig": worst})
+
+
+def lyapunov_equation(a: np.ndarray, stable: bool) -> Check:
+    """A^T X + X A = -I has a positive definite solution X."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    x = solve_continuous_lyapunov(a.T, -np.eye(a.shape[0]))
+    smallest = _min_eig(x)
+    ok = smallest > 0 and stable
+    return Check("lyapunov_equation", ok,
+                 f"A^T X + X A = -I: smallest eigenvalue of X {smallest:.6g}",
+                 {"min_eig": smallest})
+
+
+def passivity_check(a, b, c_v, eigenvalues) -> Check:
+    test = positive_real_test(a, b, c_v, np.zeros((c_v.shape[0], b.shape[1])), eigenvalues)
+    if not test.stable:
+        detail = "not passive: the linearization is not asymptotically stable"
+    else:
+        detail = (f"min eig of Re G(jw), F_ext -> x': {test.min_hermitian_eig:.3g} at "
+                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g})")
+    return Check("passive", test.passive, detail,
+                 {"min_hermitian_eig": test.min_hermitian_eig, "at_omega": test.at_omega})
