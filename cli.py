@@ -112,17 +112,86 @@ def bode(
     set_: SetOpt = None,
 ) -> None:
     """Draw the Bode plot of the achieved admittance next to the desired one."""
-    suffix = output.suffix.lower()
-    if suffix not in (".svg", ".png"):
-        fail(f"--output '{output}': expected a file ending in .svg or .png")
+    figure_format = _figure_path("--output", output)
     loaded, result = _analysis(case, set_)
     if result.frequency_response is None:
         fail("the loop is not defined, so it has no frequency response", code=1)
     from fts_analysis.plotting.bode import bode_figure
 
     figure = bode_figure(result.frequency_response, title=loaded.name)
-    write_atomic(output, lambda tmp: figure.savefig(tmp, format=suffix[1:]))
+    write_atomic(output, lambda tmp: figure.savefig(tmp, format=figure_format))
     typer.echo(f"wrote {output}")
+
+
+CSV_COLUMNS = {
+    "planar": ["t", "q1", "q2", "q3", "x", "y", "phi", "x_d", "y_d", "phi_d", "fb_x", "fb_y",
+               "fb_mz"],
+    "one-dof": ["t", "x", "x_d", "fb"],
+}
+
+
+def _simulation_table(kind: str, result):
+    """Rows of the CSV: absolute values in SI units, columns as CSV_COLUMNS[kind]."""
+    import numpy as np
+
+    if kind == "planar":
+        joints = result.states[:, :3]
+        return np.column_stack([result.t, joints, result.pose, result.setpoint,
+                                result.base_wrench])
+    return np.column_stack([result.t, result.pose, result.setpoint, result.base_wrench])
+
+
+def _write_csv(path: Path, kind: str, result) -> None:
+    import numpy as np
+
+    table = _simulation_table(kind, result)
+    write_atomic(path, lambda tmp: np.savetxt(tmp, table, delimiter=",", fmt="%.17g",
+                                              header=",".join(CSV_COLUMNS[kind]), comments=""))
+
+
+def _figure_path(option: str, path: Path) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in (".svg", ".png"):
+        fail(f"{option} '{path}': expected a file ending in .svg or .png")
+    return suffix[1:]
+
+
+@app.command()
+@guarded
+def simulate(
+    case: CaseArg,
+    set_: SetOpt = None,
+    csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the samples as CSV.")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Figure: .svg or .png.")] = None,
+    json_: JsonOpt = False,
+    rtol: Annotated[Optional[float], typer.Option(help="Relative tolerance.")] = None,
+    atol: Annotated[Optional[float], typer.Option(help="Absolute tolerance.")] = None,
+) -> None:
+    """Simulate the nonlinear closed loop under the case's load step; exit 1 if it diverges."""
+    from fts_analysis.api import simulate as run_simulation
+
+    plot_format = _figure_path("--plot", plot) if plot else None
+    for name, value in (("--rtol", rtol), ("--atol", atol)):
+        if value is not None and not 0 < value < 1:
+            fail(f"{name} = {value:g}: expected a number between 0 and 1")
+    loaded = _load(case, set_)
+    result = run_simulation(loaded, rtol=rtol, atol=atol)
+    if csv:
+        _write_csv(csv, loaded.kind, result)
+    if plot:
+        from fts_analysis.plotting.response import response_figure
+
+        figure = response_figure(result, title=loaded.name)
+        write_atomic(plot, lambda tmp: figure.savefig(tmp, format=plot_format))
+    if json_:
+        typer.echo(json.dumps(result.to_json_dict()))
+    else:
+        from fts_analysis.text import simulation_text
+
+        typer.echo(simulation_text(result))
+    if not result.success:
+        typer.echo(f"error: {result.message}", err=True)
+        raise typer.Exit(code=1)
 
 
 @app.command()

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from fts_analysis.analysis.result import AnalysisResult
-from fts_analysis.case import Case
+from fts_analysis.case import PLANAR_TASK, Case
+from fts_analysis.loops.cartesian import CartesianLoop
 
 
 def analyze(case: Case) -> AnalysisResult:
@@ -15,3 +16,40 @@ def analyze(case: Case) -> AnalysisResult:
     from fts_analysis.analysis.one_dof import analyze_one_dof
 
     return analyze_one_dof(case)
+
+
+def closed_loop(case: Case) -> CartesianLoop:
+    """The closed loop of a case (the 1-DOF case runs the same loop with n = m = 1)."""
+    if case.kind == "planar":
+        from fts_analysis.analysis.cartesian import planar_loop
+
+        return planar_loop(case)
+    from fts_analysis.loops.one_dof import one_dof_loop
+
+    return one_dof_loop(case)
+
+
+def task_axes(case: Case) -> tuple[str, ...]:
+    """Names of the task coordinates of a case."""
+    return PLANAR_TASK if case.kind == "planar" else ("x",)
+
+
+def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
+    """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult."""
+    import numpy as np
+
+    from fts_analysis import simulation as sim
+
+    loop = closed_loop(case)
+    if case.kind == "one-dof":
+        from fts_analysis.loops.one_dof import is_defined
+        from fts_analysis.errors import CaseError
+
+        if not is_defined(case):
+            raise CaseError("the 1-DOF loop is not defined (M_d = M, or K_d = P for (18)); "
+                            "nothing to simulate")
+    force = np.atleast_1d(np.asarray(case.load.force, dtype=float))
+    load = sim.LoadStep(force, case.load.step_time, case.load.duration)
+    return sim.simulate(loop, load, task_axes(case),
+                        rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
+                        atol=sim.DEFAULT_ATOL if atol is None else atol)

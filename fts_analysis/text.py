@@ -41,3 +41,13 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines.append("checks:")
     lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
     return "\n".join(lines)
+
+
+def simulation_text(result) -> str:
+    """A readable summary of a simulation: status, final and peak offsets, cost."""
+    lines = [f"simulation: {result.message} ({result.t[-1]:.6g} s simulated, {result.n_rhs} rhs "
+             f"evaluations, {result.compute_seconds * 1e3:.3g} ms)"]
+    for i, axis in enumerate(result.axes):
+        lines.append(f"  {axis}: final offset {result.final_offset[i]:.6g}, peak "
+                     f"{result.max_offset[i]:.6g}, desired final {result.desired_final_offset[i]:.6g}")
+    return "\n".join(lines)

@@ -1,0 +1,198 @@
+"""Nonlinear time-domain simulation of a closed loop under a step of the case's load.
+
+The full loop runs (plant, joint PD, measured base wrench, admittance), integrated by LSODA
+with the closed-form linearization at rest as its (constant) Jacobian: the loop is stiff (its
+inner PD poles are two decades faster than the admittance), and near rest that matrix is an
+excellent Newton matrix. A failed or diverging run is data on the result, not an exception.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from fts_analysis.errors import FtsError
+from fts_analysis.loops.cartesian import CartesianLoop
+
+DEFAULT_RTOL = 1e-7  # with DEFAULT_ATOL, positions are accurate to about 3e-9 on paper-L
+DEFAULT_ATOL = 1e-10
+DIVERGENCE_NORM = 1e3  # |z - z_rest| beyond this [rad, m, rad/s, m/s] counts as diverged
+MAX_RHS = 2_000_000  # hard cap on right-hand-side evaluations: every run ends in bounded time
+
+
+@dataclass(frozen=True)
+class LoadStep:
+    """A constant wrench ``force`` (m,) switched on at ``step_time`` and held to ``duration``."""
+
+    force: np.ndarray
+    step_time: float
+    duration: float
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Sampled response of a run; every array has one row per sample time.
+
+    t (N,) [s]; states (N, 2n+2m); pose, setpoint, base_wrench, desired_pose (N, m), absolute;
+    x0 (m,); axes names the m task coordinates. ``diverged_at`` is the time divergence was
+    detected (None otherwise); ``n_rhs`` counts right-hand-side evaluations and
+    ``compute_seconds`` the integration alone.
+    """
+
+    t: np.ndarray
+    states: np.ndarray
+    pose: np.ndarray
+    setpoint: np.ndarray
+    base_wrench: np.ndarray
+    desired_pose: np.ndarray
+    x0: np.ndarray
+    axes: tuple[str, ...]
+    success: bool
+    message: str
+    diverged_at: float | None
+    n_rhs: int
+    compute_seconds: float
+
+    @property
+    def final_offset(self) -> np.ndarray:
+        return self.pose[-1] - self.x0
+
+    @property
+    def max_offset(self) -> np.ndarray:
+        """Largest |x - x_0| per axis over the run."""
+        return np.abs(self.pose - self.x0).max(axis=0)
+
+    @property
+    def desired_final_offset(self) -> np.ndarray:
+        return self.desired_pose[-1] - self.x0
+
+    def to_json_dict(self) -> dict:
+        return {
+            "axes": list(self.axes),
+            "final_offset": self.final_offset.tolist(),
+            "max_offset": self.max_offset.tolist(),
+            "desired_final_offset": self.desired_final_offset.tolist(),
+            "success": bool(self.success),
+            "message": self.message,
+            "diverged_at": self.diverged_at,
+            "n_rhs": int(self.n_rhs),
+            "compute_seconds": float(self.compute_seconds),
+            "samples": int(self.t.size),
+        }
+
+
+class _CountedRhs:
+    """The loop's rhs with an evaluation counter and guards.
+
+    Where the loop cannot be evaluated (the set-point left the workspace, the evaluation cap
+    was reached) it records why and returns NaN, which stops the integrator with its samples
+    so far intact.
+    """
+
+    def __init__(self, loop: CartesianLoop):
+        self.loop, self.count, self.failure = loop, 0, None
+
+    def __call__(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
+        self.count += 1
+        if self.count > MAX_RHS:
+            return self._fail(t, z, f"no result within {MAX_RHS} right-hand-side evaluations")
+        if not np.all(np.isfinite(z)):
+            return self._fail(t, z, "the state is no longer finite")
+        try:
+            return self.loop.rhs(t, z, f_ext)
+        except FtsError as err:
+            return self._fail(t, z, str(err))
+
+    def _fail(self, t: float, z: np.ndarray, why: str) -> np.ndarray:
+        if self.failure is None:
+            self.failure = (float(t), why)
+        return np.full_like(z, np.nan)
+
+
+def desired_response(impedance, force: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """Offsets x - x_0 (N, m) of the desired impedance (19) under a step of ``force`` at t = 0."""
+    from scipy.linalg import expm
+
+    m = force.size
+    inertia_inv = np.linalg.inv(impedance.inertia)
+    a = np.block([[np.zeros((m, m)), np.eye(m)],
+                  [-inertia_inv @ impedance.stiffness, -inertia_inv @ impedance.damping]])
+    static = np.linalg.solve(impedance.stiffness, force)
+    start = np.concatenate([-static, np.zeros(m)])  # deviation from the loaded equilibrium
+    return np.array([static + (expm(a * t) @ start)[:m] for t in np.maximum(times, 0.0)])
+
+
+def _sample_outputs(loop: CartesianLoop, states: np.ndarray, forces: np.ndarray):
+    poses, setpoints, wrenches = [], [], []
+    for z, f in zip(states, forces):
+        q, dq, x_d, dx_d = loop.split(z)
+        q_d, dq_d = loop.setpoints(x_d, dx_d)
+        poses.append(loop.model.kinematics(q).x)
+        setpoints.append(x_d)
+        wrenches.append(loop.plant(q, dq, q_d, dq_d, f)[1])
+    return np.array(poses), np.array(setpoints), np.array(wrenches)
+
+
+def _windows(times: np.ndarray, step_time: float):
+    """Integration windows (t0, t1, loaded), split at the load step."""
+    step = min(step_time, times[-1])
+    return [(0.0, step, False), (step, times[-1], True)]
+
+
+def _leaves_bounds(rest: np.ndarray):
+    def event(t, z, f_ext):
+        return DIVERGENCE_NORM - np.max(np.abs(z - rest))
+
+    event.terminal = True
+    return event
+
+
+def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
+             rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
+             sample_time: float = 1e-3) -> SimulationResult:
+    """Run the nonlinear loop from rest under ``load``; sample every ``sample_time`` seconds."""
+    from scipy.integrate import solve_ivp
+
+    rest = loop.rest_state()
+    jac, _ = loop.linearize_at_rest()
+    rhs = _CountedRhs(loop)
+    count = int(round(load.duration / sample_time))
+    times = np.linspace(0.0, count * sample_time, count + 1)
+    force = np.asarray(load.force, dtype=float)
+    event = _leaves_bounds(rest)
+    stamps, states, diverged_at, message = [0.0], [rest], None, "finished"
+    z, started = rest, time.perf_counter()
+    for t0, t1, loaded in _windows(times, load.step_time):
+        if t1 <= t0:
+            continue
+        f = force if loaded else np.zeros_like(force)
+        inside = times[(times > t0) & (times <= t1)]
+        sol = solve_ivp(rhs, (t0, t1), z, method="LSODA", t_eval=inside, args=(f,),
+                        rtol=rtol, atol=atol, jac=lambda t, y, f: jac, events=event)
+        good = np.all(np.isfinite(sol.y), axis=0)
+        stamps.extend(sol.t[good])
+        states.extend(sol.y.T[good])
+        if sol.status != 0:
+            if sol.status == 1:
+                diverged_at, why = float(sol.t_events[0][0]), "the state left every bound"
+            elif rhs.failure is not None:
+                diverged_at, why = rhs.failure
+            else:
+                diverged_at, why = float(stamps[-1]), sol.message
+            message = f"diverged at t = {diverged_at:.6g} s: {why}"
+            break
+        z = sol.y[:, -1]
+    elapsed = time.perf_counter() - started
+    t_out, z_out = np.array(stamps), np.array(states)
+    forces = np.array([force if t >= load.step_time else np.zeros_like(force) for t in t_out])
+    if diverged_at is None:
+        pose, setpoint, wrench = _sample_outputs(loop, z_out, forces)
+    else:  # a diverged run reports what its states say; no model calls far outside bounds
+        pose = np.array([loop.model.kinematics(loop.split(s)[0]).x for s in z_out])
+        setpoint, wrench = z_out[:, 2 * loop.n:2 * loop.n + loop.m], np.full_like(pose, np.nan)
+    desired = loop.x0 + desired_response(loop.impedance, force, t_out - load.step_time)
+    desired[t_out < load.step_time] = loop.x0
+    return SimulationResult(t_out, z_out, pose, setpoint, wrench, desired, loop.x0, axes,
+                            diverged_at is None, message, diverged_at, rhs.count, elapsed)
