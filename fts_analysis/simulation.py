@@ -121,7 +121,8 @@ def desired_response(impedance, force: np.ndarray, times: np.ndarray) -> np.ndar
                   [-inertia_inv @ impedance.stiffness, -inertia_inv @ impedance.damping]])
     static = np.linalg.solve(impedance.stiffness, force)
     start = np.concatenate([-static, np.zeros(m)])  # deviation from the loaded equilibrium
-    return np.array([static + (expm(a * t) @ start)[:m] for t in np.maximum(times, 0.0)])
+    flows = expm(a[None] * np.maximum(times, 0.0)[:, None, None])  # batched, (N, 2m, 2m)
+    return static + (flows @ start)[:, :m]
 
 
 def _sample_outputs(loop: CartesianLoop, states: np.ndarray, forces: np.ndarray):

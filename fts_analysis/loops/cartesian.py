@@ -10,11 +10,12 @@ C_1 = 0, g_b = 0) the loop is (14)-(15), and (28) is (18).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from fts_analysis.errors import ConfigurationError
+from fts_analysis.loops import small
 from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
 
 EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
@@ -24,13 +25,11 @@ EXACT_MAX_ITERATIONS = 50
 def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
     """D of the double diagonalization design: M = Q^T Q, P = Q^T K0 Q, D = Q^T 2 zeta K0^1/2 Q.
 
-    With M = L L^T and L^-1 P L^-T = W diag(k) W^T: D = L W diag(2 zeta sqrt(k)) W^T L^T.
+    With M = L L^T and S = L^-1 P L^-T = W K0 W^T (Q = W^T L^T): D = 2 zeta L S^1/2 L^T.
     """
-    chol = np.linalg.cholesky(mass)
-    inv = np.linalg.inv(chol)
-    k, w = np.linalg.eigh(inv @ p @ inv.T)
-    lw = chol @ w
-    return (lw * (2.0 * ratio * np.sqrt(k))) @ lw.T
+    chol = small.cholesky(mass)
+    chol_inv = small.inv(chol)
+    return 2.0 * ratio * chol @ small.sqrtm_spd(chol_inv @ p @ chol_inv.T) @ chol.T
 
 
 @dataclass(frozen=True)
@@ -74,6 +73,11 @@ class CartesianLoop:
     solver: str = "first-order"
     contact: Contact | None = None
     elbow: str = "up"
+    x0: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        # virtual equilibrium x_0 = f(q0), shape (m,); read on every right-hand side
+        object.__setattr__(self, "x0", self.model.kinematics(self.q0).x)
 
     @property
     def n(self) -> int:
@@ -82,11 +86,6 @@ class CartesianLoop:
     @property
     def m(self) -> int:
         return self.model.task_dim
-
-    @property
-    def x0(self) -> np.ndarray:
-        """Virtual equilibrium x_0 = f(q0), shape (m,)."""
-        return self.model.kinematics(self.q0).x
 
     def rest_state(self) -> np.ndarray:
         """The unloaded equilibrium: q = q_d = q0 at rest, x_d = x_0."""
@@ -99,7 +98,7 @@ class CartesianLoop:
     def setpoints(self, x_d: np.ndarray, dx_d: np.ndarray):
         """q_d = f^-1(x_d) and q_d' = J^-1(q_d) x_d', with the kinematics at q_d."""
         q_d = self.model.inverse_kinematics(x_d, elbow=self.elbow)
-        dq_d = np.linalg.solve(self.model.kinematics(q_d).jacobian, dx_d)
+        dq_d = small.solve(self.model.kinematics(q_d).jacobian, dx_d)
         return q_d, dq_d
 
     def joint_damping(self, mass: np.ndarray) -> np.ndarray:
@@ -116,7 +115,7 @@ class CartesianLoop:
         kin, dyn = self.model.terms(q, dq)
         tau = self.p @ (q_d - q) + self.joint_damping(dyn.mass) @ (dq_d - dq) + dyn.gravity
         tau_b, tau_m = self._external(q, kin, f_ext)
-        ddq = np.linalg.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
+        ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
         return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
 
     def _external(self, q, kin, f_ext):
@@ -163,14 +162,14 @@ class CartesianLoop:
     def admittance(self, x_d, dx_d, q_d, dq_d, f_b):
         """x_d'' from (24) or (28), every term at (q_d, q_d') as the paper writes it."""
         kin, dyn = self.model.terms(q_d, dq_d)
-        jb_t = kin.base_jacobian.T
-        coupling = np.linalg.solve(kin.jacobian.T, dyn.coupling.T).T  # Lambda_c = M_c J^-1
+        jb_inv_t = small.inv(kin.base_jacobian).T
+        coupling = dyn.coupling @ small.inv(kin.jacobian)  # Lambda_c = M_c J^-1
         mu1_dx = dyn.base_bias - coupling @ kin.jdot_qdot  # mu_1 x_d' = C_1 q_d' - Lambda_c J' q_d'
         imp = self.impedance
-        inertia = imp.inertia - np.linalg.solve(jb_t, coupling)
-        rhs = (np.linalg.solve(jb_t, f_b + dyn.base_gravity + mu1_dx) - imp.damping @ dx_d
+        inertia = imp.inertia - jb_inv_t @ coupling
+        rhs = (jb_inv_t @ (f_b + dyn.base_gravity + mu1_dx) - imp.damping @ dx_d
                - self.stiffness_term(x_d, q_d, kin.jacobian))
-        return np.linalg.solve(inertia, rhs)
+        return small.solve(inertia, rhs)
 
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         """z' of the closed loop under the wrench ``f_ext`` (m,) at the tip or the contact."""

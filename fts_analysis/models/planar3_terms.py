@@ -128,3 +128,29 @@ def planar3_terms(q1, q2, q3, dq1, dq2, dq3, l1, l2, l3, m1, m2, m3, I1, I2, I3,
         g*(m1 + m2 + m3),
         t72,
     )
+
+
+def planar3_kinematics(q1, q2, q3, l1, l2, l3):
+    """Flat tuple of x (3) and J (9), row-major."""
+    t0 = q1 + q2
+    t1 = q3 + t0
+    t2 = l3*cos(t1)
+    t3 = l2*cos(t0) + t2
+    t4 = l1*cos(q1) + t3
+    t5 = l3*sin(t1)
+    t6 = l2*sin(t0) + t5
+    t7 = l1*sin(q1) + t6
+    return (
+        t4,
+        t7,
+        t1,
+        -t7,
+        -t6,
+        -t5,
+        t4,
+        t3,
+        t2,
+        1,
+        1,
+        1,
+    )

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.models.planar3_terms import planar3_terms
+from fts_analysis.models.planar3_terms import planar3_kinematics, planar3_terms
 from fts_analysis.models.base import (
     Contact,
     Dynamics,
@@ -141,17 +141,19 @@ class PlanarArm:
         v = np.array(planar3_terms(*np.asarray(q, float).tolist(),
                                    *np.asarray(dq, float).tolist(), *self._parameters))
         x, jac, jdq, mass, coupling = v[0:3], v[3:12], v[12:15], v[15:24], v[24:33]
-        tip_x, tip_y = v[0], v[1]
-        base_jac = np.array([[1.0, 0.0, -tip_y], [0.0, 1.0, tip_x], [0.0, 0.0, 1.0]])
-        return (Kinematics(x, jac.reshape(3, 3), base_jac, jdq),
+        return (Kinematics(x, jac.reshape(3, 3), _base_jacobian(v[0], v[1]), jdq),
                 Dynamics(mass.reshape(3, 3), coupling.reshape(3, 3), v[33:36], v[36:39],
                          v[39:42], v[42:45]))
 
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         """Tip pose x = (x, y, phi), J (3, n), J_b (3, 3) and J' q' (3,) (zero without q')."""
-        if self.n_joints == 3:
-            return self.terms(q, np.zeros(3) if dq is None else dq)[0]
-        return self._kinematics_numpy(q, dq)
+        if self.n_joints != 3:
+            return self._kinematics_numpy(q, dq)
+        if dq is not None:
+            return self.terms(q, dq)[0]
+        v = planar3_kinematics(*np.asarray(q, float).tolist(), *self._parameters[:3])
+        return Kinematics(np.array(v[:3]), np.array(v[3:]).reshape(3, 3),
+                          _base_jacobian(v[0], v[1]), np.zeros(3))
 
     def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
         """M, M_c, C q', C_1 q', g, g_b at (q, q'); base rows are (f_x, f_y, m_z)."""
@@ -166,7 +168,7 @@ class PlanarArm:
         jac = np.empty((3, self.n_joints))
         jac[:2] = _perp(tip[None, :] - geo.joints[:-1]).T
         jac[2] = 1.0
-        base_jac = np.array([[1.0, 0.0, -tip[1]], [0.0, 1.0, tip[0]], [0.0, 0.0, 1.0]])
+        base_jac = _base_jacobian(tip[0], tip[1])
         jdq = np.zeros(3)
         if dq is not None:
             jdq[:2] = self._centripetal(geo, np.asarray(dq, dtype=float))[1]
@@ -257,7 +259,7 @@ class PlanarArm:
         if elbow not in ("up", "down"):
             raise ConfigurationError(f"elbow = {elbow!r}: expected \"up\" or \"down\"")
         l1, l2, l3 = self._lengths
-        px, py, phi = (float(v) for v in x)
+        px, py, phi = x.tolist() if isinstance(x, np.ndarray) else (float(v) for v in x)
         wx, wy = px - l3 * math.cos(phi), py - l3 * math.sin(phi)
         cos_q2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2 * l1 * l2)
         if abs(cos_q2) > 1.0:
@@ -268,9 +270,14 @@ class PlanarArm:
         negative = elbow == "up" if q_guess is None else q_guess[1] <= 0
         q2 = -math.acos(cos_q2) if negative else math.acos(cos_q2)
         q1 = math.atan2(wy, wx) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
-        q = np.array([q1, q2, phi - q1 - q2])
-        require_regular(self, q)
-        return q
+        if abs(math.sin(q2)) < SINGULAR_SINE:
+            require_regular(self, np.array([q1, q2, phi - q1 - q2]))
+        return np.array([q1, q2, phi - q1 - q2])
+
+
+def _base_jacobian(tip_x: float, tip_y: float) -> np.ndarray:
+    """J_b of a planar tip at (x, y): base translation moves it 1:1, base rotation by z x r."""
+    return np.array([[1.0, 0.0, -tip_y], [0.0, 1.0, tip_x], [0.0, 0.0, 1.0]])
 
 
 def require_regular(model: PlanarArm, q: np.ndarray) -> None:
