@@ -21,11 +21,14 @@ from fts_analysis.schema import validate_document
 
 @dataclass(frozen=True)
 class Impedance:
-    """Desired impedance (11)/(19): inertia M_d, damping D_d, stiffness K_d."""
+    """Desired impedance (11)/(19): inertia M_d, damping D_d, stiffness K_d.
 
-    inertia: float
-    damping: float
-    stiffness: float
+    Floats for the 1-DOF case, (m, m) arrays for Cartesian ones.
+    """
+
+    inertia: float | np.ndarray
+    damping: float | np.ndarray
+    stiffness: float | np.ndarray
 
 
 @dataclass(frozen=True)
@@ -73,15 +76,6 @@ class PlanarRobot:
 
 
 @dataclass(frozen=True)
-class CartesianImpedance:
-    """Desired impedance (19): Lambda_d, D_d, K_d, each (m, m)."""
-
-    inertia: np.ndarray
-    damping: np.ndarray
-    stiffness: np.ndarray
-
-
-@dataclass(frozen=True)
 class JointController:
     """Joint PD (25): P (n, n), and D (n, n) or a damping ratio for double diagonalization."""
 
@@ -106,7 +100,7 @@ class PlanarCase:
 
     name: str
     robot: PlanarRobot
-    impedance: CartesianImpedance
+    impedance: Impedance
     controller: JointController
     variant: str
     solver: str
@@ -242,7 +236,7 @@ def _planar_case(doc: dict) -> PlanarCase:
         robot=PlanarRobot(tuple(robot["link_lengths"]), tuple(masses.tolist()),
                           tuple(inertias.tolist()),
                           robot["gravity"], q0, elbow),
-        impedance=CartesianImpedance(
+        impedance=Impedance(
             *(_sized(doc, "impedance", k, task, "task (x, y, phi)")
               for k in ("inertia", "damping", "stiffness"))),
         controller=JointController(_sized(doc, "position_controller", "p", n, "joints"), d,

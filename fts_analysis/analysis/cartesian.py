@@ -9,16 +9,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.analysis.checks import Check
-from fts_analysis.analysis.linear import (
-    frequency_grid,
-    frequency_response,
-    is_hurwitz,
-    positive_real_test,
+from fts_analysis.analysis.checks import (
+    Check,
+    lyapunov_equation,
+    min_symmetric_eig,
+    passivity_check,
+    stability_check,
 )
+from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
 from fts_analysis.case import PLANAR_TASK, PlanarCase
-from fts_analysis.loops.cartesian import CartesianLoop, Impedance
+from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.models.planar_arm import PlanarArm, require_regular
 
 CONDITION_LIMIT = 1e4  # cond(J), cond(J_b) above this at q0 fail the conditioning check
@@ -29,10 +30,9 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
     r = case.robot
     arm = PlanarArm(r.link_lengths, r.link_masses, r.gravity, r.link_inertias)
     require_regular(arm, r.q0)
-    imp = case.impedance
     return CartesianLoop(
         model=arm,
-        impedance=Impedance(imp.inertia, imp.damping, imp.stiffness),
+        impedance=case.impedance,
         p=case.controller.p,
         d=case.controller.d,
         damping_ratio=case.controller.damping_ratio or 0.0,
@@ -120,13 +120,9 @@ def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase) -> FrequencyRespons
                              np.diagonal(desired, axis1=1, axis2=2), PLANAR_TASK)
 
 
-def _min_eig(matrix: np.ndarray) -> float:
-    return float(np.linalg.eigvalsh((matrix + matrix.T) / 2)[0])
-
-
 def positive_gains(loop: CartesianLoop) -> Check:
     mass = loop.model.dynamics(loop.q0, np.zeros(loop.n)).mass
-    p_min, d_min = _min_eig(loop.p), _min_eig(loop.joint_damping(mass))
+    p_min, d_min = min_symmetric_eig(loop.p), min_symmetric_eig(loop.joint_damping(mass))
     return Check("positive_gains", p_min > 0 and d_min > 0,
                  f"smallest eigenvalue of P {p_min:.6g}, of D(q0) {d_min:.6g}",
                  {"p_min_eig": p_min, "d_min_eig": d_min})
@@ -137,7 +133,7 @@ def inertia_condition(loop: CartesianLoop) -> Check:
     kin, dyn = loop.model.terms(loop.q0, np.zeros(loop.n))
     coupling = dyn.coupling @ np.linalg.inv(kin.jacobian)
     effective = loop.impedance.inertia - np.linalg.solve(kin.base_jacobian.T, coupling)
-    smallest = _min_eig(effective)
+    smallest = min_symmetric_eig(effective)
     word = "positive definite" if smallest > 0 else "not positive definite"
     return Check("inertia_condition", smallest > 0,
                  f"sym(Lambda_d - J_b^-T Lambda_c) at x_0 is {word}: smallest eigenvalue "
@@ -147,7 +143,7 @@ def inertia_condition(loop: CartesianLoop) -> Check:
 def stiffness_bound(loop: CartesianLoop) -> Check:
     """J^T K_d J < P at q0, needed to solve (27)."""
     jac = loop.model.kinematics(loop.q0).jacobian
-    smallest = _min_eig(loop.p - jac.T @ loop.impedance.stiffness @ jac)
+    smallest = min_symmetric_eig(loop.p - jac.T @ loop.impedance.stiffness @ jac)
     return Check("stiffness_bound", smallest > 0,
                  f"P - J^T K_d J at q0: smallest eigenvalue {smallest:.6g} "
                  f"({'positive definite' if smallest > 0 else 'not positive definite'})",
@@ -161,33 +157,3 @@ def jacobian_condition(loop: CartesianLoop) -> Check:
     return Check("jacobian_condition", ok,
                  f"cond(J) = {cond_j:.4g}, cond(J_b) = {cond_b:.4g} at q0 (limit "
                  f"{CONDITION_LIMIT:g})", {"cond_j": cond_j, "cond_jb": cond_b})
-
-
-def stability_check(eigenvalues: np.ndarray, stable: bool) -> Check:
-    worst = float(eigenvalues.real.max())
-    word = "asymptotically stable" if stable else "not asymptotically stable"
-    return Check("stable", stable, f"linearization {word}: largest real part {worst:.6g} 1/s",
-                 {"max_real_eig": worst})
-
-
-def lyapunov_equation(a: np.ndarray, stable: bool) -> Check:
-    """A^T X + X A = -I has a positive definite solution X."""
-    from scipy.linalg import solve_continuous_lyapunov
-
-    x = solve_continuous_lyapunov(a.T, -np.eye(a.shape[0]))
-    smallest = _min_eig(x)
-    ok = smallest > 0 and stable
-    return Check("lyapunov_equation", ok,
-                 f"A^T X + X A = -I: smallest eigenvalue of X {smallest:.6g}",
-                 {"min_eig": smallest})
-
-
-def passivity_check(a, b, c_v, eigenvalues) -> Check:
-    test = positive_real_test(a, b, c_v, np.zeros((c_v.shape[0], b.shape[1])), eigenvalues)
-    if not test.stable:
-        detail = "not passive: the linearization is not asymptotically stable"
-    else:
-        detail = (f"min eig of Re G(jw), F_ext -> x': {test.min_hermitian_eig:.3g} at "
-                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g})")
-    return Check("passive", test.passive, detail,
-                 {"min_hermitian_eig": test.min_hermitian_eig, "at_omega": test.at_omega})

@@ -4,6 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from fts_analysis.analysis.linear import positive_real_test
+
 
 @dataclass(frozen=True)
 class Check:
@@ -30,3 +34,39 @@ def all_passed(checks: list[Check] | tuple[Check, ...]) -> bool:
 def failed(checks: list[Check] | tuple[Check, ...]) -> list[Check]:
     """The checks that did not pass, in order."""
     return [c for c in checks if not c.passed]
+
+
+def min_symmetric_eig(matrix: np.ndarray) -> float:
+    """Smallest eigenvalue of the symmetric part of ``matrix``."""
+    return float(np.linalg.eigvalsh((matrix + matrix.T) / 2)[0])
+
+
+def stability_check(eigenvalues: np.ndarray, stable: bool) -> Check:
+    """``stable``: every eigenvalue of the (linearized) loop in the open left half-plane."""
+    worst = float(eigenvalues.real.max())
+    word = "asymptotically stable" if stable else "not asymptotically stable"
+    return Check("stable", stable, f"{word}: largest real part {worst:.6g} 1/s",
+                 {"max_real_eig": worst})
+
+
+def lyapunov_equation(a: np.ndarray, stable: bool) -> Check:
+    """``lyapunov_equation``: A^T X + X A = -I has a positive definite solution X."""
+    from scipy.linalg import solve_continuous_lyapunov
+
+    smallest = min_symmetric_eig(solve_continuous_lyapunov(a.T, -np.eye(a.shape[0])))
+    return Check("lyapunov_equation", smallest > 0 and stable,
+                 f"A^T X + X A = -I: smallest eigenvalue of X {smallest:.6g}",
+                 {"min_eig": smallest})
+
+
+def passivity_check(a: np.ndarray, b: np.ndarray, c_v: np.ndarray,
+                    eigenvalues: np.ndarray) -> Check:
+    """``passive``: the map F_ext -> x' = C_v z of (A, B) is positive real (numerical test)."""
+    test = positive_real_test(a, b, c_v, np.zeros((c_v.shape[0], b.shape[1])), eigenvalues)
+    if not test.stable:
+        detail = "not passive: the loop is not asymptotically stable"
+    else:
+        detail = (f"min eig of Re G(jw), F_ext -> x': {test.min_hermitian_eig:.3g} at "
+                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g})")
+    return Check("passive", test.passive, detail,
+                 {"min_hermitian_eig": test.min_hermitian_eig, "at_omega": test.at_omega})

@@ -4,13 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.analysis.checks import Check
-from fts_analysis.analysis.linear import (
-    frequency_grid,
-    frequency_response,
-    is_hurwitz,
-    positive_real_test,
-)
+from fts_analysis.analysis.checks import Check, passivity_check, stability_check
+from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
 from fts_analysis.case import OneDofCase
 from fts_analysis.loops.one_dof import (
@@ -44,7 +39,7 @@ def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
     checks.extend(proof_checks(case))
-    checks.append(passivity_check(sys, eigenvalues))
+    checks.append(passivity_check(sys.A, sys.B, sys.C[1:], eigenvalues))
     offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
     dc_x = float(np.real(sys.dcgain()).ravel()[0])
     return AnalysisResult(
@@ -104,13 +99,6 @@ def stiffness_bound(case: OneDofCase) -> Check:
                  {"K_d": k, "P": p, "margin": p - k})
 
 
-def stability_check(eigenvalues: np.ndarray, stable: bool) -> Check:
-    worst = float(eigenvalues.real.max())
-    word = "asymptotically stable" if stable else "not asymptotically stable"
-    return Check("stable", stable, f"{word}: largest real part {worst:.6g} 1/s",
-                 {"max_real_eig": worst})
-
-
 def proof_checks(case: OneDofCase) -> list[Check]:
     """Symbolic V' identities of Section III, and definiteness of V and S at the case's numbers."""
     from fts_analysis.symbolic.section3 import evaluate_forms, lyapunov_proof, storage_proof
@@ -131,15 +119,3 @@ def proof_checks(case: OneDofCase) -> list[Check]:
                             f"of the position form {mins[1]:.6g}",
                             {"velocity_form_min_eig": mins[0], "position_form_min_eig": mins[1]}))
     return checks
-
-
-def passivity_check(sys, eigenvalues: np.ndarray) -> Check:
-    """Numerical positive-real test of F_ext -> x' on the state-space model."""
-    test = positive_real_test(sys.A, sys.B, sys.C[1:], sys.D[1:], eigenvalues)
-    if not test.stable:
-        detail = "not passive: the loop is not asymptotically stable"
-    else:
-        detail = (f"min Re G(jw) of F_ext -> x' = {test.min_hermitian_eig:.3g} at "
-                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g})")
-    return Check("passive", test.passive, detail,
-                 {"min_hermitian_eig": test.min_hermitian_eig, "at_omega": test.at_omega})

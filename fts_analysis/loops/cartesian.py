@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fts_analysis.case import Impedance
 from fts_analysis.errors import ConfigurationError
 from fts_analysis.loops import small
 from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
@@ -30,15 +31,6 @@ def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float
     chol = small.cholesky(mass)
     chol_inv = small.inv(chol)
     return 2.0 * ratio * chol @ small.sqrtm_spd(chol_inv @ p @ chol_inv.T) @ chol.T
-
-
-@dataclass(frozen=True)
-class Impedance:
-    """Desired impedance (19), matrices (m, m)."""
-
-    inertia: np.ndarray
-    damping: np.ndarray
-    stiffness: np.ndarray
 
 
 @dataclass(frozen=True)

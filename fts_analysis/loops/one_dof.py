@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.case import OneDofCase
-from fts_analysis.loops.cartesian import CartesianLoop, Impedance
+from fts_analysis.case import Impedance, OneDofCase
+from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.models.mass_on_sensor import MassOnSensor
 
 STATE_NAMES = ("x", "x_d", "dx", "dx_d")
