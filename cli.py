@@ -58,6 +58,9 @@ def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
     os.close(fd)
     try:
         write(Path(tmp))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file normal permissions
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -194,6 +197,44 @@ def simulate(
         raise typer.Exit(code=1)
 
 
+REPORT_ONLY_PRESETS = {"paper": "the paper reproduction: Section III and Figs. 6-8 (report only)"}
+
+
+@app.command()
+@guarded
+def report(
+    case: CaseArg,
+    output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write.")],
+    set_: SetOpt = None,
+) -> None:
+    """Write a self-contained HTML stability report (`paper` reproduces the paper)."""
+    from datetime import datetime, timezone
+
+    from fts_analysis import report as reporting
+
+    if output.suffix.lower() not in (".html", ".htm"):
+        fail(f"--output '{output}': expected a file ending in .html")
+    command = ["fts-analyze", "report", case, "-o", str(output)]
+    for override in set_ or []:
+        command += ["--set", override]
+    if case == "paper":
+        if set_:
+            fail("--set: the paper report takes no overrides (it is the paper's own designs)")
+        title, sections = "fts-analyze: reproduction of Ott & Nakamura", reporting.paper_sections()
+    else:
+        loaded = _load(case, set_)
+        title = f"fts-analyze report: {loaded.name or case}"
+        sections = [reporting.case_section(loaded)]
+    import shlex
+
+    html = reporting.render_report(
+        title, sections, shlex.join(command), __version__,
+        datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
+    write_atomic(output, lambda tmp: tmp.write_text(html, encoding="utf-8"))
+    verdict = "PASS" if all(s.passed for s in sections) else "FAIL"
+    typer.echo(f"wrote {output} ({verdict})")
+
+
 @app.command()
 def presets() -> None:
     """List the built-in presets."""
@@ -201,6 +242,8 @@ def presets() -> None:
 
     for name in preset_names():
         typer.echo(f"{name}\t{preset_description(name)}")
+    for name, description in REPORT_ONLY_PRESETS.items():
+        typer.echo(f"{name}\t{description}")
 
 
 @app.command()
@@ -211,8 +254,13 @@ def show(case: CaseArg, set_: SetOpt = None) -> None:
 
     loaded = _load(case, set_)
     typer.echo(tomli_w.dumps(loaded.document), nl=False)
-    if "d" not in loaded.document["position_controller"]:
+    if "d" in loaded.document["position_controller"]:
+        return
+    if loaded.kind == "one-dof":
         typer.echo(f"# derived: position_controller.d = {loaded.controller.d!r} (from damping_ratio)")
+    else:
+        typer.echo("# derived: position_controller.d by double diagonalization against M(q), "
+                   "configuration dependent")
 
 
 @app.command()

@@ -242,7 +242,7 @@ def validate_document(doc: dict) -> dict:
     schema = SCHEMAS[kind]
     top_keys = {k for k, v in doc.items() if not isinstance(v, dict)}
     _check_keys(dict.fromkeys(top_keys), TOP_LEVEL, "case key '{key}'")
-    sections = {k: v for k, v in doc.items() if isinstance(v, dict)}
+    sections = {k: v for k, v in doc.items() if isinstance(v, dict) and k != "sources"}
     _check_keys(sections, schema, f"section [{{key}}] for kind '{kind}'")
     resolved: dict = {"kind": kind, "name": TOP_LEVEL["name"].validate("name", doc.get("name", ""))}
     for section, fields in schema.items():
@@ -258,4 +258,25 @@ def validate_document(doc: dict) -> dict:
             elif field.default is not None:
                 default = field.default
                 resolved[section][key] = list(default) if isinstance(default, tuple) else default
+    if "sources" in doc:
+        resolved["sources"] = _validate_sources(doc["sources"], schema)
     return resolved
+
+
+def _validate_sources(sources, schema: dict) -> dict:
+    """[sources]: where a value comes from ("paper, Table III", "assumption"), per dotted key."""
+    if not isinstance(sources, dict):
+        raise CaseError(f"case section [sources] = {sources!r}: expected a table of strings")
+    known = {f"{section}.{key}" for section, fields in schema.items() for key in fields}
+    for key, text in sources.items():
+        if key not in known:
+            raise CaseError(f"unknown key '{key}' in [sources]; allowed: {', '.join(sorted(known))}")
+        if not isinstance(text, str):
+            raise CaseError(f"case key 'sources.{key}' = {text!r}: expected a string")
+    return dict(sources)
+
+
+def unit_of(kind: str, dotted: str) -> str:
+    """The unit a schema gives a dotted key ('' where it has none)."""
+    section, key = dotted.split(".", 1)
+    return getattr(SCHEMAS[kind].get(section, {}).get(key), "unit", "")

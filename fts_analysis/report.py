@@ -1,0 +1,175 @@
+"""HTML stability reports: plain data first, then a template context, then Jinja2 rendering.
+
+A report is a list of sections, one per case; the paper report chains the 1-DOF analysis and
+the three Cartesian runs of Figs. 6-8. Figures are inline SVG, so the file is self-contained.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fts_analysis.case import Case, load_case
+from fts_analysis.schema import unit_of
+
+SYMBOLS = {
+    "robot.mass": "M", "robot.link_lengths": "l_i", "robot.link_masses": "m_i",
+    "robot.link_inertias": "I_i", "robot.gravity": "g", "robot.q0": "q0", "robot.elbow": "",
+    "impedance.inertia": "Λ_d (M_d)", "impedance.damping": "D_d", "impedance.stiffness": "K_d",
+    "position_controller.p": "P", "position_controller.d": "D",
+    "position_controller.damping_ratio": "ζ", "admittance.variant": "", "admittance.solver": "",
+    "load.force": "F_ext", "load.contact_link": "", "load.contact_distance": "",
+    "load.step_time": "", "load.duration": "",
+}
+
+PAPER_SECTIONS = (
+    ("Section III: 1-DOF mass on a base sensor, admittance (13)", "one-dof", []),
+    ("Section III: 1-DOF, compensated admittance (18)", "one-dof",
+     ["admittance.variant=compensated"]),
+    ("Fig. 6: admittance (24), gains L", "paper-L", []),
+    ("Fig. 7: admittance (28), gains L", "paper-L", ["admittance.variant=compensated"]),
+    ("Fig. 8: admittance (28), gains H", "paper-H", ["admittance.variant=compensated"]),
+)
+
+
+@dataclass(frozen=True)
+class ReportSection:
+    """One case's results, as plain data for the template."""
+
+    title: str
+    case_name: str
+    kind: str
+    variant: str
+    passed: bool
+    failures: list
+    parameters: list
+    eigenvalues: list
+    checks: list
+    equilibrium: list
+    simulation: dict | None
+    figures: dict
+
+
+def _format(value) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list):
+        if value and all(isinstance(r, list) for r in value):
+            matrix = np.array(value)
+            if np.count_nonzero(matrix - np.diag(np.diag(matrix))) == 0:
+                return "diag(" + ", ".join(_format(float(v)) for v in np.diag(matrix)) + ")"
+            return "[" + "; ".join(", ".join(_format(float(v)) for v in r) for r in value) + "]"
+        return "[" + ", ".join(_format(v) for v in value) + "]"
+    return str(value)
+
+
+def parameter_rows(case: Case) -> list[dict]:
+    """Key, symbol, value, unit and source of every resolved case value."""
+    doc, sources = case.document, case.document.get("sources", {})
+    rows = []
+    for section, values in doc.items():
+        if not isinstance(values, dict) or section == "sources":
+            continue
+        for key, value in values.items():
+            dotted = f"{section}.{key}"
+            rows.append({"key": dotted, "symbol": SYMBOLS.get(dotted) or "-",
+                         "value": _format(value), "unit": unit_of(case.kind, dotted) or "-",
+                         "source": sources.get(dotted, "case")})
+    return rows
+
+
+def eigenvalue_rows(eigenvalues: np.ndarray) -> list[dict]:
+    rows = []
+    for z in sorted(eigenvalues, key=lambda z: (-z.real, z.imag)):
+        magnitude = abs(z)
+        rows.append({"re": f"{z.real:.6g}", "im": f"{z.imag:.6g}", "wn": f"{magnitude:.6g}",
+                     "zeta": f"{-z.real / magnitude:.4g}" if magnitude else "-"})
+    return rows
+
+
+def desired_poles(impedance) -> np.ndarray:
+    """Roots of det(Lambda_d s^2 + D_d s + K_d) = 0."""
+    m = np.atleast_2d(impedance.inertia)
+    k, d = np.atleast_2d(impedance.stiffness), np.atleast_2d(impedance.damping)
+    size = m.shape[0]
+    companion = np.block([[np.zeros((size, size)), np.eye(size)],
+                          [-np.linalg.solve(m, k), -np.linalg.solve(m, d)]])
+    return np.linalg.eigvals(companion)
+
+
+def equilibrium_rows(case: Case, analysis, axes) -> list[dict]:
+    """Per axis: achieved offset, set-point offset, desired F/K, effective and desired stiffness."""
+    if analysis.equilibrium.get("x") is None:
+        return []
+    force = np.atleast_1d(np.asarray(case.load.force, float))
+    stiffness = np.atleast_2d(analysis.desired_stiffness)
+    desired = np.linalg.solve(stiffness, force)
+    x, x_d = np.atleast_1d(analysis.equilibrium["x"]), np.atleast_1d(analysis.equilibrium["x_d"])
+    effective = np.atleast_2d(analysis.effective_stiffness)
+    return [{"axis": axis, "x": f"{x[i]:.6g}", "x_d": f"{x_d[i]:.6g}",
+             "desired": f"{desired[i]:.6g}", "k_eff": f"{effective[i, i]:.6g}",
+             "k_d": f"{stiffness[i, i]:.6g}"} for i, axis in enumerate(axes)]
+
+
+def case_section(case: Case, title: str | None = None) -> ReportSection:
+    """Analyse and simulate a case and gather everything its report section shows."""
+    from fts_analysis import api
+    from fts_analysis.plotting.bode import bode_figure
+    from fts_analysis.plotting.poles import pole_map_figure
+    from fts_analysis.plotting.response import response_figure
+    from fts_analysis.plotting.svg import figure_svg
+
+    analysis = api.analyze(case)
+    axes = api.task_axes(case)
+    figures = {}
+    simulation = None
+    failures = [{"name": c.name, "detail": c.detail} for c in analysis.checks if not c.passed]
+    if analysis.eigenvalues.size:
+        figures["poles"] = figure_svg(pole_map_figure(analysis.eigenvalues,
+                                                      desired_poles(case.impedance)))
+    if analysis.frequency_response is not None:
+        figures["bode"] = figure_svg(bode_figure(analysis.frequency_response))
+        run = api.simulate(case)
+        figures["step"] = figure_svg(response_figure(run))
+        simulation = {"message": run.message, "success": run.success, "n_rhs": run.n_rhs,
+                      "rows": [{"axis": a, "final": f"{run.final_offset[i]:.6g}",
+                                "peak": f"{run.max_offset[i]:.6g}",
+                                "desired": f"{run.desired_final_offset[i]:.6g}"}
+                               for i, a in enumerate(axes)]}
+        if not run.success:
+            failures.append({"name": "simulation", "detail": run.message})
+    return ReportSection(
+        title=title or case.name or case.kind,
+        case_name=case.name,
+        kind=case.kind,
+        variant=case.variant,
+        passed=not failures,
+        failures=failures,
+        parameters=parameter_rows(case),
+        eigenvalues=eigenvalue_rows(analysis.eigenvalues),
+        checks=[{"name": c.name, "passed": c.passed, "detail": c.detail} for c in analysis.checks],
+        equilibrium=equilibrium_rows(case, analysis, axes),
+        simulation=simulation,
+        figures=figures,
+    )
+
+
+def paper_sections() -> list[ReportSection]:
+    """The paper reproduction: Section III, then Figs. 6-8."""
+    return [case_section(load_case(preset, overrides), title)
+            for title, preset, overrides in PAPER_SECTIONS]
+
+
+def render_report(title: str, sections: list[ReportSection], command: str, version: str,
+                  timestamp: str) -> str:
+    """The HTML text of a report (templates/report.html.j2, autoescaped)."""
+    import jinja2
+
+    env = jinja2.Environment(loader=jinja2.PackageLoader("fts_analyze", "templates"),
+                             autoescape=True, undefined=jinja2.StrictUndefined,
+                             keep_trailing_newline=True)
+    failed = [s for s in sections if not s.passed]
+    return env.get_template("report.html.j2").render(
+        title=title, sections=sections, failed=failed, command=command, version=version,
+        timestamp=timestamp)
