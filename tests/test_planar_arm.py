@@ -254,3 +254,12 @@ def test_bad_contacts():
         arm.external_torques(np.zeros(3), np.ones(3), Contact(4, 0.1))
     with pytest.raises(ConfigurationError, match=r"contact distance = 0.7 m: expected 0 to 0.5 m"):
         arm.external_torques(np.zeros(3), np.ones(3), Contact(1, 0.7))
+
+
+def test_base_gravity_jacobian_by_finite_differences(arm):
+    q = np.array([0.4, -1.1, 0.7])
+    h, zero = 1e-6, np.zeros(3)
+    numeric = np.column_stack([
+        (arm.dynamics(q + h * e, zero).base_gravity - arm.dynamics(q - h * e, zero).base_gravity)
+        / (2 * h) for e in np.eye(3)])
+    np.testing.assert_allclose(arm.base_gravity_jacobian(q), numeric, atol=1e-7)

@@ -7,6 +7,8 @@ equilibrium's sensitivity to the load, checks, and per-axis frequency responses.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from fts_analysis.analysis.checks import (
@@ -54,26 +56,52 @@ def output_rows(loop: CartesianLoop) -> tuple[np.ndarray, np.ndarray]:
     return c_x, c_v
 
 
+@dataclass(frozen=True)
+class LinearVerdict:
+    """The checks of a Cartesian loop at rest, with the linearization they came from.
+
+    ``a``, ``b`` are None where the loop is not built (compensated with J^T K_d J < P).
+    """
+
+    checks: tuple
+    a: np.ndarray | None
+    b: np.ndarray | None
+    eigenvalues: np.ndarray
+    stable: bool
+
+
+def linear_verdict(loop: CartesianLoop, variant: str) -> LinearVerdict:
+    """Every check of ``analyze`` that needs only the linearization at rest (sweeps use this)."""
+    checks = [positive_gains(loop), inertia_condition(loop)]
+    if variant == "compensated":
+        checks.append(stiffness_bound(loop))
+    checks.append(jacobian_condition(loop))
+    if variant == "compensated" and not checks[2].passed:
+        checks.append(Check("stable", False, "(28) needs J^T K_d J < P: the loop is not built"))
+        return LinearVerdict(tuple(checks), None, None, np.zeros(0, complex), False)
+    a, b = loop.linearize_at_rest()
+    eigenvalues = np.linalg.eigvals(a)
+    stable = is_hurwitz(eigenvalues)
+    checks.append(stability_check(eigenvalues, stable))
+    checks.append(lyapunov_equation(a, stable))
+    checks.append(passivity_check(a, b, output_rows(loop)[1], eigenvalues))
+    return LinearVerdict(tuple(checks), a, b, eigenvalues, stable)
+
+
+def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(dx/dF)^-1 at the unloaded equilibrium: the inverse DC gain of the linearization."""
+    return np.linalg.inv(output_rows(loop)[0] @ -np.linalg.solve(a, b))
+
+
 def analyze_cartesian(case: PlanarCase) -> AnalysisResult:
     """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a planar case."""
     loop = planar_loop(case)
     k_d = case.impedance.stiffness
-    checks = [positive_gains(loop), inertia_condition(loop)]
-    if case.variant == "compensated":
-        checks.append(stiffness_bound(loop))
-    checks.append(jacobian_condition(loop))
-    if case.variant == "compensated" and not checks[2].passed:
-        checks.append(Check("stable", False, "(28) needs J^T K_d J < P: the loop is not built"))
-        return AnalysisResult("planar", case.name, case.variant, False, np.zeros(0, complex),
+    verdict = linear_verdict(loop, case.variant)
+    if verdict.a is None:
+        return AnalysisResult("planar", case.name, case.variant, False, verdict.eigenvalues,
                               {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
-                              tuple(checks), None)
-    a, b = loop.linearize_at_rest()
-    eigenvalues = np.linalg.eigvals(a)
-    stable = is_hurwitz(eigenvalues)
-    c_x, c_v = output_rows(loop)
-    checks.append(stability_check(eigenvalues, stable))
-    checks.append(lyapunov_equation(a, stable))
-    checks.append(passivity_check(a, b, c_v, eigenvalues))
+                              verdict.checks, None)
     z_eq = loop.equilibrium(case.load.force)
     q_eq, _, xd_eq, _ = loop.split(z_eq)
     effective = effective_stiffness(loop, z_eq, case.load.force)
@@ -81,14 +109,15 @@ def analyze_cartesian(case: PlanarCase) -> AnalysisResult:
         kind="planar",
         name=case.name,
         variant=case.variant,
-        stable=stable,
-        eigenvalues=eigenvalues,
+        stable=verdict.stable,
+        eigenvalues=verdict.eigenvalues,
         equilibrium={"q": q_eq.tolist(), "x": (loop.pose(z_eq) - loop.x0).tolist(),
                      "x_d": (xd_eq - loop.x0).tolist()},
         effective_stiffness=effective.tolist(),
         desired_stiffness=k_d.tolist(),
-        checks=tuple(checks),
-        frequency_response=axis_responses(a, b, c_x, eigenvalues, case),
+        checks=verdict.checks,
+        frequency_response=axis_responses(verdict.a, verdict.b, output_rows(loop)[0],
+                                          verdict.eigenvalues, case),
         extra={"x0": loop.x0.tolist(), "series_stiffness": series_stiffness(loop).tolist()},
     )
 

@@ -183,16 +183,11 @@ class CartesianLoop:
         b = np.column_stack([column(zeros_z, e) for e in np.eye(self.m)])
         return a, b
 
-    def base_gravity_jacobian(self, q: np.ndarray, step: float = 1e-5) -> np.ndarray:
-        """d g_b / dq at q by central differences, shape (m, n)."""
-        zero = np.zeros(self.n)
-        cols = [(self.model.dynamics(q + step * e, zero).base_gravity
-                 - self.model.dynamics(q - step * e, zero).base_gravity) / (2 * step)
-                for e in np.eye(self.n)]
-        return np.column_stack(cols)
-
     def wrench_maps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """d tau_ext,b / dF (m, m) and d tau_ext,m / dF (n, m) of (2) at the tip or contact."""
+        if self.contact is None:
+            kin = self.model.kinematics(q)
+            return kin.base_jacobian.T, kin.jacobian.T
         pairs = [self.model.external_torques(q, e, self.contact) for e in np.eye(self.m)]
         return (np.column_stack([b for b, _ in pairs]), np.column_stack([t for _, t in pairs]))
 
@@ -221,7 +216,7 @@ class CartesianLoop:
         jb_inv_t = np.linalg.inv(kin.base_jacobian.T)
         mass_inv = np.linalg.inv(dyn.mass)
         damping = self.joint_damping(dyn.mass)
-        g_b = self.base_gravity_jacobian(q0)
+        g_b = self.model.base_gravity_jacobian(q0)
         t_b, t_m = self.wrench_maps(q0)
         # rows of dq'' in terms of (dq, dq', dx_d, dx_d') and dF
         ddq = mass_inv @ np.hstack([-self.p, -damping, self.p @ j_inv, damping @ j_inv])

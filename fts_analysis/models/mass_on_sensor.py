@@ -48,6 +48,10 @@ class MassOnSensor:
     def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
         return self.terms(q, dq)[1]
 
+    def base_gravity_jacobian(self, q) -> np.ndarray:
+        """g_b = 0 (Table I)."""
+        return np.zeros((1, 1))
+
     def external_torques(self, q, f_ext, contact=None) -> tuple[np.ndarray, np.ndarray]:
         """tau_ext,b = tau_ext,m = F_ext (Table I)."""
         f = np.array(f_ext, float).reshape(1)

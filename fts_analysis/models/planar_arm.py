@@ -196,6 +196,12 @@ class PlanarArm:
                                  self.gravity * m @ geo.centres[:, 0]])
         return Dynamics(mass, coupling, bias, base_bias, gravity, base_gravity)
 
+    def base_gravity_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """d g_b / dq, shape (3, n): only m_z = g sum m_k x_k varies, by g times M_c's x row."""
+        rows = np.zeros((3, self.n_joints))
+        rows[2] = self.gravity * self.dynamics(q, np.zeros(self.n_joints)).coupling[0]
+        return rows
+
     def external_torques(self, q: np.ndarray, f_ext: np.ndarray,
                          contact: Contact | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(tau_ext,b (3,), tau_ext,m (n,)) of (2) for f_ext = (f_x, f_y, m_z) at a point.
