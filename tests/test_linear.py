@@ -39,3 +39,41 @@ def test_hurwitz():
     assert is_hurwitz(np.array([-1 + 2j, -1 - 2j, -0.1]))
     assert not is_hurwitz(np.array([-1.0, 0.0]))
     assert not is_hurwitz(np.array([-1.0, 1e-3]))
+
+
+def random_mechanical_system(rng, circulatory: bool, skewed_output: bool):
+    """M q'' + D q' + K q = B u, y = B^T q' (+ noise): passive unless D or C is perturbed."""
+    k, m = int(rng.integers(2, 5)), int(rng.integers(1, 4))
+    mass, stiff, damp = (x @ x.T + 0.1 * np.eye(k) for x in rng.normal(size=(3, k, k)))
+    if circulatory:
+        damp = damp + 0.3 * rng.normal(size=(k, k))
+    b_q = rng.normal(size=(k, m))
+    m_inv = np.linalg.inv(mass)
+    a = np.block([[np.zeros((k, k)), np.eye(k)], [-m_inv @ stiff, -m_inv @ damp]])
+    b = np.vstack([np.zeros((k, m)), m_inv @ b_q])
+    c = np.hstack([np.zeros((m, k)), b_q.T])
+    if skewed_output:
+        c = c + 0.2 * rng.normal(size=c.shape)
+    return a, b, c, np.zeros((m, m))
+
+
+def test_hamiltonian_passivity_verdict_matches_a_dense_frequency_grid():
+    """Second route: min Hermitian eigenvalue on 20,000 log-spaced frequencies (4 decades out)."""
+    rng = np.random.default_rng(1)
+    verdicts = []
+    for trial in range(120):
+        a, b, c, d = random_mechanical_system(rng, trial % 2 == 1, trial % 3 == 0)
+        eigenvalues = np.linalg.eigvals(a)
+        if not is_hurwitz(eigenvalues):
+            continue
+        test = positive_real_test(a, b, c, d, eigenvalues)
+        omega = np.logspace(np.log10(np.abs(eigenvalues).min()) - 4,
+                            np.log10(np.abs(eigenvalues).max()) + 4, 20000)
+        g = frequency_response(a, b, c, d, omega)
+        grid_min = np.linalg.eigvalsh((g + np.conj(np.swapaxes(g, 1, 2))) / 2)[:, 0].min()
+        assert test.passive == (grid_min >= -test.tolerance)
+        assert positive_real_test(a, b, c, d, eigenvalues, refine=False).passive == test.passive
+        # the refined worst value is at least as deep as the grid's, to the grid's resolution
+        assert test.min_hermitian_eig <= grid_min + 1e-3 * test.tolerance
+        verdicts.append(test.passive)
+    assert 20 < sum(verdicts) < len(verdicts) - 20  # both outcomes well represented

@@ -32,8 +32,11 @@ def test_sqrtm_of_spd_matrices(g, shift):
     s = g @ g.T + shift * np.eye(3)
     k, w = np.linalg.eigh(s)
     expected = (w * np.sqrt(k)) @ w.T
+    # Cayley-Hamilton loses accuracy with the spread of the eigenvalues: forward error
+    # ~ eps cond(S) |sqrt(S)| (seen: 1.5e-10 |sqrt(S)| at cond 3e5); allow 10x that.
+    cond = k.max() / k.min()
     np.testing.assert_allclose(small.sqrtm_spd(s), expected, rtol=1e-8,
-                               atol=1e-10 * np.sqrt(k.max()))
+                               atol=max(1e-10, 10 * np.finfo(float).eps * cond) * np.sqrt(k.max()))
 
 
 def test_sqrtm_with_repeated_eigenvalues():

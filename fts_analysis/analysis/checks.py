@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fts_analysis.analysis.linear import positive_real_test
+from fts_analysis.analysis.linear import PASSIVITY_TOLERANCE, positive_real_test
 
 
 @dataclass(frozen=True)
@@ -60,13 +60,18 @@ def lyapunov_equation(a: np.ndarray, stable: bool) -> Check:
 
 
 def passivity_check(a: np.ndarray, b: np.ndarray, c_v: np.ndarray,
-                    eigenvalues: np.ndarray) -> Check:
-    """``passive``: the map F_ext -> x' = C_v z of (A, B) is positive real (numerical test)."""
-    test = positive_real_test(a, b, c_v, np.zeros((c_v.shape[0], b.shape[1])), eigenvalues)
+                    eigenvalues: np.ndarray, refine: bool = True) -> Check:
+    """``passive``: the map F_ext -> x' = C_v z of (A, B) is positive real (numerical test).
+
+    Without ``refine`` the verdict is the same; the reported worst frequency is coarser.
+    """
+    test = positive_real_test(a, b, c_v, np.zeros((c_v.shape[0], b.shape[1])), eigenvalues,
+                              refine)
     if not test.stable:
         detail = "not passive: the loop is not asymptotically stable"
     else:
         detail = (f"min eig of Re G(jw), F_ext -> x': {test.min_hermitian_eig:.3g} at "
-                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g})")
+                  f"w = {test.at_omega:.4g} rad/s (tolerance {test.tolerance:.2g}, "
+                  f"{PASSIVITY_TOLERANCE:g} of the peak dissipation)")
     return Check("passive", test.passive, detail,
                  {"min_hermitian_eig": test.min_hermitian_eig, "at_omega": test.at_omega})
