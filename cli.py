@@ -197,6 +197,82 @@ def simulate(
         raise typer.Exit(code=1)
 
 
+class Progress:
+    """A one-line progress bar on stderr, shown once a run has taken a second (tty only)."""
+
+    def __init__(self, enabled: bool) -> None:
+        import time
+
+        self.enabled = enabled and sys.stderr.isatty()
+        self.start = time.perf_counter()
+        self.shown = False
+
+    def __call__(self, done: int, total: int) -> None:
+        import time
+
+        if not self.enabled or (not self.shown and time.perf_counter() - self.start < 1.0):
+            return
+        self.shown = True
+        filled = int(30 * done / max(total, 1))
+        sys.stderr.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {done}/{total} points")
+        if done >= total:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+
+def _write_sweep_csv(path: Path, result) -> None:
+    import numpy as np
+
+    write_atomic(path, lambda tmp: np.savetxt(tmp, result.table, delimiter=",", fmt="%.17g",
+                                              header=",".join(result.columns), comments=""))
+
+
+@app.command()
+@guarded
+def sweep(
+    case: CaseArg,
+    grid: Annotated[list[str], typer.Option(
+        "--grid", help="Axis section.key=start:stop:count (key[i] for a component). 1 or 2.")],
+    log: Annotated[Optional[list[str]], typer.Option(
+        "--log", help="Space this grid key logarithmically. Repeatable.")] = None,
+    set_: SetOpt = None,
+    csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the table as CSV.")] = None,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Figure: .svg or .png.")] = None,
+    json_: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
+    executor: Annotated[str, typer.Option(help="local or dask.")] = "local",
+    scheduler: Annotated[Optional[str], typer.Option(
+        help="Dask scheduler address, with --executor dask.")] = None,
+    jobs: Annotated[int, typer.Option(help="Local worker processes (planar points).")] = 1,
+) -> None:
+    """Feasibility map: stability, every check and the effective stiffness over a grid."""
+    from fts_analysis import sweep as sweeping
+
+    plot_format = _figure_path("--plot", plot) if plot else None
+    if executor not in ("local", "dask"):
+        fail(f"--executor '{executor}': expected local or dask")
+    if jobs < 1:
+        fail(f"--jobs = {jobs}: expected a whole number >= 1")
+    loaded = _load(case, set_)
+    axes = sweeping.parse_grids(grid, loaded.document, log or [])
+    result = sweeping.run_sweep(loaded.document, axes, executor, scheduler,
+                                Progress(not quiet), jobs)
+    if csv:
+        _write_sweep_csv(csv, result)
+    if plot:
+        from fts_analysis.plotting.sweep import sweep_figure
+
+        figure = sweep_figure(result, sweeping.analytic_boundaries(result, loaded.document),
+                              title=loaded.name)
+        write_atomic(plot, lambda tmp: figure.savefig(tmp, format=plot_format))
+    if json_:
+        typer.echo(json.dumps(result.to_json_dict()))
+    else:
+        from fts_analysis.text import sweep_text
+
+        typer.echo(sweep_text(result))
+
+
 REPORT_ONLY_PRESETS = {"paper": "the paper reproduction: Section III and Figs. 6-8 (report only)"}
 
 

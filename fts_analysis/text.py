@@ -51,3 +51,25 @@ def simulation_text(result) -> str:
         lines.append(f"  {axis}: final offset {result.final_offset[i]:.6g}, peak "
                      f"{result.max_offset[i]:.6g}, desired final {result.desired_final_offset[i]:.6g}")
     return "\n".join(lines)
+
+
+def sweep_text(result) -> str:
+    """How many points are stable and pass, per check, and how fast the sweep ran."""
+    points = result.table.shape[0]
+    column = {name: result.table[:, result.columns.index(name)] for name in result.columns}
+    axes = ", ".join(f"{a.label} {a.values[0]:g} to {a.values[-1]:g} ({a.values.size}"
+                     f"{', log' if a.log else ''})" for a in result.axes)
+    passing = np.all(np.stack([column[c] > 0 for c in result.check_names]), axis=0)
+    lines = [f"sweep ({result.kind}, variant {result.variant}): {axes}",
+             f"points: {points}; stable: {int(column['stable'].sum())}; all checks pass: "
+             f"{int(passing.sum())}",
+             "checks passed at:"]
+    lines += [f"  {name}: {int((column[name] > 0).sum())} of {points}"
+              for name in result.check_names]
+    margin = column["max_real_eig"]
+    if np.isfinite(margin).any():
+        lines.append(f"largest real part of the eigenvalues: {np.nanmin(margin):.6g} to "
+                     f"{np.nanmax(margin):.6g} 1/s")
+    lines.append(f"computed in {result.compute_seconds:.3g} s "
+                 f"({points / max(result.compute_seconds, 1e-12):.3g} points/s)")
+    return "\n".join(lines)

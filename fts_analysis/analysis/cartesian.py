@@ -70,8 +70,11 @@ class LinearVerdict:
     stable: bool
 
 
-def linear_verdict(loop: CartesianLoop, variant: str) -> LinearVerdict:
-    """Every check of ``analyze`` that needs only the linearization at rest (sweeps use this)."""
+def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> LinearVerdict:
+    """Every check of ``analyze`` that needs only the linearization at rest (sweeps use this).
+
+    ``refine=False`` skips locating the worst passivity frequency precisely (same verdict).
+    """
     checks = [positive_gains(loop), inertia_condition(loop)]
     if variant == "compensated":
         checks.append(stiffness_bound(loop))
@@ -84,7 +87,7 @@ def linear_verdict(loop: CartesianLoop, variant: str) -> LinearVerdict:
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
     checks.append(lyapunov_equation(a, stable))
-    checks.append(passivity_check(a, b, output_rows(loop)[1], eigenvalues))
+    checks.append(passivity_check(a, b, output_rows(loop)[1], eigenvalues, refine))
     return LinearVerdict(tuple(checks), a, b, eigenvalues, stable)
 
 

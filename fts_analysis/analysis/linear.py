@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -12,8 +13,13 @@ PASSIVITY_TOLERANCE = 1e-6  # Hermitian eigenvalues above -tol * peak dissipatio
 
 def is_hurwitz(eigenvalues: np.ndarray) -> bool:
     """All eigenvalues strictly in the open left half-plane (with a relative tolerance)."""
+    return bool(hurwitz_rows(eigenvalues))
+
+
+def hurwitz_rows(eigenvalues: np.ndarray) -> np.ndarray:
+    """``is_hurwitz`` along the last axis: shape (..., k) -> bool array of shape (...)."""
     scale = np.maximum(1.0, np.abs(eigenvalues))
-    return bool(np.all(eigenvalues.real < -STABILITY_TOLERANCE * scale))
+    return np.all(eigenvalues.real < -STABILITY_TOLERANCE * scale, axis=-1)
 
 
 def frequency_grid(eigenvalues: np.ndarray, points: int = 400, decades: float = 2.0) -> np.ndarray:
@@ -65,13 +71,16 @@ def positive_real_test(a, b, c, d, eigenvalues: np.ndarray, refine: bool = True)
     stable = is_hurwitz(eigenvalues)
     probes = np.abs(np.concatenate([eigenvalues, eigenvalues.imag]))
     probes = probes[probes > 0]
-    gain = float(np.abs(frequency_response(a, b, c, d, probes)).max()) if probes.size else 0.0
+    response = modal_response(a, b, c, d)
 
     def hermitian_eigs(omega: np.ndarray) -> np.ndarray:
-        g = frequency_response(a, b, c, d, np.atleast_1d(omega))
+        g = response(np.atleast_1d(omega))
         return np.linalg.eigvalsh((g + np.conj(np.swapaxes(g, 1, 2))) / 2)
 
-    peak = float(hermitian_eigs(probes)[:, -1].max()) if probes.size else 0.0
+    at_probes = response(probes) if probes.size else np.zeros((0, *d.shape))
+    gain = float(np.abs(at_probes).max()) if probes.size else 0.0
+    peak = float(np.linalg.eigvalsh((at_probes + np.conj(np.swapaxes(at_probes, 1, 2))) / 2)
+                 [:, -1].max()) if probes.size else 0.0
     tolerance = max(PASSIVITY_TOLERANCE * peak, 1e-12 * gain, 1e-300)
     levels = (tolerance, tolerance * 1e-3) if refine else (tolerance,)
     crossings = np.abs(np.concatenate(
@@ -100,6 +109,25 @@ def positive_real_test(a, b, c, d, eigenvalues: np.ndarray, refine: bool = True)
     static = np.linalg.eigvalsh((d + d.T) / 2)[0] if d.size else 0.0
     worst = min(worst, float(static))
     return PassivityTest(stable and worst >= -tolerance, stable, worst, at, tolerance)
+
+
+def modal_response(a, b, c, d) -> Callable[[np.ndarray], np.ndarray]:
+    """omega -> G(j omega), shape (len(omega), outputs, inputs), from A's eigenvectors.
+
+    One eigen-decomposition, then each frequency costs a scaling and a small product instead
+    of an n x n solve. A nearly defective A (eigenvector condition above 1e8) falls back to
+    ``frequency_response``.
+    """
+    lam, vectors = np.linalg.eig(a)
+    if np.linalg.cond(vectors) > 1e8:
+        return lambda omega: frequency_response(a, b, c, d, omega)
+    left, right = c @ vectors, np.linalg.solve(vectors, b)
+
+    def response(omega: np.ndarray) -> np.ndarray:
+        scale = 1.0 / (1j * omega[:, None] - lam)
+        return (left[None] * scale[:, None, :]) @ right + d
+
+    return response
 
 
 def _hamiltonian(a, b, c, d, tolerance: float) -> np.ndarray:

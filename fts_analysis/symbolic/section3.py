@@ -110,3 +110,62 @@ def evaluate_forms(proof: Proof, values: dict[str, float]) -> tuple[list[list[fl
         [[float(entry) for entry in row] for row in form.subs(subs).tolist()]
         for form in (proof.mass_form, proof.stiffness_form)
     )
+
+
+s, omega = sp.symbols("s omega", real=True)
+
+
+@dataclass(frozen=True)
+class VelocityAdmittance:
+    """x'/F_ext = s N(s) / Delta(s) of the loop derived in ``closed_loop`` (zero initial state).
+
+    ``characteristic`` lists Delta's coefficients from s^4 down to s^0. ``dissipation`` holds
+    (c2, c1, c0) with Re G(jw) |Delta(jw)|^2 = w^2 (c2 w^4 + c1 w^2 + c0); ``compliance`` is
+    the static x/F_ext = N(0)/Delta(0). All are expressions in M, M_d, D_d, K_d, P, D.
+    """
+
+    characteristic: tuple
+    dissipation: tuple
+    compliance: sp.Expr
+
+
+@lru_cache(maxsize=None)
+def velocity_admittance(variant: str) -> VelocityAdmittance:
+    """Transfer function of the 1-DOF loop and the even polynomial behind its passivity."""
+    ddx, ddx_d = closed_loop(variant)
+    big_x, big_xd = sp.symbols("X X_d")
+    laplace = {x: big_x, v: s * big_x, x_d: big_xd, v_d: s * big_xd, F: 1, x0: 0}
+    solution = sp.solve([s**2 * big_x - ddx.subs(laplace), s**2 * big_xd - ddx_d.subs(laplace)],
+                        [big_x, big_xd], dict=True)[0]
+    numerator, denominator = sp.fraction(sp.cancel(sp.together(solution[big_x])))
+    characteristic = tuple(sp.Poly(sp.expand(denominator), s).all_coeffs())
+    if len(characteristic) != 5:
+        raise AssertionError(f"expected a quartic characteristic polynomial, got {characteristic}")
+    real_part = sp.expand(sp.re(sp.expand(sp.I * omega * numerator.subs(s, sp.I * omega)
+                                          * denominator.subs(s, -sp.I * omega))))
+    by_power = sp.Poly(real_part, omega).all_coeffs()[::-1] + [0] * 7
+    if any(sp.simplify(by_power[k]) != 0 for k in (0, 1, 3, 5)) or len(
+            sp.Poly(real_part, omega).all_coeffs()) > 7:
+        raise AssertionError(f"Re G(jw) numerator is not w^2 times a quadratic in w^2: {real_part}")
+    compliance = sp.simplify(numerator.subs(s, 0) / denominator.subs(s, 0))
+    return VelocityAdmittance(characteristic, (by_power[6], by_power[4], by_power[2]), compliance)
+
+
+def numeric_functions(variant: str) -> dict:
+    """NumPy functions of (M, M_d, D_d, K_d, P, D) for vectorised 1-DOF sweeps.
+
+    Keys: ``characteristic`` (5 coefficients), ``dissipation`` (c2, c1, c0), ``compliance``,
+    and per proof (lyapunov, storage) the 2x2 ``*_mass_form`` and ``*_stiffness_form``.
+    """
+    parameters = (M, M_d, D_d, K_d, P, D)
+    admittance = velocity_admittance(variant)
+    functions = {
+        "characteristic": sp.lambdify(parameters, list(admittance.characteristic), "numpy"),
+        "dissipation": sp.lambdify(parameters, list(admittance.dissipation), "numpy"),
+        "compliance": sp.lambdify(parameters, admittance.compliance, "numpy"),
+    }
+    for proof in (lyapunov_proof(variant), storage_proof(variant)):
+        for label, form in (("mass_form", proof.mass_form), ("stiffness_form", proof.stiffness_form)):
+            entries = [form[0, 0], form[0, 1], form[1, 1]]
+            functions[f"{proof.name}_{label}"] = sp.lambdify(parameters, entries, "numpy")
+    return functions

@@ -1,0 +1,385 @@
+"""Parameter feasibility maps: stability, every check and the effective stiffness over a grid.
+
+A grid axis is ``section.key=start:stop:count`` (``section.key[i]`` for a component of a vector
+key, or the i-th diagonal entry of a matrix key), linear or logarithmic. The 1-DOF case is
+evaluated vectorised from the Section III closed forms (analysis/one_dof_batch.py); planar
+points each go through the closed loop's linearization at rest. Points are cut into chunks,
+run in this process or on a Dask distributed cluster.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from fts_analysis.case import build_case
+from fts_analysis.errors import CaseError, FtsError
+from fts_analysis.schema import SCHEMAS, Matrix, Number, Vector, validate_document
+
+GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
+MAX_POINTS = 50_000_000
+CHUNK = {"one-dof": 32_768, "planar": 64}  # 1-DOF chunks stay in cache (measured best)
+
+
+@dataclass(frozen=True)
+class GridAxis:
+    """One swept key: ``label`` as the user wrote it (the CSV column), and its values."""
+
+    label: str
+    section: str
+    key: str
+    index: int | None
+    values: np.ndarray
+    log: bool
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """The sweep table: ``columns`` names, ``table`` of shape (points, columns), grid ``shape``.
+
+    Rows run over the grid in C order (the last axis fastest). Boolean columns hold 0/1.
+    """
+
+    kind: str
+    variant: str
+    axes: tuple
+    columns: tuple
+    table: np.ndarray
+    shape: tuple
+    check_names: tuple
+    compute_seconds: float
+
+    def column(self, name: str) -> np.ndarray:
+        """One column reshaped to the grid."""
+        return self.table[:, self.columns.index(name)].reshape(self.shape)
+
+    def to_json_dict(self) -> dict:
+        stable = self.table[:, self.columns.index("stable")]
+        passed = np.all(self.table[:, [self.columns.index(c) for c in self.check_names]] > 0,
+                        axis=1)
+        margin = self.table[:, self.columns.index("max_real_eig")]
+        return {
+            "kind": self.kind, "variant": self.variant,
+            "axes": [{"key": a.label, "start": float(a.values[0]), "stop": float(a.values[-1]),
+                      "count": int(a.values.size), "log": a.log} for a in self.axes],
+            "points": int(self.table.shape[0]),
+            "stable_points": int(stable.sum()), "passing_points": int(passed.sum()),
+            "max_real_eig_range": [_finite_or_none(np.nanmin(margin)) if margin.size else None,
+                                   _finite_or_none(np.nanmax(margin)) if margin.size else None],
+            "compute_seconds": self.compute_seconds,
+            "points_per_second": self.table.shape[0] / max(self.compute_seconds, 1e-12),
+            "columns": list(self.columns),
+            "rows": [[_finite_or_none(v) for v in row] for row in self.table.tolist()],
+        }
+
+
+def _finite_or_none(value: float):
+    return float(value) if math.isfinite(value) else None
+
+
+def numeric_keys(kind: str) -> dict:
+    """Swept keys of a kind: dotted key -> "scalar", "vector" or "matrix"."""
+    shapes = {Number: "scalar", Vector: "vector", Matrix: "matrix"}
+    return {f"{section}.{key}": shapes[type(field)]
+            for section, fields in SCHEMAS[kind].items() for key, field in fields.items()
+            if type(field) in shapes}
+
+
+def parse_grid(text: str, doc: dict, log_keys: tuple[str, ...] = ()) -> GridAxis:
+    """One ``--grid`` option against a validated case document; CaseError on a bad grid."""
+    where = f"--grid '{text}'"
+    if "=" not in text:
+        raise CaseError(f"{where}: expected section.key=start:stop:count")
+    label, spec = (part.strip() for part in text.split("=", 1))
+    match = GRID_PATTERN.match(label)
+    keys = numeric_keys(doc["kind"])
+    dotted = match["key"] if match else label
+    if not match or dotted not in keys:
+        raise CaseError(f"{where}: unknown numeric key '{label}' for kind '{doc['kind']}'; "
+                        f"allowed: {', '.join(sorted(keys))} (vectors and matrices as key[i])")
+    section, key = dotted.split(".")
+    index = None if match["index"] is None else int(match["index"])
+    shape = keys[dotted]
+    if shape == "scalar" and index is not None:
+        raise CaseError(f"{where}: '{dotted}' is a number; it takes no [index]")
+    if shape != "scalar":
+        if index is None:
+            raise CaseError(f"{where}: '{dotted}' is a {shape}; address a component as "
+                            f"{dotted}[i]")
+        size = len(doc[section].get(key) or [])
+        if size == 0:
+            raise CaseError(f"{where}: '{dotted}' is not set in this case")
+        if index >= size:
+            raise CaseError(f"{where}: index {index} out of range; '{dotted}' has {size} "
+                            f"entries (0 to {size - 1})")
+    parts = spec.split(":")
+    if len(parts) != 3:
+        raise CaseError(f"{where}: expected start:stop:count after '='")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise CaseError(f"{where}: start and stop must be numbers, got '{parts[0]}' and "
+                        f"'{parts[1]}'") from None
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise CaseError(f"{where}: start and stop must be finite")
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise CaseError(f"{where}: count must be a whole number >= 1, got '{parts[2]}'") from None
+    if count < 1:
+        raise CaseError(f"{where}: count = {count}; expected a whole number >= 1")
+    log = label in log_keys
+    if log:
+        if start <= 0 or stop <= 0:
+            raise CaseError(f"{where}: --log needs start and stop > 0, got {start:g} and "
+                            f"{stop:g}")
+        if start > stop:
+            raise CaseError(f"{where}: --log needs start <= stop, got {start:g} > {stop:g}")
+        values = np.geomspace(start, stop, count)
+    else:
+        values = np.linspace(start, stop, count)
+    return GridAxis(label, section, key, index, values, log)
+
+
+def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = ()) -> tuple:
+    """Every ``--grid`` of a sweep, checked together: 1 or 2 axes, distinct keys, --log keys."""
+    if not texts:
+        raise CaseError("--grid: give one or two grid axes, e.g. impedance.inertia=0.5:5:40")
+    if len(texts) > 2:
+        raise CaseError(f"--grid: {len(texts)} axes given; a sweep has one or two")
+    axes = tuple(parse_grid(text, doc, tuple(log_keys)) for text in texts)
+    labels = [a.label for a in axes]
+    if len(set(labels)) != len(labels):
+        raise CaseError(f"--grid: key '{labels[0]}' is given twice")
+    for key in log_keys:
+        if key not in labels:
+            raise CaseError(f"--log '{key}': not a grid key (grid keys: {', '.join(labels)})")
+    points = math.prod(a.values.size for a in axes)
+    if points > MAX_POINTS:
+        raise CaseError(f"--grid: {points} points; at most {MAX_POINTS} in one sweep")
+    for corner in itertools.product(*[(a.values.min(), a.values.max()) for a in axes]):
+        _validate_point(doc, axes, corner)
+    return axes
+
+
+def _validate_point(doc: dict, axes: tuple, point) -> None:
+    """A grid corner must be a valid case; every key is monotone along its axis."""
+    try:
+        build_case(validate_document(document_at(doc, axes, point)))
+    except FtsError as err:
+        at = ", ".join(f"{a.label} = {v:g}" for a, v in zip(axes, point))
+        raise CaseError(f"--grid: at {at}: {err}") from None
+
+
+def document_at(doc: dict, axes: tuple, point) -> dict:
+    """A copy of ``doc`` with the grid values of one point set (copies only what changes)."""
+    doc = dict(doc)
+    for axis, value in zip(axes, point):
+        section = doc[axis.section] = dict(doc[axis.section])
+        value = float(value)
+        if axis.index is None:
+            section[axis.key] = value
+            continue
+        current = section[axis.key]
+        if current and isinstance(current[0], list):  # a matrix: its diagonal entry
+            rows = [list(r) for r in current]
+            rows[axis.index][axis.index] = value
+            section[axis.key] = rows
+        else:
+            entries = list(current)
+            entries[axis.index] = value
+            section[axis.key] = entries
+    return doc
+
+
+def grid_points(axes: tuple) -> np.ndarray:
+    """Every point of the grid, shape (points, axes), C order."""
+    mesh = np.meshgrid(*[a.values for a in axes], indexing="ij")
+    return np.stack([m.ravel() for m in mesh], axis=-1)
+
+
+def sweep_columns(doc: dict, axes: tuple) -> tuple[tuple, tuple]:
+    """(all columns, check columns) of a sweep of this case."""
+    checks = check_names(doc)
+    stiffness = (("effective_stiffness",) if doc["kind"] == "one-dof" else
+                 tuple(f"effective_stiffness_{a}" for a in ("x", "y", "phi")))
+    rest = tuple(c for c in checks if c != "stable")
+    return (*[a.label for a in axes], "stable", "max_real_eig", *rest, *stiffness), checks
+
+
+def check_names(doc: dict) -> tuple[str, ...]:
+    """The checks ``analyze`` reports for this kind and variant, in its order."""
+    variant = doc["admittance"]["variant"]
+    if doc["kind"] == "one-dof":
+        from fts_analysis.analysis.one_dof_batch import check_names as one_dof_checks
+
+        return one_dof_checks(variant)
+    bound = ("stiffness_bound",) if variant == "compensated" else ()
+    return ("positive_gains", "inertia_condition", *bound, "jacobian_condition", "stable",
+            "lyapunov_equation", "passive")
+
+
+def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
+    """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level."""
+    if doc["kind"] == "one-dof":
+        return _one_dof_rows(doc, axes, points)
+    return np.array([_planar_row(doc, axes, point) for point in points])
+
+
+def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
+    from fts_analysis.analysis.one_dof_batch import one_dof_verdicts
+
+    size = points.shape[0]
+    raw = {f"{s}.{k}": np.full(size, float(v)) for s, sec in doc.items() if isinstance(sec, dict)
+           for k, v in sec.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+    for i, axis in enumerate(axes):
+        raw[f"{axis.section}.{axis.key}"] = points[:, i]
+    mass, p = raw["robot.mass"], raw["position_controller.p"]
+    swept = {f"{a.section}.{a.key}" for a in axes}
+    given_d = "position_controller.d" in raw and (
+        "d" in doc["position_controller"] or "position_controller.d" in swept)
+    d = raw["position_controller.d"] if given_d else (
+        2.0 * raw["position_controller.damping_ratio"] * np.sqrt(p * mass))
+    verdict = one_dof_verdicts({"M": mass, "M_d": raw["impedance.inertia"],
+                                "D_d": raw["impedance.damping"], "K_d": raw["impedance.stiffness"],
+                                "P": p, "D": d}, doc["admittance"]["variant"])
+    columns, _ = sweep_columns(doc, axes)
+    table = np.empty((size, len(columns)))
+    table[:, :len(axes)] = points
+    table[:, len(axes)] = verdict.stable
+    table[:, len(axes) + 1] = verdict.max_real_eig
+    for j, name in enumerate(columns[len(axes) + 2:-1], start=len(axes) + 2):
+        table[:, j] = verdict.checks[name]
+    table[:, -1] = verdict.effective_stiffness
+    return table
+
+
+def _planar_row(doc: dict, axes: tuple, point) -> np.ndarray:
+    from fts_analysis.analysis.cartesian import linear_verdict, planar_loop, stiffness_at_rest
+
+    columns, _ = sweep_columns(doc, axes)
+    row = np.full(len(columns), np.nan)
+    row[:len(axes)] = point
+    row[len(axes)] = 0.0
+    row[len(axes) + 2:-3] = 0.0
+    try:
+        case = build_case(document_at(doc, axes, point))
+        loop = planar_loop(case)
+        verdict = linear_verdict(loop, case.variant, refine=False)
+    except (FtsError, np.linalg.LinAlgError):
+        return row  # e.g. a singular configuration: nothing passes
+    passed = {c.name: c.passed for c in verdict.checks}
+    row[len(axes)] = verdict.stable
+    if verdict.eigenvalues.size:
+        row[len(axes) + 1] = verdict.eigenvalues.real.max()
+    for j, name in enumerate(columns[len(axes) + 2:-3], start=len(axes) + 2):
+        row[j] = passed.get(name, False)
+    if verdict.a is not None:
+        row[-3:] = np.diag(stiffness_at_rest(loop, verdict.a, verdict.b))
+    return row
+
+
+def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | None = None,
+              progress: Callable[[int, int], None] | None = None, jobs: int = 1) -> SweepResult:
+    """Evaluate every grid point of a validated case document.
+
+    ``executor`` is "local" (this machine, ``jobs`` processes) or "dask" (a distributed
+    cluster at ``scheduler``). ``progress(done, total)`` is called after every chunk.
+    ``compute_seconds`` excludes the one-time derivation of the 1-DOF closed forms.
+    """
+    import time
+
+    points = grid_points(axes)
+    step = CHUNK[doc["kind"]]
+    chunks = [points[i:i + step] for i in range(0, points.shape[0], step)]
+    if doc["kind"] == "one-dof":
+        from fts_analysis.analysis.one_dof_batch import prepare
+
+        prepare(doc["admittance"]["variant"])  # one-time symbolic derivation, not timed
+    start = time.perf_counter()
+    if executor == "dask":
+        parts = _run_on_dask(doc, axes, chunks, scheduler, progress, points.shape[0])
+    else:
+        parts = _run_here(doc, axes, chunks, jobs, progress, points.shape[0])
+    seconds = time.perf_counter() - start
+    columns, checks = sweep_columns(doc, axes)
+    table = np.concatenate(parts) if parts else np.zeros((0, len(columns)))
+    return SweepResult(doc["kind"], doc["admittance"]["variant"], axes, columns, table,
+                       tuple(a.values.size for a in axes), checks, seconds)
+
+
+def _run_here(doc, axes, chunks, jobs, progress, total) -> list:
+    if jobs <= 1 or len(chunks) <= 1:
+        parts, done = [], 0
+        for chunk in chunks:
+            parts.append(evaluate_chunk(doc, axes, chunk))
+            done += chunk.shape[0]
+            if progress:
+                progress(done, total)
+        return parts
+    from concurrent.futures import ProcessPoolExecutor
+
+    parts, done = [], 0
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for chunk, part in zip(chunks, pool.map(evaluate_chunk, [doc] * len(chunks),
+                                                [axes] * len(chunks), chunks)):
+            parts.append(part)
+            done += chunk.shape[0]
+            if progress:
+                progress(done, total)
+    return parts
+
+
+def _run_on_dask(doc, axes, chunks, scheduler, progress, total) -> list:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise CaseError("--executor dask needs the optional extra: pip install "
+                        "'fts-analyze[dask]'") from None
+    if not scheduler:
+        raise CaseError("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)")
+    try:
+        client = Client(scheduler, timeout="10s")
+    except (OSError, TimeoutError) as err:
+        raise CaseError(f"--scheduler '{scheduler}': cannot connect ({err})") from None
+    with client:
+        futures = client.map(evaluate_chunk, [doc] * len(chunks), [axes] * len(chunks), chunks,
+                             pure=False)
+        order = {f.key: i for i, f in enumerate(futures)}
+        parts, done = [None] * len(chunks), 0
+        for future in as_completed(futures):
+            i = order[future.key]
+            parts[i] = future.result()
+            done += chunks[i].shape[0]
+            if progress:
+                progress(done, total)
+    return parts
+
+
+def analytic_boundaries(result: SweepResult, doc: dict) -> dict:
+    """Fields whose zero level is a boundary of the paper, on the grid: M_d - M, P - K_d.
+
+    Returned only for the 1-DOF kind (the paper's closed forms) and, for P - K_d, the
+    compensated variant; each array has the grid's shape.
+    """
+    if result.kind != "one-dof":
+        return {}
+    points = grid_points(result.axes)
+    value = {f"{s}.{k}": float(v) for s, sec in doc.items() if isinstance(sec, dict)
+             for k, v in sec.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
+
+    def field(key: str) -> np.ndarray:
+        for i, axis in enumerate(result.axes):
+            if f"{axis.section}.{axis.key}" == key:
+                return points[:, i]
+        return np.full(points.shape[0], value[key])
+
+    fields = {"M_d = M": field("impedance.inertia") - field("robot.mass")}
+    if result.variant == "compensated":
+        fields["K_d = P"] = field("position_controller.p") - field("impedance.stiffness")
+    return {name: f.reshape(result.shape) for name, f in fields.items()}
