@@ -49,6 +49,7 @@ class ReportSection:
     equilibrium: list
     simulation: dict | None
     figures: dict
+    sweeps: list
 
 
 def _format(value) -> str:
@@ -139,6 +140,7 @@ def case_section(case: Case, title: str | None = None) -> ReportSection:
                                for i, a in enumerate(axes)]}
         if not run.success:
             failures.append({"name": "simulation", "detail": run.message})
+    sweeps = [sweep_panel(case, i, spec) for i, spec in enumerate(case.document.get("sweeps", []))]
     return ReportSection(
         title=title or case.name or case.kind,
         case_name=case.name,
@@ -152,7 +154,31 @@ def case_section(case: Case, title: str | None = None) -> ReportSection:
         equilibrium=equilibrium_rows(case, analysis, axes),
         simulation=simulation,
         figures=figures,
+        sweeps=sweeps,
     )
+
+
+def sweep_panel(case: Case, index: int, spec: dict) -> dict:
+    """One feasibility map of a case's ``[[sweeps]]``: heat map and counts per check."""
+    from fts_analysis import sweep
+    from fts_analysis.errors import CaseError
+    from fts_analysis.plotting.svg import figure_svg
+    from fts_analysis.plotting.sweep import sweep_figure
+
+    try:
+        axes = sweep.parse_grids(spec["grid"], case.document, spec["log"])
+    except CaseError as err:
+        raise CaseError(f"case key 'sweeps[{index}]': {err}") from None
+    result = sweep.run_sweep(case.document, axes)
+    boundaries = sweep.analytic_boundaries(result, case.document)
+    points = result.table.shape[0]
+    rows = [{"name": name, "passed": int((result.table[:, result.columns.index(name)] > 0).sum()),
+             "points": points} for name in result.check_names]
+    axes_text = ", ".join(f"{a.label} from {a.values[0]:g} to {a.values[-1]:g} "
+                          f"({a.values.size} points{', log' if a.log else ''})" for a in axes)
+    return {"title": spec["title"] or f"Feasibility map over {' and '.join(a.label for a in axes)}",
+            "axes": axes_text, "rows": rows, "boundaries": list(boundaries),
+            "figure": figure_svg(sweep_figure(result, boundaries))}
 
 
 def paper_sections() -> list[ReportSection]:

@@ -240,7 +240,7 @@ def validate_document(doc: dict) -> dict:
         raise CaseError(f"case key 'kind' is missing; expected one of {', '.join(KINDS)}")
     TOP_LEVEL["kind"].validate("kind", kind)
     schema = SCHEMAS[kind]
-    top_keys = {k for k, v in doc.items() if not isinstance(v, dict)}
+    top_keys = {k for k, v in doc.items() if not isinstance(v, dict) and k != "sweeps"}
     _check_keys(dict.fromkeys(top_keys), TOP_LEVEL, "case key '{key}'")
     sections = {k: v for k, v in doc.items() if isinstance(v, dict) and k != "sources"}
     _check_keys(sections, schema, f"section [{{key}}] for kind '{kind}'")
@@ -260,6 +260,34 @@ def validate_document(doc: dict) -> dict:
                 resolved[section][key] = list(default) if isinstance(default, tuple) else default
     if "sources" in doc:
         resolved["sources"] = _validate_sources(doc["sources"], schema)
+    if "sweeps" in doc:
+        resolved["sweeps"] = _validate_sweeps(doc["sweeps"])
+    return resolved
+
+
+SWEEP_KEYS = {"grid": "a list of one or two 'section.key=start:stop:count' strings",
+              "log": "a list of grid keys to space logarithmically",
+              "title": "a string"}
+
+
+def _validate_sweeps(sweeps) -> list:
+    """[[sweeps]]: feasibility maps for the report; the grids are parsed when they run."""
+    if not isinstance(sweeps, list) or not all(isinstance(s, dict) for s in sweeps):
+        raise CaseError(f"case key 'sweeps' = {sweeps!r}: expected an array of tables "
+                        "([[sweeps]] with grid = [...])")
+    resolved = []
+    for i, sweep in enumerate(sweeps):
+        _check_keys(sweep, SWEEP_KEYS, f"key 'sweeps[{i}].{{key}}'")
+        grid, log, title = sweep.get("grid"), sweep.get("log", []), sweep.get("title", "")
+        if (not isinstance(grid, list) or not 1 <= len(grid) <= 2
+                or not all(isinstance(g, str) for g in grid)):
+            raise CaseError(f"case key 'sweeps[{i}].grid' = {grid!r}: expected "
+                            f"{SWEEP_KEYS['grid']}")
+        if not isinstance(log, list) or not all(isinstance(k, str) for k in log):
+            raise CaseError(f"case key 'sweeps[{i}].log' = {log!r}: expected {SWEEP_KEYS['log']}")
+        if not isinstance(title, str):
+            raise CaseError(f"case key 'sweeps[{i}].title' = {title!r}: expected a string")
+        resolved.append({"grid": list(grid), "log": list(log), "title": title})
     return resolved
 
 

@@ -131,3 +131,55 @@ def test_the_browser_check_sees_errors_and_foreign_requests(tmp_path):
                     '<script>console.error("boom")</script></body></html>')
     problems = " | ".join(page_problems(str(page)))
     assert "boom" in problems and "missing.png" in problems
+
+
+SWEEP_CASE = """kind = "one-dof"
+name = "mass with feasibility maps"
+[robot]
+mass = 1.0
+[impedance]
+inertia = 5.0
+damping = 31.3
+stiffness = 100.0
+[position_controller]
+p = 5000.0
+damping_ratio = 0.7
+[admittance]
+variant = "compensated"
+
+[[sweeps]]
+grid = ["impedance.inertia=0.2:5:25", "impedance.stiffness=10:1e4:20"]
+log = ["impedance.stiffness"]
+
+[[sweeps]]
+title = "Target inertia alone"
+grid = ["impedance.inertia=0.2:5:25"]
+"""
+
+
+def test_case_file_sweeps_appear_as_feasibility_maps(tmp_path, monkeypatch):
+    (tmp_path / "case.toml").write_text(SWEEP_CASE)
+    text = render(tmp_path, monkeypatch, "case.toml")
+    tree = parse_strict(text)
+    tables = [t for t in tree.iter(f"{{{NS['h']}}}table") if t.get("class") == "sweep"]
+    assert len(tables) == 2
+    for table in tables:
+        counts = [[c.text for c in row.findall("h:td", NS)]
+                  for row in table.findall(".//h:tbody/h:tr", NS)]
+        assert counts and all(int(row[2]) in (500, 25) for row in counts)  # 25 x 20, 25
+        assert all(0 < int(row[1]) <= int(row[2]) for row in counts)
+    figures = [d for d in tree.iter(f"{{{NS['h']}}}div")
+               if d.get("class") == "figure" and d.get("id", "").startswith("sweep-")]
+    assert [f.get("id") for f in figures] == ["sweep-1-1", "sweep-1-2"]
+    assert all(f.find("svg:svg", NS) is not None for f in figures)
+    assert "M_d = M" in text and "K_d = P" in text  # the paper's boundaries are named
+    assert "Target inertia alone" in text
+
+
+def test_bad_sweep_in_a_case_file_exits_2(tmp_path, monkeypatch):
+    (tmp_path / "case.toml").write_text(SWEEP_CASE.replace("0.2:5:25\"]", "0.2:5:0\"]"))
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["report", "case.toml", "-o", "r.html"])
+    assert result.exit_code == 2
+    assert "case key 'sweeps[1]': --grid 'impedance.inertia=0.2:5:0': count = 0" in result.stderr
+    assert not (tmp_path / "r.html").exists()

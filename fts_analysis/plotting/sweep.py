@@ -87,12 +87,14 @@ def _line_panels(result, verdict, margin, boundaries, verdict_ax, margin_ax) -> 
     margin_ax.set_yscale("symlog", linthresh=max(np.nanmax(np.abs(margin)) * 1e-3, 1e-12)
                          if np.isfinite(margin).any() else 1.0)
     margin_ax.set_ylabel("largest real part [1/s]")
+    drawn = False
     for k, (label, values) in enumerate(boundaries.items()):
         for at in _zero_crossings(x, values):
+            drawn = True
             for ax in (verdict_ax, margin_ax):
                 ax.axvline(at, color="navy", linestyle=("--", ":")[k % 2], linewidth=1.5,
-                           label=label if ax is margin_ax else None)
-    if boundaries:
+                           label=f"{label} (paper)" if ax is margin_ax else None)
+    if drawn:
         margin_ax.legend(loc="best", fontsize="small")
     for ax in (verdict_ax, margin_ax):
         ax.set_xlabel(axis.label)

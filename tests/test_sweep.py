@@ -1,0 +1,186 @@
+"""Sweeps against the paper's closed-form boundaries, the point-by-point analysis and each other."""
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from fts_analyze.cli import app
+from fts_analysis.analysis.one_dof import analyze_one_dof
+from fts_analysis.analysis.quartic import rightmost_root, routh_hurwitz
+from fts_analysis.case import build_case, load_case, read_document
+from fts_analysis.schema import validate_document
+from fts_analysis.sweep import parse_grids, run_sweep
+
+runner = CliRunner()
+
+
+def sweep_of(preset, grids, logs=(), overrides=()):
+    doc = load_case(preset, list(overrides)).document
+    return doc, run_sweep(doc, parse_grids(grids, doc, logs))
+
+
+def test_basic_map_is_unstable_exactly_where_target_inertia_is_at_most_the_mass():
+    # M = 1 kg in the one-dof preset; the grid puts points on both sides and on M_d = M itself
+    doc, result = sweep_of("one-dof", ["impedance.inertia=0.25:3:12",
+                                       "impedance.stiffness=1:5e4:25"], ["impedance.stiffness"])
+    m_d = result.column("impedance.inertia")
+    mass = doc["robot"]["mass"]
+    assert (m_d == mass).any()
+    np.testing.assert_array_equal(result.column("stable") > 0, m_d > mass)
+    np.testing.assert_array_equal(result.column("passive") > 0, m_d > mass)
+    stable_margin = result.column("max_real_eig")[m_d > mass]
+    assert (stable_margin < 0).all()
+    assert (result.column("max_real_eig")[m_d < mass] > 0).all()
+
+
+def test_compensated_map_fails_exactly_where_target_stiffness_reaches_p():
+    # P = 5000 N/m in the one-dof preset; (18) needs K_d < P
+    doc, result = sweep_of("one-dof", ["impedance.stiffness=200:10000:50",
+                                       "impedance.inertia=2:8:4"],
+                           overrides=["admittance.variant=compensated"])
+    k_d = result.column("impedance.stiffness")
+    p = doc["position_controller"]["p"]
+    assert (k_d == p).any()
+    np.testing.assert_array_equal(result.column("stable") > 0, k_d < p)
+    np.testing.assert_array_equal(result.column("stiffness_bound") > 0, k_d < p)
+    # (18) reaches the desired stiffness where it is defined (closed form of the analysis)
+    defined = k_d != p
+    np.testing.assert_allclose(result.column("effective_stiffness")[defined], k_d[defined],
+                               rtol=1e-10)
+
+
+@pytest.mark.parametrize("variant", ["basic", "compensated"])
+def test_vectorised_verdicts_match_the_point_by_point_analysis(variant):
+    """Second route: analyze_one_dof (state space, numerical eigenvalues and passivity test)."""
+    rng = np.random.default_rng(7)
+    grids = ["impedance.inertia=0.3:6:7", "position_controller.p=20:2000:6"]
+    overrides = [f"admittance.variant={variant}", "impedance.stiffness=150",
+                 f"impedance.damping={rng.uniform(1, 50):.6g}"]
+    doc, result = sweep_of("one-dof", grids, overrides=overrides)
+    for row in result.table:
+        point = dict(zip(result.columns, row.tolist()))
+        case = load_case("one-dof", overrides + [
+            f"impedance.inertia={point['impedance.inertia']!r}",
+            f"position_controller.p={point['position_controller.p']!r}"])
+        analysis = analyze_one_dof(case)
+        checks = {c.name: c.passed for c in analysis.checks}
+        for name in result.check_names:
+            assert bool(point[name]) == checks.get(name, False), name
+        if analysis.eigenvalues.size:
+            worst = analysis.eigenvalues.real.max()
+            assert point["max_real_eig"] == pytest.approx(worst, rel=1e-9, abs=1e-9)
+            assert point["effective_stiffness"] == pytest.approx(
+                analysis.effective_stiffness, rel=1e-9)
+
+
+def test_rightmost_root_and_routh_hurwitz_against_companion_eigenvalues():
+    rng = np.random.default_rng(11)
+    coefficients = 10.0 ** rng.uniform(-3, 6, size=(5, 4000))
+    coefficients *= np.where(rng.uniform(size=(5, 4000)) < 0.15, -1.0, 1.0)
+    z = rightmost_root(*coefficients)
+    for i in range(0, 4000, 7):
+        roots = np.roots(coefficients[:, i])
+        scale = np.abs(roots).max()
+        # certified to 1e-7 of the largest root modulus (rightmost_root's docstring)
+        assert abs(z[i].real - roots.real.max()) <= 1e-7 * scale
+        assert routh_hurwitz(*coefficients[:, i:i + 1])[0] == (roots.real.max() < 0)
+
+
+def test_planar_sweep_points_match_analyze():
+    doc, result = sweep_of("paper-L", ["impedance.inertia[0]=0.2:4:5"])
+    from fts_analysis.api import analyze
+
+    for row in result.table:
+        point = dict(zip(result.columns, row.tolist()))
+        case = load_case("paper-L", [f"impedance.inertia=[{point['impedance.inertia[0]']!r}, "
+                                     "5.0, 5.0]"])
+        analysis = analyze(case)
+        checks = {c.name: c.passed for c in analysis.checks}
+        for name in result.check_names:
+            assert bool(point[name]) == checks[name], name
+        assert point["max_real_eig"] == pytest.approx(analysis.eigenvalues.real.max(), rel=1e-9)
+    # the small-signal stiffness at rest is the series stiffness to O(1/P) (0.07 N/m with L)
+    k_x = result.column("effective_stiffness_x")[result.column("stable") > 0]
+    np.testing.assert_allclose(k_x, 100.0, atol=0.5)
+
+
+def test_dask_cluster_gives_the_same_table_as_the_local_run():
+    distributed = pytest.importorskip("distributed")
+    doc = validate_document(read_document("one-dof"))
+    axes = parse_grids(["impedance.inertia=0.5:3:40", "impedance.damping=1:100:30"], doc)
+    planar = validate_document(read_document("paper-H"))
+    planar_axes = parse_grids(["impedance.stiffness[1]=20:400:5"], planar)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        for d, a in ((doc, axes), (planar, planar_axes)):
+            local = run_sweep(d, a)
+            remote = run_sweep(d, a, executor="dask", scheduler=cluster.scheduler_address)
+            np.testing.assert_array_equal(remote.table, local.table)
+            assert remote.columns == local.columns
+
+
+def test_process_pool_gives_the_same_table():
+    doc = validate_document(read_document("paper-L"))
+    axes = parse_grids(["impedance.damping[0]=5:80:130"], doc)
+    np.testing.assert_array_equal(run_sweep(doc, axes, jobs=2).table, run_sweep(doc, axes).table)
+
+
+def test_cli_sweep_writes_csv_plot_and_json(tmp_path):
+    csv, plot = tmp_path / "map.csv", tmp_path / "map.svg"
+    out = runner.invoke(app, ["sweep", "one-dof", "--grid", "impedance.inertia=0.5:2:4",
+                              "--grid", "impedance.stiffness=10:1000:3", "--log",
+                              "impedance.stiffness", "--csv", str(csv), "--plot", str(plot),
+                              "--json", "--quiet"])
+    assert out.exit_code == 0, out.output
+    summary = json.loads(out.stdout)
+    assert summary["points"] == 12 and summary["stable_points"] == 6  # M_d = 1.5, 2 > M = 1
+    header, *rows = csv.read_text().splitlines()
+    columns = header.split(",")
+    assert columns[:4] == ["impedance.inertia", "impedance.stiffness", "stable", "max_real_eig"]
+    assert "passive" in columns and "inertia_condition" in columns
+    assert len(rows) == 12
+    first = dict(zip(columns, map(float, rows[0].split(","))))
+    assert first["impedance.inertia"] == 0.5 and first["stable"] == 0.0
+    assert [float(r.split(",")[1]) for r in rows[:3]] == pytest.approx([10.0, 100.0, 1000.0])
+    assert plot.read_text().lstrip().startswith("<?xml")
+
+
+@pytest.mark.parametrize(("grid", "extra", "message"), [
+    ("impedance.mass=1:2:3", [], "unknown numeric key 'impedance.mass'"),
+    ("impedance.inertia=1:2:0", [], "count = 0; expected a whole number >= 1"),
+    ("impedance.inertia=1:2:x", [], "count must be a whole number >= 1, got 'x'"),
+    ("impedance.inertia=a:2:3", [], "start and stop must be numbers"),
+    ("impedance.inertia=3:2:4", ["--log", "impedance.inertia"], "--log needs start <= stop"),
+    ("impedance.inertia=0:2:4", ["--log", "impedance.inertia"], "--log needs start and stop > 0"),
+    ("impedance.inertia=-1:2:4", [], "impedance.inertia = -1: case key 'impedance.inertia'"),
+    ("impedance.inertia", [], "expected section.key=start:stop:count"),
+    ("impedance.inertia=1:2:3", ["--log", "impedance.damping"], "--log 'impedance.damping'"),
+    ("admittance.variant=1:2:3", [], "unknown numeric key 'admittance.variant'"),
+])
+def test_bad_grids_exit_2_with_one_line(grid, extra, message):
+    out = runner.invoke(app, ["sweep", "one-dof", "--grid", grid, *extra])
+    assert out.exit_code == 2
+    assert message in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(("grid", "message"), [
+    ("impedance.stiffness=1:2:3", "is a matrix; address a component as impedance.stiffness[i]"),
+    ("impedance.stiffness[3]=1:2:3", "index 3 out of range"),
+    ("robot.gravity[0]=1:2:3", "'robot.gravity' is a number; it takes no [index]"),
+    ("robot.q0[1]=-1:1:3", "robot.elbow"),
+])
+def test_bad_planar_grids(grid, message):
+    out = runner.invoke(app, ["sweep", "paper-L", "--grid", grid])
+    assert out.exit_code == 2
+    assert message in out.stderr
+
+
+def test_sweep_case_document_is_left_unchanged():
+    doc = validate_document(read_document("paper-L"))
+    before = json.dumps(doc, sort_keys=True)
+    run_sweep(doc, parse_grids(["impedance.inertia[2]=0.2:1:3"], doc))
+    assert json.dumps(doc, sort_keys=True) == before
+    build_case(doc)
