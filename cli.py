@@ -243,7 +243,8 @@ def sweep(
     executor: Annotated[str, typer.Option(help="local or dask.")] = "local",
     scheduler: Annotated[Optional[str], typer.Option(
         help="Dask scheduler address, with --executor dask.")] = None,
-    jobs: Annotated[int, typer.Option(help="Local worker processes (planar points).")] = 1,
+    jobs: Annotated[int, typer.Option(
+        help="Local worker processes for planar points; 0: every core.")] = 0,
 ) -> None:
     """Feasibility map: stability, every check and the effective stiffness over a grid."""
     from fts_analysis import sweep as sweeping
@@ -251,8 +252,8 @@ def sweep(
     plot_format = _figure_path("--plot", plot) if plot else None
     if executor not in ("local", "dask"):
         fail(f"--executor '{executor}': expected local or dask")
-    if jobs < 1:
-        fail(f"--jobs = {jobs}: expected a whole number >= 1")
+    if jobs < 0:
+        fail(f"--jobs = {jobs}: expected a whole number >= 0 (0: every core)")
     loaded = _load(case, set_)
     axes = sweeping.parse_grids(grid, loaded.document, log or [])
     result = sweeping.run_sweep(loaded.document, axes, executor, scheduler,

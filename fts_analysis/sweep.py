@@ -285,11 +285,11 @@ def _planar_row(doc: dict, axes: tuple, point) -> np.ndarray:
 
 
 def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | None = None,
-              progress: Callable[[int, int], None] | None = None, jobs: int = 1) -> SweepResult:
+              progress: Callable[[int, int], None] | None = None, jobs: int = 0) -> SweepResult:
     """Evaluate every grid point of a validated case document.
 
-    ``executor`` is "local" (this machine, ``jobs`` processes) or "dask" (a distributed
-    cluster at ``scheduler``). ``progress(done, total)`` is called after every chunk.
+    ``executor`` is "local" (this machine, ``jobs`` processes; 0 picks every core for planar
+    grids of more than four chunks) or "dask" (a distributed cluster at ``scheduler``). ``progress(done, total)`` is called after every chunk.
     ``compute_seconds`` excludes the one-time derivation of the 1-DOF closed forms.
     """
     import time
@@ -314,6 +314,10 @@ def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | 
 
 
 def _run_here(doc, axes, chunks, jobs, progress, total) -> list:
+    import os
+
+    if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
+        jobs = (os.cpu_count() or 1) if doc["kind"] != "one-dof" and len(chunks) > 4 else 1
     if jobs <= 1 or len(chunks) <= 1:
         parts, done = [], 0
         for chunk in chunks:

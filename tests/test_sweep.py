@@ -124,7 +124,8 @@ def test_dask_cluster_gives_the_same_table_as_the_local_run():
 def test_process_pool_gives_the_same_table():
     doc = validate_document(read_document("paper-L"))
     axes = parse_grids(["impedance.damping[0]=5:80:130"], doc)
-    np.testing.assert_array_equal(run_sweep(doc, axes, jobs=2).table, run_sweep(doc, axes).table)
+    np.testing.assert_array_equal(run_sweep(doc, axes, jobs=2).table,
+                                  run_sweep(doc, axes, jobs=1).table)
 
 
 def test_cli_sweep_writes_csv_plot_and_json(tmp_path):
