@@ -131,25 +131,37 @@ CSV_COLUMNS = {
                "fb_mz"],
     "one-dof": ["t", "x", "x_d", "fb"],
 }
+SPATIAL_WRENCH = ["fb_x", "fb_y", "fb_z", "fb_mx", "fb_my", "fb_mz"]
 
 
-def _simulation_table(kind: str, result):
-    """Rows of the CSV: absolute values in SI units, columns as CSV_COLUMNS[kind]."""
+def csv_columns(case) -> list[str]:
+    """Simulation CSV header: the planar and 1-DOF contracts, and for URDF cases the same
+    pattern (joints, pose, set-point, base wrench) in the case's task coordinates."""
+    if case.kind != "urdf":
+        return CSV_COLUMNS[case.kind]
+    if case.robot.task == "planar":
+        return CSV_COLUMNS["planar"]
+    axes = list(case.axes)
+    joints = [f"q{i + 1}" for i in range(len(case.robot.q0))]
+    return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *SPATIAL_WRENCH]
+
+
+def _simulation_table(case, result):
+    """Rows of the CSV: absolute values in SI units, columns as csv_columns(case)."""
     import numpy as np
 
-    if kind == "planar":
-        joints = result.states[:, :3]
-        return np.column_stack([result.t, joints, result.pose, result.setpoint,
-                                result.base_wrench])
-    return np.column_stack([result.t, result.pose, result.setpoint, result.base_wrench])
+    if case.kind == "one-dof":
+        return np.column_stack([result.t, result.pose, result.setpoint, result.base_wrench])
+    joints = result.states[:, :len(case.robot.q0)]
+    return np.column_stack([result.t, joints, result.pose, result.setpoint, result.base_wrench])
 
 
-def _write_csv(path: Path, kind: str, result) -> None:
+def _write_csv(path: Path, case, result) -> None:
     import numpy as np
 
-    table = _simulation_table(kind, result)
+    table = _simulation_table(case, result)
     write_atomic(path, lambda tmp: np.savetxt(tmp, table, delimiter=",", fmt="%.17g",
-                                              header=",".join(CSV_COLUMNS[kind]), comments=""))
+                                              header=",".join(csv_columns(case)), comments=""))
 
 
 def _figure_path(option: str, path: Path) -> str:
@@ -180,7 +192,7 @@ def simulate(
     loaded = _load(case, set_)
     result = run_simulation(loaded, rtol=rtol, atol=atol)
     if csv:
-        _write_csv(csv, loaded.kind, result)
+        _write_csv(csv, loaded, result)
     if plot:
         from fts_analysis.plotting.response import response_figure
 

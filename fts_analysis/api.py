@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 from fts_analysis.analysis.result import AnalysisResult
-from fts_analysis.case import PLANAR_TASK, Case
+from fts_analysis.case import Case
 from fts_analysis.loops.cartesian import CartesianLoop
 
 
 def analyze(case: Case) -> AnalysisResult:
     """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data."""
-    if case.kind == "planar":
+    if case.kind != "one-dof":
         from fts_analysis.analysis.cartesian import analyze_cartesian
 
         return analyze_cartesian(case)
@@ -20,10 +20,10 @@ def analyze(case: Case) -> AnalysisResult:
 
 def closed_loop(case: Case) -> CartesianLoop:
     """The closed loop of a case (the 1-DOF case runs the same loop with n = m = 1)."""
-    if case.kind == "planar":
-        from fts_analysis.analysis.cartesian import planar_loop
+    if case.kind != "one-dof":
+        from fts_analysis.analysis.cartesian import cartesian_loop
 
-        return planar_loop(case)
+        return cartesian_loop(case)
     from fts_analysis.loops.one_dof import one_dof_loop
 
     return one_dof_loop(case)
@@ -31,7 +31,7 @@ def closed_loop(case: Case) -> CartesianLoop:
 
 def task_axes(case: Case) -> tuple[str, ...]:
     """Names of the task coordinates of a case."""
-    return PLANAR_TASK if case.kind == "planar" else ("x",)
+    return case.axes
 
 
 def simulate(case: Case, rtol: float | None = None, atol: float | None = None):

@@ -61,6 +61,7 @@ class OneDofCase:
     document: dict = field(repr=False, compare=False)  # resolved, as ``show`` prints it
 
     kind = "one-dof"
+    axes = ("x",)
 
 
 @dataclass(frozen=True)
@@ -108,9 +109,54 @@ class PlanarCase:
     document: dict = field(repr=False, compare=False)
 
     kind = "planar"
+    axes = ("x", "y", "phi")
 
 
-Case = OneDofCase | PlanarCase
+@dataclass(frozen=True)
+class UrdfRobot:
+    """A URDF robot: file (absolute path), frames by name, q0 [rad], task, gravity [m/s^2]."""
+
+    urdf: str
+    base_link: str
+    end_effector: str
+    sensor_frame: str | None
+    q0: np.ndarray
+    task: str
+    gravity: tuple
+
+
+@dataclass(frozen=True)
+class UrdfCase:
+    """A Cartesian design on a robot from a URDF file (6-axis base sensor, or planar task)."""
+
+    name: str
+    robot: UrdfRobot
+    impedance: Impedance
+    controller: JointController
+    variant: str
+    solver: str
+    load: CartesianLoad
+    document: dict = field(repr=False, compare=False)
+
+    kind = "urdf"
+
+    @property
+    def axes(self) -> tuple[str, ...]:
+        return task_axes_of(self.document)
+
+
+Case = OneDofCase | PlanarCase | UrdfCase
+
+SPATIAL_TASK = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def task_axes_of(doc: dict) -> tuple[str, ...]:
+    """Names of the task coordinates of a validated case document."""
+    if doc["kind"] == "one-dof":
+        return ("x",)
+    if doc["kind"] == "urdf" and doc["robot"]["task"] == "spatial":
+        return SPATIAL_TASK
+    return PLANAR_TASK
 
 
 def preset_names() -> list[str]:
@@ -134,14 +180,25 @@ def read_document(source: str) -> dict:
     path = Path(source)
     if path.is_file():
         try:
-            return tomllib.loads(path.read_text(encoding="utf-8"))
+            doc = tomllib.loads(path.read_text(encoding="utf-8"))
         except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
             raise CaseError(f"case file '{source}': not valid TOML ({err})") from None
+        return _resolve_urdf(doc, path.resolve().parent)
     if source in preset_names():
-        return _read_preset(source)
+        return _resolve_urdf(_read_preset(source),
+                             Path(str(resources.files("fts_analysis.presets"))))
     raise CaseError(
         f"case '{source}': no such file, and not a preset (presets: {', '.join(preset_names())})"
     )
+
+
+def _resolve_urdf(doc: dict, folder: Path) -> dict:
+    """A relative ``robot.urdf`` is relative to the case file's folder; make it absolute."""
+    robot = doc.get("robot")
+    if doc.get("kind") == "urdf" and isinstance(robot, dict) and isinstance(robot.get("urdf"), str):
+        if not Path(robot["urdf"]).is_absolute():
+            robot["urdf"] = str(folder / robot["urdf"])
+    return doc
 
 
 def parse_override(text: str) -> tuple[list[str], object]:
@@ -184,6 +241,8 @@ def build_case(doc: dict) -> Case:
     """The typed case of a validated document."""
     if doc["kind"] == "planar":
         return _planar_case(doc)
+    if doc["kind"] == "urdf":
+        return _urdf_case(doc)
     return _one_dof_case(doc)
 
 
@@ -269,5 +328,42 @@ def _one_dof_case(doc: dict) -> OneDofCase:
         controller=PositionController(pc["p"], d),
         variant=doc["admittance"]["variant"],
         load=Load(load["force"], load["step_time"], load["duration"]),
+        document=doc,
+    )
+
+
+def _urdf_case(doc: dict) -> UrdfCase:
+    from fts_analysis.models.urdf_arm import FrameContact
+
+    robot, load = doc["robot"], doc["load"]
+    axes = task_axes_of(doc)
+    task = len(axes)
+    gravity = _sized(doc, "robot", "gravity", 3, "a vector in the base frame")
+    pc = doc["position_controller"]
+    d = _sized(doc, "position_controller", "d", task, "joints") if "d" in pc else None
+    if d is None and "damping_ratio" not in pc:
+        raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
+    force = (_sized(doc, "load", "force", task, ", ".join(f"F_{a}" for a in axes))
+             if "force" in load else np.zeros(task))
+    if "contact_point" in load and "contact_frame" not in load:
+        raise CaseError("case key 'load.contact_point' needs 'load.contact_frame'")
+    contact = None
+    if "contact_frame" in load:
+        point = (_sized(doc, "load", "contact_point", 3, "a point in the contact frame [m]")
+                 if "contact_point" in load else np.zeros(3))
+        contact = FrameContact(load["contact_frame"], tuple(point.tolist()))
+    return UrdfCase(
+        name=doc["name"],
+        robot=UrdfRobot(robot["urdf"], robot["base_link"], robot["end_effector"],
+                        robot.get("sensor_frame"),
+                        _sized(doc, "robot", "q0", task, "one angle per joint"),
+                        robot["task"], tuple(gravity.tolist())),
+        impedance=Impedance(*(_sized(doc, "impedance", k, task, f"task ({', '.join(axes)})")
+                              for k in ("inertia", "damping", "stiffness"))),
+        controller=JointController(_sized(doc, "position_controller", "p", task, "joints"), d,
+                                   pc.get("damping_ratio")),
+        variant=doc["admittance"]["variant"],
+        solver=doc["admittance"]["solver"],
+        load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
         document=doc,
     )

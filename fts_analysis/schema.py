@@ -161,7 +161,7 @@ def _require_spd(key: str, rows: list[list[float]]) -> None:
                         f"{smallest:.6g})")
 
 
-KINDS = ("one-dof", "planar")
+KINDS = ("one-dof", "planar", "urdf")
 TOP_LEVEL = {"kind": Choice(KINDS, required=True), "name": Text(default="")}
 
 ONE_DOF = {
@@ -216,7 +216,33 @@ PLANAR = {
     },
 }
 
-SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR}
+URDF = {
+    "robot": {
+        "urdf": Text(required=True),
+        "base_link": Text(required=True),
+        "end_effector": Text(required=True),
+        "sensor_frame": Text(),
+        "q0": Vector(unit="rad"),
+        "task": Choice(("spatial", "planar"), default="spatial"),
+        "gravity": Vector(default=(0.0, 0.0, -9.81), unit="m/s^2"),
+    },
+    "impedance": {
+        "inertia": Matrix(unit="kg | kg m^2"),
+        "damping": Matrix(unit="N s/m | N m s/rad"),
+        "stiffness": Matrix(unit="N/m | N m/rad"),
+    },
+    "position_controller": PLANAR["position_controller"],
+    "admittance": PLANAR["admittance"],
+    "load": {
+        "force": Vector(required=False, unit="N, N m"),
+        "contact_frame": Text(),
+        "contact_point": Vector(required=False, unit="m"),
+        "step_time": nonnegative("s", default=0.0),
+        "duration": positive("s", default=3.0),
+    },
+}
+
+SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}
 
 
 def _check_keys(given: dict, allowed: dict, unknown: str) -> None:

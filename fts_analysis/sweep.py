@@ -17,13 +17,13 @@ from typing import Callable
 
 import numpy as np
 
-from fts_analysis.case import build_case
-from fts_analysis.errors import CaseError, FtsError
+from fts_analysis.case import build_case, task_axes_of
+from fts_analysis.errors import CaseError, ConfigurationError, FtsError
 from fts_analysis.schema import SCHEMAS, Matrix, Number, Vector, validate_document
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
 MAX_POINTS = 50_000_000
-CHUNK = {"one-dof": 32_768, "planar": 64}  # 1-DOF chunks stay in cache (measured best)
+CHUNK = {"one-dof": 32_768, "planar": 64, "urdf": 16}  # 1-DOF chunks stay in cache (measured best)
 
 
 @dataclass(frozen=True)
@@ -207,7 +207,7 @@ def sweep_columns(doc: dict, axes: tuple) -> tuple[tuple, tuple]:
     """(all columns, check columns) of a sweep of this case."""
     checks = check_names(doc)
     stiffness = (("effective_stiffness",) if doc["kind"] == "one-dof" else
-                 tuple(f"effective_stiffness_{a}" for a in ("x", "y", "phi")))
+                 tuple(f"effective_stiffness_{a}" for a in task_axes_of(doc)))
     rest = tuple(c for c in checks if c != "stable")
     return (*[a.label for a in axes], "stable", "max_real_eig", *rest, *stiffness), checks
 
@@ -228,7 +228,7 @@ def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level."""
     if doc["kind"] == "one-dof":
         return _one_dof_rows(doc, axes, points)
-    return np.array([_planar_row(doc, axes, point) for point in points])
+    return np.array([_cartesian_row(doc, axes, point) for point in points])
 
 
 def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
@@ -259,28 +259,29 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     return table
 
 
-def _planar_row(doc: dict, axes: tuple, point) -> np.ndarray:
-    from fts_analysis.analysis.cartesian import linear_verdict, planar_loop, stiffness_at_rest
+def _cartesian_row(doc: dict, axes: tuple, point) -> np.ndarray:
+    from fts_analysis.analysis.cartesian import cartesian_loop, linear_verdict, stiffness_at_rest
 
     columns, _ = sweep_columns(doc, axes)
+    m = len(task_axes_of(doc))
     row = np.full(len(columns), np.nan)
     row[:len(axes)] = point
     row[len(axes)] = 0.0
-    row[len(axes) + 2:-3] = 0.0
+    row[len(axes) + 2:-m] = 0.0
     try:
         case = build_case(document_at(doc, axes, point))
-        loop = planar_loop(case)
+        loop = cartesian_loop(case)
         verdict = linear_verdict(loop, case.variant, refine=False)
-    except (FtsError, np.linalg.LinAlgError):
+    except (ConfigurationError, np.linalg.LinAlgError):
         return row  # e.g. a singular configuration: nothing passes
     passed = {c.name: c.passed for c in verdict.checks}
     row[len(axes)] = verdict.stable
     if verdict.eigenvalues.size:
         row[len(axes) + 1] = verdict.eigenvalues.real.max()
-    for j, name in enumerate(columns[len(axes) + 2:-3], start=len(axes) + 2):
+    for j, name in enumerate(columns[len(axes) + 2:-m], start=len(axes) + 2):
         row[j] = passed.get(name, False)
     if verdict.a is not None:
-        row[-3:] = np.diag(stiffness_at_rest(loop, verdict.a, verdict.b))
+        row[-m:] = np.diag(stiffness_at_rest(loop, verdict.a, verdict.b))
     return row
 
 

@@ -97,7 +97,8 @@ def test_case_file_round_trips_through_show(write_case, one_dof_doc, tmp_path):
 
 def test_presets_lists_one_dof():
     result = run("presets")
-    assert result.exit_code == 0 and result.stdout.startswith("one-dof\t")
+    names = [line.split("\t")[0] for line in result.stdout.splitlines()]
+    assert result.exit_code == 0 and {"one-dof", "paper-L", "paper-H", "arm6", "paper"} <= set(names)
 
 
 @pytest.mark.parametrize("suffix", [".svg", ".png"])

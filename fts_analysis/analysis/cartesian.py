@@ -1,4 +1,4 @@
-"""Analysis of the Cartesian loop (24)/(28) on the planar arm: the paper gives none; we linearize.
+"""Analysis of the Cartesian loop (24)/(28), planar or URDF arm: the paper gives none; we linearize.
 
 Linearization at the unloaded equilibrium (closed form, see CartesianLoop.linearize_at_rest),
 equilibrium of the full nonlinear loop under the case's load, the achieved stiffness from the
@@ -20,7 +20,7 @@ from fts_analysis.analysis.checks import (
 )
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
-from fts_analysis.case import PLANAR_TASK, PlanarCase
+from fts_analysis.case import PlanarCase, UrdfCase
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.models.planar_arm import PlanarArm, require_regular
 
@@ -44,6 +44,33 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
         contact=case.load.contact,
         elbow=r.elbow,
     )
+
+
+def urdf_loop(case: UrdfCase) -> CartesianLoop:
+    """The closed loop of a URDF case; CaseError for bad frames, ConfigurationError at a
+    singular q0."""
+    from fts_analysis.errors import CaseError, ConfigurationError
+    from fts_analysis.models.urdf_arm import load_urdf_arm
+
+    r = case.robot
+    arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
+                        r.sensor_frame)
+    contact = case.load.contact
+    if contact is not None and not arm.model.existFrame(contact.frame):
+        raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "
+                        "frame in the URDF")
+    cond = float(np.linalg.cond(arm.kinematics(r.q0).jacobian))
+    if cond > CONDITION_LIMIT:
+        raise ConfigurationError(f"q0 = {np.round(r.q0, 6).tolist()}: the Jacobian J is "
+                                 f"singular or nearly so (cond {cond:.3g})")
+    return CartesianLoop(model=arm, impedance=case.impedance, p=case.controller.p,
+                         d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
+                         q0=r.q0, variant=case.variant, solver=case.solver, contact=contact)
+
+
+def cartesian_loop(case) -> CartesianLoop:
+    """The closed loop of a planar or URDF case."""
+    return urdf_loop(case) if case.kind == "urdf" else planar_loop(case)
 
 
 def output_rows(loop: CartesianLoop) -> tuple[np.ndarray, np.ndarray]:
@@ -96,20 +123,20 @@ def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.n
     return np.linalg.inv(output_rows(loop)[0] @ -np.linalg.solve(a, b))
 
 
-def analyze_cartesian(case: PlanarCase) -> AnalysisResult:
-    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a planar case."""
-    loop = planar_loop(case)
+def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
+    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
+    loop = cartesian_loop(case)
     k_d = case.impedance.stiffness
     verdict = linear_verdict(loop, case.variant)
     if verdict.a is None:
-        return AnalysisResult("planar", case.name, case.variant, False, verdict.eigenvalues,
+        return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
                               {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
                               verdict.checks, None)
     z_eq = loop.equilibrium(case.load.force)
     q_eq, _, xd_eq, _ = loop.split(z_eq)
     effective = effective_stiffness(loop, z_eq, case.load.force)
     return AnalysisResult(
-        kind="planar",
+        kind=case.kind,
         name=case.name,
         variant=case.variant,
         stable=verdict.stable,
@@ -141,7 +168,7 @@ def series_stiffness(loop: CartesianLoop) -> np.ndarray:
     return np.linalg.inv(compliance)
 
 
-def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase) -> FrequencyResponse:
+def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase | UrdfCase) -> FrequencyResponse:
     """x_i/F_i per Cartesian axis next to the desired (Lambda_d s^2 + D_d s + K_d)^-1 diagonal."""
     omega = frequency_grid(eigenvalues)
     g = frequency_response(a, b, c_x, np.zeros((c_x.shape[0], b.shape[1])), omega)
@@ -149,7 +176,7 @@ def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase) -> FrequencyRespons
     s = 1j * omega[:, None, None]
     desired = np.linalg.inv(imp.inertia * s**2 + imp.damping * s + imp.stiffness)
     return FrequencyResponse(omega, np.diagonal(g, axis1=1, axis2=2),
-                             np.diagonal(desired, axis1=1, axis2=2), PLANAR_TASK)
+                             np.diagonal(desired, axis1=1, axis2=2), case.axes)
 
 
 def positive_gains(loop: CartesianLoop) -> Check:

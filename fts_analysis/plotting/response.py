@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from fts_analysis.simulation import SimulationResult
 
-UNITS = {"x": "m", "y": "m", "phi": "rad"}
+UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
+WRENCH_NAMES = {1: ("F_b",), 3: ("f_x [N]", "f_y [N]", "m_z [N m]"),
+                6: ("f_x [N]", "f_y [N]", "f_z [N]", "m_x [N m]", "m_y [N m]", "m_z [N m]")}
 
 
 def response_figure(result: SimulationResult, title: str = ""):
@@ -30,8 +32,10 @@ def response_figure(result: SimulationResult, title: str = ""):
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize="small")
     wrench = panels[-1]
-    for j in range(result.base_wrench.shape[1]):
-        wrench.plot(result.t, result.base_wrench[:, j], label=f"F_b[{j}]")
+    size = result.base_wrench.shape[1]
+    names = WRENCH_NAMES.get(size, tuple(f"F_b[{j}]" for j in range(size)))
+    for j in range(size):
+        wrench.plot(result.t, result.base_wrench[:, j], label=names[j])
     wrench.set_ylabel("base sensor F_b")
     wrench.set_xlabel("time [s]")
     wrench.grid(True, alpha=0.3)

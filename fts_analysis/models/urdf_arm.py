@@ -1,0 +1,327 @@
+"""A robot from a URDF file through Pinocchio, on a 6-axis base force/torque sensor.
+
+The URDF's root body becomes a free-flyer, placed so that the ``base_link`` frame is the world
+frame; with the base at rest, Pinocchio's own algorithms give every term of (1)-(6):
+- crba: M (joint block) and M_c (free-flyer rows), nonLinearEffects - gravity: C q' and C_1 q',
+  computeGeneralizedGravity: g and g_b, computeGeneralizedGravityDerivatives: dg_b/dq;
+- the free-flyer rows are the wrench that holds the root, about the root origin in its own
+  axes; they are moved to the sensor frame (``sensor_frame``, default the base link) with the
+  dual adjoint X^T, X = Ad(root -> sensor). F_b = tau_ext,b - M_c q'' - C_1 q' - g_b, (5).
+
+Task coordinates x (the paper's f(q)):
+- ``task = "spatial"``: x = (p, r), p the end-effector origin in the base frame and
+  r = log(R(q) R(q0)^T), the rotation vector of the end effector's rotation away from its
+  orientation at q0, in base axes. r is zero at x_0, and its conjugate moment is the physical
+  moment in base axes there (to first order in the rotation), so a diagonal rotational K_d is
+  an isotropic rotational spring at x_0. J = dx/dq = blockdiag(I, Jlog3(R R0^T) R R0^T ^T ...)
+  applied to the frame Jacobian (LOCAL_WORLD_ALIGNED), J_b likewise on the free-flyer columns.
+- ``task = "planar"``: x = (p_x, p_y, phi_z) and the base wrench (f_x, f_y, m_z), the paper's
+  planar arm when the URDF's joints turn about z and gravity lies in the x-y plane.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from fts_analysis.errors import CaseError, ConfigurationError
+from fts_analysis.models.base import Dynamics, Kinematics
+
+SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
+PLANAR_AXES = ("x", "y", "phi")
+PLANAR_ROWS = [0, 1, 5]  # (v_x, v_y, w_z) of a twist, (f_x, f_y, m_z) of a wrench
+IK_TOLERANCE = 1e-12  # [m, rad]
+IK_MAX_ITERATIONS = 60
+
+
+@dataclass(frozen=True)
+class FrameContact:
+    """A point ``point`` (3,) [m], in the axes and about the origin of URDF frame ``frame``."""
+
+    frame: str
+    point: tuple = (0.0, 0.0, 0.0)
+
+
+@dataclass(eq=False)
+class UrdfArm:
+    """A non-redundant arm from URDF on a base sensor; build it with ``load_urdf_arm``.
+
+    Attributes
+    ----------
+    n_joints : int
+    task_dim : int (6 spatial, 3 planar)
+    axes : tuple of task-axis names
+    """
+
+    model: object
+    end_effector: int
+    sensor_adjoint: np.ndarray  # X (6, 6): twist in sensor axes -> twist of the root
+    root_placement: np.ndarray  # free-flyer configuration (7,) that puts base_link at the origin
+    task: str
+    q_ref: np.ndarray
+    n_joints: int = field(init=False)
+    task_dim: int = field(init=False)
+    axes: tuple = field(init=False)
+
+    def __post_init__(self) -> None:
+        import pinocchio as pin
+
+        self._pin = pin
+        self._data = self.model.createData()
+        self.n_joints = self.model.nv - 6
+        self.task_dim = 6 if self.task == "spatial" else 3
+        self.axes = SPATIAL_AXES if self.task == "spatial" else PLANAR_AXES
+        self._wrench_rows = slice(None) if self.task == "spatial" else PLANAR_ROWS
+        self._dual = None if np.allclose(self.sensor_adjoint, np.eye(6)) else self.sensor_adjoint.T
+        # preallocated configuration, velocity and task-map buffers (the hot path)
+        self._config = np.concatenate([self.root_placement, np.zeros(self.n_joints)])
+        self._v, self._zero_a = np.zeros(self.model.nv), np.zeros(self.model.nv)
+        self._task_matrix = np.eye(6)
+        self._last_ik = np.array(self.q_ref, dtype=float)  # warm start only
+        rotation = self._frame_rotation(np.asarray(self.q_ref, dtype=float))
+        self._rotation_ref_t = rotation.T.copy()
+        self._phi_ref = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+        full = pin.crba(self.model, self._data, self._config)
+        if not np.allclose(full, full.T):  # Pinocchio < 3 fills only the upper triangle
+            raise ConfigurationError("this Pinocchio returns a triangular mass matrix; "
+                                     "fts-analyze needs pin >= 3")
+
+    def _configuration(self, q: np.ndarray) -> np.ndarray:
+        self._config[7:] = q
+        return self._config
+
+    def _frame_rotation(self, q: np.ndarray) -> np.ndarray:
+        self._pin.framesForwardKinematics(self.model, self._data, self._configuration(q))
+        return self._data.oMf[self.end_effector].rotation.copy()
+
+    def _to_sensor(self, wrench_rows: np.ndarray) -> np.ndarray:
+        """Rows of root wrenches (6, ...) -> sensor axes and origin, task rows."""
+        moved = wrench_rows if self._dual is None else self._dual @ wrench_rows
+        return moved[self._wrench_rows] if self.task != "spatial" else moved.copy()
+
+    # -- task coordinates --------------------------------------------------------------------
+    def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
+        """x = f(q), J, J_b and J' q' (zero without dq)."""
+        pin, model, data = self._pin, self.model, self._data
+        config = self._configuration(q)
+        pin.computeJointJacobians(model, data, config)
+        pin.updateFramePlacement(model, data, self.end_effector)
+        return self._kinematics_from_data(dq)
+
+    def _kinematics_from_data(self, dq) -> Kinematics:
+        """Kinematics from a data whose joint Jacobians and end-effector frame are current."""
+        pin, data = self._pin, self._data
+        frame = pin.getFrameJacobian(self.model, data, self.end_effector, pin.LOCAL_WORLD_ALIGNED)
+        placement = data.oMf[self.end_effector]
+        rotation, translation = placement.rotation, placement.translation
+        moving = dq is not None and dq.any()
+        if self.task == "planar":
+            phi = np.arctan2(rotation[1, 0], rotation[0, 0])
+            phi = self._phi_ref + (phi - self._phi_ref + np.pi) % (2 * np.pi) - np.pi
+            x = np.array([translation[0], translation[1], phi])
+            mapped = frame[PLANAR_ROWS]
+            jdot_qdot = self._acceleration(dq)[PLANAR_ROWS] if moving else np.zeros(3)
+        else:
+            relative = rotation @ self._rotation_ref_t
+            r = pin.log3(relative)
+            x = np.concatenate((translation, r))
+            task_matrix = self._task_matrix
+            task_matrix[3:, 3:] = pin.Jlog3(relative) @ relative.T
+            mapped = task_matrix @ frame
+            jdot_qdot = np.zeros(6)
+            if moving:
+                jdot_qdot = task_matrix @ self._acceleration(dq)
+                jdot_qdot[3:] += _inverse_left_jacobian_rate(r, frame[3:, 6:] @ dq,
+                                                             task_matrix[3:, 3:])
+        base = mapped[:, :6] if self._dual is None else mapped[:, :6] @ self.sensor_adjoint
+        if self.task == "planar":
+            base = base[:, PLANAR_ROWS]
+        return Kinematics(x, mapped[:, 6:].copy(), base.copy(), jdot_qdot)
+
+    def _acceleration(self, dq) -> np.ndarray:
+        """The end effector's classical acceleration (6,) at q'' = 0, base axes.
+
+        With the rotation vector, J' q' = T a + (A' w) in its rotation rows, A = Jl^-1(r) the
+        inverse left Jacobian of SO(3) and A' w in closed form (_inverse_left_jacobian_rate).
+        """
+        pin, model, data = self._pin, self.model, self._data
+        self._v[6:] = dq
+        pin.forwardKinematics(model, data, self._config, self._v, self._zero_a)
+        return pin.getFrameClassicalAcceleration(model, data, self.end_effector,
+                                                 pin.LOCAL_WORLD_ALIGNED).vector
+
+    # -- dynamics ------------------------------------------------------------------------------
+    def terms(self, q: np.ndarray, dq: np.ndarray) -> tuple[Kinematics, Dynamics]:
+        """Kinematics and every floating-base term at (q, q'), base at rest."""
+        pin, model, data = self._pin, self.model, self._data
+        config, velocity = self._config, self._v
+        config[7:], velocity[6:] = q, dq
+        pin.computeAllTerms(model, data, config, velocity)  # M (full), nle, J
+        pin.updateFramePlacement(model, data, self.end_effector)
+        gravity = pin.computeGeneralizedGravity(model, data, config)
+        mass, nle = data.M, data.nle
+        dynamics = Dynamics(
+            mass=mass[6:, 6:].copy(),
+            coupling=self._to_sensor(mass[:6, 6:]),
+            bias=nle[6:] - gravity[6:],
+            base_bias=self._to_sensor(nle[:6] - gravity[:6]),
+            gravity=gravity[6:].copy(),
+            base_gravity=self._to_sensor(gravity[:6]),
+        )
+        return self._kinematics_from_data(dq), dynamics
+
+    def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
+        return self.terms(q, dq)[1]
+
+    def base_gravity_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """dg_b/dq (m, n), from Pinocchio's gravity derivatives."""
+        derivative = self._pin.computeGeneralizedGravityDerivatives(
+            self.model, self._data, self._configuration(q))
+        return self._to_sensor(derivative[:6, 6:])
+
+    def external_torques(self, q: np.ndarray, f_ext: np.ndarray, contact=None):
+        """(tau_ext,b (m,), tau_ext,m (n,)) of (2) for a wrench at the tip or a FrameContact.
+
+        At the tip ``f_ext`` is in task coordinates (J_b^T F, J^T F). At a contact it is the
+        physical force and moment in base axes (planar: f_x, f_y, m_z) at the contact point.
+        """
+        if contact is None:
+            kin = self.kinematics(q)
+            return kin.base_jacobian.T @ f_ext, kin.jacobian.T @ f_ext
+        pin, model, data = self._pin, self.model, self._data
+        frame_id = model.getFrameId(contact.frame)
+        pin.computeJointJacobians(model, data, self._configuration(q))
+        pin.updateFramePlacement(model, data, frame_id)
+        offset = data.oMf[frame_id].rotation @ np.asarray(contact.point, dtype=float)
+        jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED).copy()
+        jacobian[:3] -= _skew(offset) @ jacobian[3:]  # the point's velocity, not the origin's
+        wrench = np.zeros(6)
+        wrench[self._wrench_rows] = f_ext
+        generalized = jacobian.T @ wrench
+        return self._to_sensor(generalized[:6]), generalized[6:]
+
+    def base_wrench(self, q, dq, ddq, f_ext=None, contact=None) -> np.ndarray:
+        """F_b of (5) for any motion (q, q', q''), shape (m,)."""
+        from fts_analysis.models.base import base_wrench_from_terms
+
+        _, dyn = self.terms(q, dq)
+        tau_b = np.zeros(self.task_dim)
+        if f_ext is not None:
+            tau_b = self.external_torques(q, np.asarray(f_ext, dtype=float), contact)[0]
+        return base_wrench_from_terms(dyn, np.asarray(ddq, dtype=float), tau_b)
+
+    # -- inverse kinematics ----------------------------------------------------------------
+    def inverse_kinematics(self, x: np.ndarray, q_guess: np.ndarray | None = None,
+                           elbow: str = "up") -> np.ndarray:
+        """q with f(q) = x: Newton steps, damped near singularities, warm-started.
+
+        Starts from ``q_guess``, else from the last solution (only a warm start: the result
+        is the root near it). ``elbow`` is not used: the branch is the one q0 lies on.
+        """
+        del elbow
+        q = np.array(self._last_ik if q_guess is None else q_guess, dtype=float)
+        for _ in range(IK_MAX_ITERATIONS):
+            kin = self.kinematics(q)
+            error = kin.x - x
+            if self.task == "planar":  # phi is an angle: any turn of 2 pi reaches the target
+                error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
+            if np.max(np.abs(error)) < IK_TOLERANCE:
+                self._last_ik = q
+                return q
+            jac = kin.jacobian
+            damping = 1e-10 if np.linalg.cond(jac) < 1e6 else 1e-4
+            q = q - jac.T @ np.linalg.solve(jac @ jac.T + damping * np.eye(self.task_dim), error)
+        raise ConfigurationError(
+            f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
+            f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
+
+
+def _inverse_left_jacobian_rate(r: np.ndarray, omega: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """(d/dt Jl^-1(r)) w for r' = Jl^-1(r) w, w the angular velocity in base axes.
+
+    Jl^-1(r) = I - [r]x / 2 + beta(t) [r]x^2, beta = 1/t^2 - (1 + cos t) / (2 t sin t), t = |r|,
+    so A' w = -r' x w / 2 + beta' (r.r'/t) r x (r x w) + beta (r' x (r x w) + r x (r' x w)).
+    In plain floats: this runs on every right-hand side.
+    """
+    rx, ry, rz = r.tolist()
+    wx, wy, wz = omega.tolist()
+    dx, dy, dz = (a @ omega).tolist()  # r'
+    theta = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if theta < 1e-4:  # series: beta = 1/12 + t^2/720, beta'/t = 1/360
+        beta, slope = 1.0 / 12.0 + theta * theta / 720.0, 1.0 / 360.0
+    else:
+        sin, cos = math.sin(theta), math.cos(theta)
+        den = 2.0 * theta * sin
+        beta = 1.0 / (theta * theta) - (1.0 + cos) / den
+        d_ratio = (-sin * den - (1.0 + cos) * (2.0 * sin + 2.0 * theta * cos)) / (den * den)
+        slope = (-2.0 / theta**3 - d_ratio) / theta
+    rate = slope * (rx * dx + ry * dy + rz * dz)  # beta' (r . r') / t
+    # r x w, r x (r x w), r' x w, r' x (r x w), r x (r' x w)
+    aw = (ry * wz - rz * wy, rz * wx - rx * wz, rx * wy - ry * wx)
+    raw = (ry * aw[2] - rz * aw[1], rz * aw[0] - rx * aw[2], rx * aw[1] - ry * aw[0])
+    dw = (dy * wz - dz * wy, dz * wx - dx * wz, dx * wy - dy * wx)
+    daw = (dy * aw[2] - dz * aw[1], dz * aw[0] - dx * aw[2], dx * aw[1] - dy * aw[0])
+    rdw = (ry * dw[2] - rz * dw[1], rz * dw[0] - rx * dw[2], rx * dw[1] - ry * dw[0])
+    return np.array([-0.5 * dw[0] + rate * raw[0] + beta * (daw[0] + rdw[0]),
+                     -0.5 * dw[1] + rate * raw[1] + beta * (daw[1] + rdw[1]),
+                     -0.5 * dw[2] + rate * raw[2] + beta * (daw[2] + rdw[2])])
+
+
+def _skew(v: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+@lru_cache(maxsize=16)
+def _cached_model(path: str, mtime: float):
+    import pinocchio as pin
+
+    try:
+        return pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+    except (ValueError, RuntimeError) as err:
+        raise CaseError(f"case key 'robot.urdf' = '{path}': not a valid URDF ({err})") from None
+
+
+def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
+                  task: str = "spatial", sensor_frame: str | None = None) -> UrdfArm:
+    """Build the model; CaseError for a missing file, unknown frames or a redundant chain."""
+    import pinocchio as pin
+
+    path = Path(urdf)
+    if not path.is_file():
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': no such file")
+    model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime))
+    names = [f.name for f in model.frames]
+    for key, name in (("base_link", base_link), ("end_effector", end_effector),
+                      ("sensor_frame", sensor_frame or base_link)):
+        if not model.existFrame(name):
+            listed = ", ".join(n for n in names if n not in ("universe", "root_joint"))
+            raise CaseError(f"case key 'robot.{key}' = '{name}': no such link or frame in "
+                            f"the URDF (frames: {listed})")
+    base, sensor = model.frames[model.getFrameId(base_link)], model.frames[
+        model.getFrameId(sensor_frame or base_link)]
+    for key, frame in (("base_link", base), ("sensor_frame", sensor)):
+        if frame.parentJoint != 1:
+            raise CaseError(f"case key 'robot.{key}' = '{frame.name}': not rigidly attached to "
+                            "the URDF's root link, so it cannot carry the base sensor")
+    if model.nq != model.nv + 1:
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': continuous or multi-DOF joints are "
+                        "not supported; use revolute or prismatic joints")
+    joints = model.nv - 6
+    task_dim = 6 if task == "spatial" else 3
+    if joints != task_dim:
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': the chain has {joints} joints, the "
+                        f"{task} task needs {task_dim} (the paper's non-redundant case)")
+    q0 = np.asarray(q0, dtype=float)
+    if q0.size != joints:
+        raise CaseError(f"case key 'robot.q0' has {q0.size} entries; expected {joints} (one "
+                        "per joint)")
+    model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+    root = base.placement.inverse()  # the root's placement that puts base_link at the origin
+    root_placement = pin.SE3ToXYZQUAT(root)
+    sensor_in_root = sensor.placement
+    return UrdfArm(model, model.getFrameId(end_effector), sensor_in_root.toActionMatrix(),
+                   np.asarray(root_placement, dtype=float), task, q0)
