@@ -131,7 +131,7 @@ def test_help_does_not_import_heavy_libraries():
         "sys.argv = ['fts-analyze', '--help']\n"
         "from fts_analyze.cli import main\n"
         "try:\n    main()\nexcept SystemExit:\n    pass\n"
-        "heavy = [m for m in ('control', 'sympy', 'matplotlib', 'scipy') if m in sys.modules]\n"
+        "heavy = [m for m in ('control', 'sympy', 'matplotlib', 'scipy', 'pinocchio') if m in sys.modules]\n"
         "print('HEAVY', heavy)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -140,7 +140,7 @@ class UrdfArm:
         base = mapped[:, :6] if self._dual is None else mapped[:, :6] @ self.sensor_adjoint
         if self.task == "planar":
             base = base[:, PLANAR_ROWS]
-        return Kinematics(x, mapped[:, 6:].copy(), base.copy(), jdot_qdot)
+        return Kinematics(x, mapped[:, 6:], base, jdot_qdot)  # views of fresh arrays
 
     def _acceleration(self, dq) -> np.ndarray:
         """The end effector's classical acceleration (6,) at q'' = 0, base axes.
@@ -162,16 +162,16 @@ class UrdfArm:
         config[7:], velocity[6:] = q, dq
         pin.computeAllTerms(model, data, config, velocity)  # M (full), nle, J
         pin.updateFramePlacement(model, data, self.end_effector)
-        gravity = pin.computeGeneralizedGravity(model, data, config)
-        mass, nle = data.M, data.nle
-        dynamics = Dynamics(
-            mass=mass[6:, 6:].copy(),
-            coupling=self._to_sensor(mass[:6, 6:]),
-            bias=nle[6:] - gravity[6:],
-            base_bias=self._to_sensor(nle[:6] - gravity[:6]),
-            gravity=gravity[6:].copy(),
-            base_gravity=self._to_sensor(gravity[:6]),
-        )
+        # one fresh copy each of M, g and C q' + C_1 q'; the terms are views into them
+        gravity = pin.computeGeneralizedGravity(model, data, config).copy()
+        mass, bias = data.M.copy(), data.nle - gravity
+        if self._dual is None and self.task == "spatial":
+            dynamics = Dynamics(mass[6:, 6:], mass[:6, 6:], bias[6:], bias[:6], gravity[6:],
+                                gravity[:6])
+        else:
+            dynamics = Dynamics(mass[6:, 6:], self._to_sensor(mass[:6, 6:]), bias[6:],
+                                self._to_sensor(bias[:6]), gravity[6:],
+                                self._to_sensor(gravity[:6]))
         return self._kinematics_from_data(dq), dynamics
 
     def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
