@@ -53,6 +53,7 @@ class SweepResult:
     shape: tuple
     check_names: tuple
     compute_seconds: float
+    design: tuple = ()
 
     def column(self, name: str) -> np.ndarray:
         """One column reshaped to the grid."""
@@ -73,9 +74,41 @@ class SweepResult:
                                    _finite_or_none(np.nanmax(margin)) if margin.size else None],
             "compute_seconds": self.compute_seconds,
             "points_per_second": self.table.shape[0] / max(self.compute_seconds, 1e-12),
+            "design": self.design_margin(),
             "columns": list(self.columns),
             "rows": [[_finite_or_none(v) for v in row] for row in self.table.tolist()],
         }
+
+    def design_margin(self) -> dict:
+        """The case's own point and the failing grid point nearest to it.
+
+        ``distance`` is Euclidean in grid coordinates scaled to [0, 1] per axis (log10 for
+        --log axes): 0.1 means a failure within a tenth of the swept range. None: nothing fails.
+        """
+        columns = [self.columns.index(c) for c in self.check_names]
+        failing = ~np.all(self.table[:, columns] > 0, axis=1)
+        point = {a.label: float(v) for a, v in zip(self.axes, self.design)}
+        if not failing.any():
+            return {"point": point, "nearest_failure": None, "distance": None}
+        scaled = np.column_stack([_unit_scale(a, self.table[failing, i])
+                                  for i, a in enumerate(self.axes)])
+        origin = np.array([_unit_scale(a, np.array([v]))[0] for a, v in zip(self.axes,
+                                                                           self.design)])
+        distances = np.linalg.norm(scaled - origin, axis=1)
+        nearest = int(np.argmin(distances))
+        row = self.table[failing][nearest]
+        return {"point": point,
+                "nearest_failure": {a.label: float(row[i]) for i, a in enumerate(self.axes)},
+                "distance": float(distances[nearest])}
+
+
+def _unit_scale(axis: GridAxis, values: np.ndarray) -> np.ndarray:
+    """Grid coordinates of ``values`` on ``axis``, 0 at start and 1 at stop."""
+    start, stop = float(axis.values[0]), float(axis.values[-1])
+    if axis.log:
+        values, start, stop = np.log10(values), math.log10(start), math.log10(stop)
+    span = stop - start
+    return (values - start) / span if span else np.zeros_like(values)
 
 
 def _finite_or_none(value: float):
@@ -311,7 +344,17 @@ def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | 
     columns, checks = sweep_columns(doc, axes)
     table = np.concatenate(parts) if parts else np.zeros((0, len(columns)))
     return SweepResult(doc["kind"], doc["admittance"]["variant"], axes, columns, table,
-                       tuple(a.values.size for a in axes), checks, seconds)
+                       tuple(a.values.size for a in axes), checks, seconds,
+                       tuple(value_at(doc, a) for a in axes))
+
+
+def value_at(doc: dict, axis: GridAxis) -> float:
+    """The case's own value of a grid key (a matrix key's diagonal entry)."""
+    value = doc[axis.section][axis.key]
+    if axis.index is None:
+        return float(value)
+    entry = value[axis.index]
+    return float(entry[axis.index] if isinstance(entry, list) else entry)
 
 
 def _run_here(doc, axes, chunks, jobs, progress, total) -> list:

@@ -70,6 +70,13 @@ def sweep_text(result) -> str:
     if np.isfinite(margin).any():
         lines.append(f"largest real part of the eigenvalues: {np.nanmin(margin):.6g} to "
                      f"{np.nanmax(margin):.6g} 1/s")
+    design = result.design_margin()
+    if design["nearest_failure"] is None:
+        lines.append("no grid point fails a check")
+    else:
+        where = ", ".join(f"{k} = {v:.6g}" for k, v in design["nearest_failure"].items())
+        lines.append(f"nearest failing point to the case's own design: {where} (distance "
+                     f"{design['distance']:.3g} of the swept range)")
     lines.append(f"computed in {result.compute_seconds:.3g} s "
                  f"({points / max(result.compute_seconds, 1e-12):.3g} points/s)")
     return "\n".join(lines)

@@ -185,3 +185,17 @@ def test_sweep_case_document_is_left_unchanged():
     run_sweep(doc, parse_grids(["impedance.inertia[2]=0.2:1:3"], doc))
     assert json.dumps(doc, sort_keys=True) == before
     build_case(doc)
+
+
+def test_json_names_the_failing_point_nearest_to_the_design():
+    # design M_d = 5 kg; the grid 0.2..8 kg in steps of 0.2 fails at M_d <= M = 1 kg,
+    # so the nearest failure is M_d = 1.0, (5 - 1) / (8 - 0.2) of the range away
+    out = runner.invoke(app, ["sweep", "one-dof", "--grid", "impedance.inertia=0.2:8:40",
+                              "--json", "--quiet"])
+    design = json.loads(out.stdout)["design"]
+    assert design["point"] == {"impedance.inertia": 5.0}
+    assert design["nearest_failure"]["impedance.inertia"] == pytest.approx(1.0)
+    assert design["distance"] == pytest.approx(4.0 / 7.8, rel=1e-12)
+    everywhere_fine = runner.invoke(app, ["sweep", "one-dof", "--grid",
+                                          "impedance.inertia=2:8:4", "--json", "--quiet"])
+    assert json.loads(everywhere_fine.stdout)["design"]["nearest_failure"] is None
