@@ -34,6 +34,26 @@ def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float
 
 
 @dataclass(frozen=True)
+class RestBlocks:
+    """Linearization pieces at rest; rows over (dq, dq', dx_d, dx_d') unless noted.
+
+    ddq (n, N), ddq_f (n, m): joint accelerations; base_wrench (m, N), base_wrench_f (m, m):
+    the measured F_b; setpoint_gravity (m, m): G_b J^-1, the slope of g_b(q_d) in x_d;
+    jb_inv_t, inertia (Lambda_0 = Lambda_d - J_b^-T Lambda_c), stiffness (K_s), damping (m, m).
+    """
+
+    ddq: np.ndarray
+    ddq_f: np.ndarray
+    base_wrench: np.ndarray
+    base_wrench_f: np.ndarray
+    setpoint_gravity: np.ndarray
+    jb_inv_t: np.ndarray
+    inertia: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+
+
+@dataclass(frozen=True)
 class CartesianLoop:
     """Closed loop: robot model + joint PD (25) + measured F_b + admittance (24) or (28).
 
@@ -200,6 +220,29 @@ class CartesianLoop:
         inner = np.linalg.solve(self.p - jacobian.T @ k @ jacobian, self.p)
         return k @ jacobian @ inner @ np.linalg.inv(jacobian)
 
+    def rest_blocks(self) -> "RestBlocks":
+        """The pieces of the linearization at the unloaded equilibrium (see linearize_at_rest).
+
+        Rows act on the state deviation (dq, dq', dx_d, dx_d') and on the load dF.
+        """
+        n, m, q0 = self.n, self.m, self.q0
+        kin, dyn = self.model.terms(q0, np.zeros(n))
+        j_inv = np.linalg.inv(kin.jacobian)
+        mass_inv = np.linalg.inv(dyn.mass)
+        damping = self.joint_damping(dyn.mass)
+        g_b = self.model.base_gravity_jacobian(q0)
+        t_b, t_m = self.wrench_maps(q0)
+        ddq = mass_inv @ np.hstack([-self.p, -damping, self.p @ j_inv, damping @ j_inv])
+        ddq_f = mass_inv @ t_m
+        zeros = np.zeros((m, n))
+        measured = -dyn.coupling @ ddq + np.hstack([-g_b, zeros, np.zeros((m, 2 * m))])
+        return RestBlocks(
+            ddq=ddq, ddq_f=ddq_f, base_wrench=measured, base_wrench_f=t_b - dyn.coupling @ ddq_f,
+            setpoint_gravity=g_b @ j_inv, jb_inv_t=np.linalg.inv(kin.base_jacobian.T),
+            inertia=self.impedance.inertia - np.linalg.inv(kin.base_jacobian.T) @ dyn.coupling
+            @ j_inv, stiffness=self.admittance_stiffness_at_rest(kin.jacobian),
+            damping=self.impedance.damping)
+
     def linearize_at_rest(self) -> tuple[np.ndarray, np.ndarray]:
         """(A, B) at the unloaded equilibrium, derived in closed form.
 
@@ -210,31 +253,20 @@ class CartesianLoop:
           (Lambda_d - J_b^-T Lambda_c) dx_d'' = J_b^-T (dF_b + G_b J^-1 dx_d) - D_d dx_d' - K_s dx_d
         the Cartesian analogue of (14)-(15), with G_b = dg_b/dq and K_s the stiffness term's slope.
         """
-        n, m, q0 = self.n, self.m, self.q0
-        kin, dyn = self.model.terms(q0, np.zeros(n))
-        j_inv = np.linalg.inv(kin.jacobian)
-        jb_inv_t = np.linalg.inv(kin.base_jacobian.T)
-        mass_inv = np.linalg.inv(dyn.mass)
-        damping = self.joint_damping(dyn.mass)
-        g_b = self.model.base_gravity_jacobian(q0)
-        t_b, t_m = self.wrench_maps(q0)
-        # rows of dq'' in terms of (dq, dq', dx_d, dx_d') and dF
-        ddq = mass_inv @ np.hstack([-self.p, -damping, self.p @ j_inv, damping @ j_inv])
-        ddq_f = mass_inv @ t_m
-        gravity_rows = np.hstack([-g_b, np.zeros((m, n)), g_b @ j_inv, np.zeros((m, m))])
-        f_b = -dyn.coupling @ ddq + gravity_rows
-        inertia = self.impedance.inertia - jb_inv_t @ dyn.coupling @ j_inv
-        own = np.hstack([np.zeros((m, 2 * n)), -self.admittance_stiffness_at_rest(kin.jacobian),
-                         -self.impedance.damping])
-        ddx_d = np.linalg.solve(inertia, jb_inv_t @ f_b + own)
-        ddx_d_f = np.linalg.solve(inertia, jb_inv_t @ (t_b - dyn.coupling @ ddq_f))
+        n, m = self.n, self.m
+        blocks = self.rest_blocks()
         size = 2 * n + 2 * m
+        own = np.zeros((m, size))
+        own[:, 2 * n:2 * n + m] = blocks.jb_inv_t @ blocks.setpoint_gravity - blocks.stiffness
+        own[:, 2 * n + m:] = -blocks.damping
+        ddx_d = np.linalg.solve(blocks.inertia, blocks.jb_inv_t @ blocks.base_wrench + own)
+        ddx_d_f = np.linalg.solve(blocks.inertia, blocks.jb_inv_t @ blocks.base_wrench_f)
         a = np.zeros((size, size))
         a[:n, n:2 * n] = np.eye(n)
-        a[n:2 * n] = ddq
+        a[n:2 * n] = blocks.ddq
         a[2 * n:2 * n + m, 2 * n + m:] = np.eye(m)
         a[2 * n + m:] = ddx_d
-        b = np.vstack([np.zeros((n, m)), ddq_f, np.zeros((m, m)), ddx_d_f])
+        b = np.vstack([np.zeros((n, m)), blocks.ddq_f, np.zeros((m, m)), ddx_d_f])
         return a, b
 
     def equilibrium(self, f_ext: np.ndarray, step_tolerance: float = 1e-12,
