@@ -49,6 +49,33 @@ class Load:
 
 
 @dataclass(frozen=True)
+class Implementation:
+    """The controller as it runs: the admittance every ``sample_time`` [s], F_b through an
+    optional low-pass (``filter_cutoff`` [Hz], ``filter_order`` first-order sections) and a
+    transport delay of ``delay`` samples. The joint PD is continuous."""
+
+    sample_time: float
+    filter_cutoff: float | None = None
+    filter_order: int = 1
+    delay: int = 0
+
+
+def implementation_of(doc: dict) -> Implementation | None:
+    """The [implementation] of a validated document, None where the controller is continuous."""
+    section = doc.get("implementation") or {}
+    if "sample_time" not in section:
+        if section:
+            raise CaseError("case key 'implementation.sample_time' is missing; it is required "
+                            "when [implementation] sets a filter or a delay")
+        return None
+    order = section.get("filter_order", 1)
+    if order not in (1, 2):
+        raise CaseError(f"case key 'implementation.filter_order' = {order}: expected 1 or 2")
+    return Implementation(section["sample_time"], section.get("filter_cutoff"), order,
+                          section.get("delay", 0))
+
+
+@dataclass(frozen=True)
 class OneDofCase:
     """The 1-DOF design of Section III: a mass M on a base force sensor."""
 
@@ -59,6 +86,7 @@ class OneDofCase:
     variant: str
     load: Load
     document: dict = field(repr=False, compare=False)  # resolved, as ``show`` prints it
+    implementation: Implementation | None = None
 
     kind = "one-dof"
     axes = ("x",)
@@ -107,6 +135,7 @@ class PlanarCase:
     solver: str
     load: CartesianLoad
     document: dict = field(repr=False, compare=False)
+    implementation: Implementation | None = None
 
     kind = "planar"
     axes = ("x", "y", "phi")
@@ -137,6 +166,7 @@ class UrdfCase:
     solver: str
     load: CartesianLoad
     document: dict = field(repr=False, compare=False)
+    implementation: Implementation | None = None
 
     kind = "urdf"
 
@@ -305,6 +335,7 @@ def _planar_case(doc: dict) -> PlanarCase:
         load=CartesianLoad(_sized(doc, "load", "force", task, "f_x, f_y, m_z"), contact,
                            load["step_time"], load["duration"]),
         document=doc,
+        implementation=implementation_of(doc),
     )
 
 
@@ -329,6 +360,7 @@ def _one_dof_case(doc: dict) -> OneDofCase:
         variant=doc["admittance"]["variant"],
         load=Load(load["force"], load["step_time"], load["duration"]),
         document=doc,
+        implementation=implementation_of(doc),
     )
 
 
@@ -366,4 +398,5 @@ def _urdf_case(doc: dict) -> UrdfCase:
         solver=doc["admittance"]["solver"],
         load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
         document=doc,
+        implementation=implementation_of(doc),
     )

@@ -50,6 +50,7 @@ class ReportSection:
     simulation: dict | None
     figures: dict
     sweeps: list
+    implementation: dict | None = None
 
 
 def _format(value) -> str:
@@ -155,7 +156,41 @@ def case_section(case: Case, title: str | None = None) -> ReportSection:
         simulation=simulation,
         figures=figures,
         sweeps=sweeps,
+        implementation=implementation_panel((analysis.extra or {}).get("sampled")),
     )
+
+
+def implementation_panel(sampled: dict | None) -> dict | None:
+    """Rows and a one-line summary of the sampled-data analysis (None when continuous)."""
+    if sampled is None:
+        return None
+    period = sampled["sample_time"]
+
+    def margin(value, unit, scale=None):
+        if value is None:
+            return "beyond the search limit"
+        seconds = f" ({value * scale:.4g} s)" if scale else ""
+        return f"{value:.6g} {unit}{seconds}"
+
+    cutoff = sampled["filter_cutoff"]
+    rows = [
+        {"name": "sample time", "value": f"{period:.6g} s ({1.0 / period:.6g} Hz)"},
+        {"name": "F_b low-pass", "value": "none" if cutoff is None else
+         f"{cutoff:g} Hz, {sampled['filter_order']} first-order section(s)"},
+        {"name": "transport delay", "value": f"{sampled['delay']} samples"},
+        {"name": "largest |z| of the sampled loop", "value": f"{sampled['max_abs_eigenvalue']:.6g}"},
+        {"name": "largest stable delay", "value": margin(sampled["largest_delay"], "samples",
+                                                         period)},
+        {"name": "largest stable sample time", "value": margin(sampled["largest_sample_time"],
+                                                               "s")},
+    ]
+    if sampled["max_abs_eigenvalue"] >= 1.0:
+        return {"rows": rows[:4], "summary": f"sampled at {period:g} s the loop is unstable "
+                f"(largest |z| = {sampled['max_abs_eigenvalue']:.6g})"}
+    summary = (f"sampled at {period:g} s: stable up to a delay of "
+               f"{margin(sampled['largest_delay'], 'samples', period)} and a sample time of "
+               f"{margin(sampled['largest_sample_time'], 's')}")
+    return {"rows": rows, "summary": summary}
 
 
 def sweep_panel(case: Case, index: int, spec: dict) -> dict:

@@ -216,6 +216,15 @@ PLANAR = {
     },
 }
 
+IMPLEMENTATION = {
+    "sample_time": positive("s", required=False),
+    "filter_cutoff": positive("Hz", required=False),
+    "filter_order": Integer(),
+    "delay": Integer(minimum=0),
+}
+ONE_DOF["implementation"] = IMPLEMENTATION
+PLANAR["implementation"] = IMPLEMENTATION
+
 URDF = {
     "robot": {
         "urdf": Text(required=True),
@@ -240,6 +249,7 @@ URDF = {
         "step_time": nonnegative("s", default=0.0),
         "duration": positive("s", default=3.0),
     },
+    "implementation": IMPLEMENTATION,
 }
 
 SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}
@@ -284,6 +294,8 @@ def validate_document(doc: dict) -> dict:
             elif field.default is not None:
                 default = field.default
                 resolved[section][key] = list(default) if isinstance(default, tuple) else default
+        if not resolved[section] and section not in sections:
+            del resolved[section]  # an optional section nobody gave, e.g. [implementation]
     if "sources" in doc:
         resolved["sources"] = _validate_sources(doc["sources"], schema)
     if "sweeps" in doc:

@@ -197,3 +197,86 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
     desired[t_out < load.step_time] = loop.x0
     return SimulationResult(t_out, z_out, pose, setpoint, wrench, desired, loop.x0, axes,
                             diverged_at is None, message, diverged_at, rhs.count, elapsed)
+
+
+def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep, axes: tuple[str, ...],
+                     rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> SimulationResult:
+    """The continuous plant with the discrete AdmittanceController, sampled at its period.
+
+    Each period: F_b is measured on the plant with the set-point held so far, the controller
+    steps once, and the plant (with its continuous PD) is integrated over the period with the
+    new set-point held: classical Runge-Kutta in substeps of at most 0.2 / |lambda| for the
+    plant's fastest rest eigenvalue (truncation below 1e-6 per step on that strongly damped
+    mode, far less on the slow ones; ``rtol``/``atol`` do not apply). Samples are taken at the
+    controller's instants.
+    """
+    from fts_analysis.controller import AdmittanceController
+
+    n, period = loop.n, implementation.sample_time
+    controller = AdmittanceController(loop, implementation)
+    blocks = loop.rest_blocks()
+    jac = np.zeros((2 * n, 2 * n))
+    jac[:n, n:] = np.eye(n)
+    jac[n:] = blocks.ddq[:, :2 * n]
+    force = np.asarray(load.force, dtype=float)
+    steps = int(round(load.duration / period))
+    rhs_count = [0]
+
+    del rtol, atol
+
+    def plant_rhs(t, y, q_d, dq_d, f):
+        rhs_count[0] += 1
+        q, dq = y[:n], y[n:]
+        return np.concatenate([dq, loop.plant(q, dq, q_d, dq_d, f)[0]])
+
+    fastest = float(np.abs(np.linalg.eigvals(jac)).max())
+    substeps = max(1, int(np.ceil(fastest * period / RK4_REACH)))
+    y = np.concatenate([loop.q0, np.zeros(n)])
+    rest = loop.rest_state()
+    rows, diverged_at, message = [], None, "finished"
+    started = time.perf_counter()
+    for k in range(steps + 1):
+        t = k * period
+        f = force if t >= load.step_time else np.zeros_like(force)
+        q, dq = y[:n], y[n:]
+        state = np.concatenate([y, controller.x_d, controller.dx_d])
+        if not np.all(np.isfinite(state)) or np.max(np.abs(state - rest)) > DIVERGENCE_NORM:
+            diverged_at, message = t, f"diverged at t = {t:.6g} s: the state left every bound"
+            break
+        try:
+            f_b = loop.plant(q, dq, controller.q_d, controller.dq_d, f)[1]
+            rows.append((t, state, loop.model.kinematics(q).x, controller.x_d.copy(), f_b))
+            if k == steps:
+                break
+            controller.step(f_b, q)
+        except FtsError as err:
+            diverged_at, message = t, f"diverged at t = {t:.6g} s: {err}"
+            break
+        y = _runge_kutta(plant_rhs, t, y, period, substeps, (controller.q_d, controller.dq_d, f))
+        if rhs_count[0] > MAX_RHS:
+            diverged_at, message = t, f"no result within {MAX_RHS} right-hand-side evaluations"
+            break
+    elapsed = time.perf_counter() - started
+    t_out = np.array([r[0] for r in rows])
+    desired = loop.x0 + desired_response(loop.impedance, force, t_out - load.step_time)
+    desired[t_out < load.step_time] = loop.x0
+    return SimulationResult(t_out, np.array([r[1] for r in rows]), np.array([r[2] for r in rows]),
+                            np.array([r[3] for r in rows]), np.array([r[4] for r in rows]),
+                            desired, loop.x0, axes, diverged_at is None, message, diverged_at,
+                            rhs_count[0], elapsed)
+
+
+RK4_REACH = 0.2  # |lambda| h of the fastest plant mode per Runge-Kutta substep
+
+
+def _runge_kutta(rhs, t: float, y: np.ndarray, period: float, substeps: int, args) -> np.ndarray:
+    """``substeps`` classical RK4 steps over ``period``."""
+    h = period / substeps
+    for i in range(substeps):
+        s = t + i * h
+        k1 = rhs(s, y, *args)
+        k2 = rhs(s + h / 2, y + h / 2 * k1, *args)
+        k3 = rhs(s + h / 2, y + h / 2 * k2, *args)
+        k4 = rhs(s + h, y + h * k3, *args)
+        y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return y

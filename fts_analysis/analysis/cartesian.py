@@ -118,6 +118,17 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
     return LinearVerdict(tuple(checks), a, b, eigenvalues, stable)
 
 
+def implementation_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, dict]:
+    """The checks plus the sampled-data ones where the case sets an [implementation]."""
+    if case.implementation is None:
+        return tuple(checks), {}
+    from fts_analysis.analysis.sampled import sampled_verdict
+
+    sampled = sampled_verdict(loop, case.implementation)
+    return (tuple(checks) + sampled.checks,
+            {"sampled": sampled.to_json_dict(case.implementation)})
+
+
 def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(dx/dF)^-1 at the unloaded equilibrium: the inverse DC gain of the linearization."""
     return np.linalg.inv(output_rows(loop)[0] @ -np.linalg.solve(a, b))
@@ -132,6 +143,7 @@ def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
         return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
                               {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
                               verdict.checks, None)
+    checks, extra = implementation_checks(loop, case, verdict.checks)
     z_eq = loop.equilibrium(case.load.force)
     q_eq, _, xd_eq, _ = loop.split(z_eq)
     effective = effective_stiffness(loop, z_eq, case.load.force)
@@ -145,10 +157,11 @@ def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
                      "x_d": (xd_eq - loop.x0).tolist()},
         effective_stiffness=effective.tolist(),
         desired_stiffness=k_d.tolist(),
-        checks=verdict.checks,
+        checks=checks,
         frequency_response=axis_responses(verdict.a, verdict.b, output_rows(loop)[0],
                                           verdict.eigenvalues, case),
-        extra={"x0": loop.x0.tolist(), "series_stiffness": series_stiffness(loop).tolist()},
+        extra={"x0": loop.x0.tolist(), "series_stiffness": series_stiffness(loop).tolist(),
+               **extra},
     )
 
 

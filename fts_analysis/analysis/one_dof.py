@@ -40,6 +40,10 @@ def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
     checks.append(stability_check(eigenvalues, stable))
     checks.extend(proof_checks(case))
     checks.append(passivity_check(sys.A, sys.B, sys.C[1:], eigenvalues))
+    from fts_analysis.analysis.cartesian import implementation_checks
+    from fts_analysis.loops.one_dof import one_dof_loop
+
+    checks, extra = implementation_checks(one_dof_loop(case), case, tuple(checks))
     offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
     dc_x = float(np.real(sys.dcgain()).ravel()[0])
     return AnalysisResult(
@@ -51,8 +55,9 @@ def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
         equilibrium={"x": float(offsets[0]), "x_d": float(offsets[1])},
         effective_stiffness=1.0 / dc_x,
         desired_stiffness=imp.stiffness,
-        checks=tuple(checks),
+        checks=checks,
         frequency_response=admittance_response(sys, eigenvalues, case),
+        extra=extra or None,
     )
 
 

@@ -1,0 +1,141 @@
+"""Linear analysis of the sampled-data loop that AdmittanceController and the plant form.
+
+State at sample k: plant (dq, dq'), admittance s = (e, e'), filter sections, delay line.
+One period, exactly as the controller and the continuous plant run it:
+  F_b,k    = C_z z_k + C_s s_k                 (measured with the set-point held from s_k)
+  y_k      = filter(F_b,k);  used_k = y_{k-d}  (d = delay)
+  s_{k+1}  = Phi_a s_k + Gamma_a J_b^-T (used_k + G_b J^-1 e_k)
+  z_{k+1}  = Phi_p z_k + Gamma_p s_{k+1}       (plant + PD over T, set-point held: exact ZOH)
+The margins are found by bisection: the largest delay and the largest sample period at which
+every eigenvalue stays inside the unit circle.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from fts_analysis.analysis.checks import Check
+from fts_analysis.case import Implementation
+from fts_analysis.controller import admittance_matrices, filter_pole, zero_order_hold
+from fts_analysis.loops.cartesian import CartesianLoop
+
+UNIT_CIRCLE_TOLERANCE = 1e-9
+MAX_DELAY = 200  # samples searched for the delay margin (eigenvalues of a matrix growing with it)
+MAX_PERIOD = 1.0  # [s] searched for the sample-period margin
+
+
+@dataclass(frozen=True)
+class SampledVerdict:
+    """Discrete eigenvalues and margins; None where a margin search found no bound."""
+
+    eigenvalues: np.ndarray
+    stable: bool
+    largest_delay: int | None
+    largest_period: float | None
+    checks: tuple
+
+    def to_json_dict(self, implementation: Implementation) -> dict:
+        return {"sample_time": implementation.sample_time, "delay": implementation.delay,
+                "filter_cutoff": implementation.filter_cutoff,
+                "filter_order": implementation.filter_order,
+                "max_abs_eigenvalue": float(np.abs(self.eigenvalues).max()),
+                "largest_delay": self.largest_delay,
+                "largest_sample_time": self.largest_period}
+
+
+def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.ndarray:
+    """The one-period transition matrix of the sampled loop's linearization at rest."""
+    n, m, period = loop.n, loop.m, implementation.sample_time
+    blocks = loop.rest_blocks()
+    plant_a = np.zeros((2 * n, 2 * n))
+    plant_a[:n, n:] = np.eye(n)
+    plant_a[n:] = blocks.ddq[:, :2 * n]
+    plant_b = np.vstack([np.zeros((n, 2 * m)), blocks.ddq[:, 2 * n:]])
+    phi_p, gamma_p = zero_order_hold(plant_a, plant_b, period)
+    phi_a, gamma_a = zero_order_hold(*admittance_matrices(blocks.inertia, blocks.damping,
+                                                          blocks.stiffness), period)
+    c_z, c_s = blocks.base_wrench[:, :2 * n], blocks.base_wrench[:, 2 * n:]
+    gravity = blocks.setpoint_gravity
+    pole = filter_pole(implementation)
+    sections = implementation.filter_order if pole is not None else 0
+    delay = implementation.delay
+    sizes = [2 * n, 2 * m, m * sections, m * delay]
+    total = sum(sizes)
+    state = np.eye(total)
+    z, s, w, line = np.split(state, np.cumsum(sizes)[:-1])
+    measured = c_z @ z + c_s @ s
+    new_w, value = [], measured
+    for j in range(sections):
+        section = pole * w[j * m:(j + 1) * m] + (1.0 - pole) * value
+        new_w.append(section)
+        value = section
+    used = line[(delay - 1) * m:] if delay else value
+    new_line = np.vstack([value, line[:(delay - 1) * m]]) if delay else line
+    new_s = phi_a @ s + gamma_a @ (blocks.jb_inv_t @ (used + gravity @ s[:m]))
+    new_z = phi_p @ z + gamma_p @ new_s
+    return np.vstack([new_z, new_s, *new_w, new_line])
+
+
+def spectral_radius(loop: CartesianLoop, implementation: Implementation) -> float:
+    return float(np.abs(np.linalg.eigvals(discrete_matrix(loop, implementation))).max())
+
+
+def is_stable(loop, implementation) -> bool:
+    return spectral_radius(loop, implementation) < 1.0 - UNIT_CIRCLE_TOLERANCE
+
+
+def largest_stable(stable_at, start, limit, integer: bool):
+    """Largest value >= start with stable_at(value), by doubling then bisection.
+
+    Assumes one crossing (stable below, unstable above). Returns None if still stable at
+    ``limit``, and ``start`` is assumed stable.
+    """
+    low, high = start, max(start * 2, 1 if integer else start * 2)
+    while stable_at(high):
+        low = high
+        if high >= limit:
+            return None
+        high = min(high * 2, limit)
+    while (high - low > 1) if integer else (high - low > 1e-4 * low):
+        middle = (low + high) // 2 if integer else (low + high) / 2
+        low, high = (middle, high) if stable_at(middle) else (low, middle)
+    return low
+
+
+def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> SampledVerdict:
+    """Discrete stability at the case's implementation, the delay and period margins."""
+    eigenvalues = np.linalg.eigvals(discrete_matrix(loop, implementation))
+    radius = float(np.abs(eigenvalues).max())
+    stable = radius < 1.0 - UNIT_CIRCLE_TOLERANCE
+    checks = [Check("sampled_stable", stable,
+                    f"sampled at {implementation.sample_time:g} s with a delay of "
+                    f"{implementation.delay} samples: largest |z| = {radius:.6g}",
+                    {"max_abs_eigenvalue": radius})]
+    if not stable:
+        checks.append(Check("delay_margin", False, "no delay margin: the sampled loop is "
+                            "unstable at the case's delay"))
+        checks.append(Check("sample_time_margin", False, "no sample-time margin: the sampled "
+                            "loop is unstable at the case's sample time"))
+        return SampledVerdict(eigenvalues, False, None, None, tuple(checks))
+    delay = largest_stable(lambda d: is_stable(loop, replace(implementation, delay=int(d))),
+                           implementation.delay, MAX_DELAY, integer=True)
+    period = largest_stable(lambda t: is_stable(loop, replace(implementation, sample_time=t)),
+                            implementation.sample_time, MAX_PERIOD, integer=False)
+    checks.append(_margin_check("delay_margin", delay, implementation.delay, MAX_DELAY,
+                                "samples", implementation.sample_time))
+    checks.append(_margin_check("sample_time_margin", period, implementation.sample_time,
+                                MAX_PERIOD, "s", None))
+    return SampledVerdict(eigenvalues, True, delay, period, tuple(checks))
+
+
+def _margin_check(name, largest, value, limit, unit, period) -> Check:
+    if largest is None:
+        return Check(name, True, f"stable up to the search limit {limit:g} {unit}",
+                     {"largest": None, "value": value})
+    seconds = f" ({largest * period:.4g} s)" if period else ""
+    ok = largest > value
+    return Check(name, ok, f"largest stable {largest:g} {unit}{seconds} against the case's "
+                           f"{value:g} {unit} (margin {largest - value:g} {unit})",
+                 {"largest": largest, "value": value, "margin": largest - value})
