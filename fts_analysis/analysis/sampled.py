@@ -47,25 +47,36 @@ class SampledVerdict:
 
 def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.ndarray:
     """The one-period transition matrix of the sampled loop's linearization at rest."""
+    return discrete_system(loop, implementation)[0]
+
+
+def discrete_system(loop: CartesianLoop, implementation: Implementation):
+    """(Phi, Gamma): X_{k+1} = Phi X_k + Gamma F_ext, F_ext (m,) held over the period.
+
+    X = (dq, dq', e, e', filter sections, delay line newest first), as in the module docstring.
+    """
     n, m, period = loop.n, loop.m, implementation.sample_time
     blocks = loop.rest_blocks()
     plant_a = np.zeros((2 * n, 2 * n))
     plant_a[:n, n:] = np.eye(n)
     plant_a[n:] = blocks.ddq[:, :2 * n]
-    plant_b = np.vstack([np.zeros((n, 2 * m)), blocks.ddq[:, 2 * n:]])
-    phi_p, gamma_p = zero_order_hold(plant_a, plant_b, period)
+    plant_b = np.vstack([np.zeros((n, 2 * m + m)),
+                         np.hstack([blocks.ddq[:, 2 * n:], blocks.ddq_f])])
+    phi_p, gamma = zero_order_hold(plant_a, plant_b, period)
+    gamma_p, gamma_f = gamma[:, :2 * m], gamma[:, 2 * m:]
     phi_a, gamma_a = zero_order_hold(*admittance_matrices(blocks.inertia, blocks.damping,
                                                           blocks.stiffness), period)
     c_z, c_s = blocks.base_wrench[:, :2 * n], blocks.base_wrench[:, 2 * n:]
-    gravity = blocks.setpoint_gravity
     pole = filter_pole(implementation)
     sections = implementation.filter_order if pole is not None else 0
     delay = implementation.delay
     sizes = [2 * n, 2 * m, m * sections, m * delay]
     total = sum(sizes)
-    state = np.eye(total)
-    z, s, w, line = np.split(state, np.cumsum(sizes)[:-1])
-    measured = c_z @ z + c_s @ s
+    # columns: every state, then every load component; propagate them all at once
+    inputs = np.hstack([np.eye(total), np.zeros((total, m))])
+    load = np.hstack([np.zeros((m, total)), np.eye(m)])
+    z, s, w, line = np.split(inputs, np.cumsum(sizes)[:-1])
+    measured = c_z @ z + c_s @ s + blocks.base_wrench_f @ load
     new_w, value = [], measured
     for j in range(sections):
         section = pole * w[j * m:(j + 1) * m] + (1.0 - pole) * value
@@ -73,9 +84,10 @@ def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.n
         value = section
     used = line[(delay - 1) * m:] if delay else value
     new_line = np.vstack([value, line[:(delay - 1) * m]]) if delay else line
-    new_s = phi_a @ s + gamma_a @ (blocks.jb_inv_t @ (used + gravity @ s[:m]))
-    new_z = phi_p @ z + gamma_p @ new_s
-    return np.vstack([new_z, new_s, *new_w, new_line])
+    new_s = phi_a @ s + gamma_a @ (blocks.jb_inv_t @ (used + blocks.setpoint_gravity @ s[:m]))
+    new_z = phi_p @ z + gamma_p @ new_s + gamma_f @ load
+    full = np.vstack([new_z, new_s, *new_w, new_line])
+    return full[:, :total], full[:, total:]
 
 
 def spectral_radius(loop: CartesianLoop, implementation: Implementation) -> float:
