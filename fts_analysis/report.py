@@ -51,6 +51,7 @@ class ReportSection:
     figures: dict
     sweeps: list
     implementation: dict | None = None
+    model_error: dict | None = None
 
 
 def _format(value) -> str:
@@ -157,7 +158,19 @@ def case_section(case: Case, title: str | None = None) -> ReportSection:
         figures=figures,
         sweeps=sweeps,
         implementation=implementation_panel((analysis.extra or {}).get("sampled")),
+        model_error=model_error_panel((analysis.extra or {}).get("model_error"), case, axes),
     )
+
+
+def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:
+    """The [plant] section and what it does: drift per axis, stability."""
+    if values is None:
+        return None
+    plant = ", ".join(f"{k} = {_format(v)}" for k, v in case.document["plant"].items())
+    rows = [{"axis": a, "drift": f"{values['drift'][i]:.6g}",
+             "setpoint": f"{values['setpoint_drift'][i]:.6g}"} for i, a in enumerate(axes)]
+    return {"plant": plant, "rows": rows, "stable": values["stable"],
+            "max_real_eig": f"{values['max_real_eig']:.6g}"}
 
 
 def implementation_panel(sampled: dict | None) -> dict | None:

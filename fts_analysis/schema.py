@@ -224,6 +224,11 @@ IMPLEMENTATION = {
 }
 ONE_DOF["implementation"] = IMPLEMENTATION
 PLANAR["implementation"] = IMPLEMENTATION
+# [plant]: the robot as it is, where it differs from the controller's model
+ONE_DOF["plant"] = {"mass": positive("kg", required=False),
+                    "payload": nonnegative("kg", required=False)}
+PLANAR["plant"] = {"link_masses": Vector(required=False, positive=True, unit="kg"),
+                   "payload": nonnegative("kg", required=False)}
 
 URDF = {
     "robot": {
@@ -250,6 +255,8 @@ URDF = {
         "duration": positive("s", default=3.0),
     },
     "implementation": IMPLEMENTATION,
+    "plant": {"mass_scale": positive(required=False),
+              "payload": nonnegative("kg", required=False)},
 }
 
 SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}

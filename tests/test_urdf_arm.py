@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 from fts_analysis import api
 from fts_analysis.case import load_case
 from fts_analysis.models import Contact, PlanarArm
+from fts_analysis.models.planar_urdf import planar_urdf
 from fts_analysis.models.urdf_arm import FrameContact, load_urdf_arm
 from fts_analyze.cli import app
 
@@ -19,24 +20,6 @@ ARM6 = Path(__file__).parent.parent / "fts_analysis" / "presets" / "arm6.urdf"
 Q0 = np.array([0.0, -1.2, 1.5, -1.87, -1.5708, 0.0])
 LENGTHS, MASSES, INERTIAS = [0.5, 0.5, 0.5], [1.0, 1.2, 0.8], [0.01, 0.02, 0.005]
 PAPER_Q0 = [0.7853981633974483, -1.5707963267948966, 0.7853981633974483]
-
-
-def planar_urdf(lengths, masses, inertias) -> str:
-    """The paper's arm: joints about z, links along x, masses at the link centres."""
-    links, joints, parent, offset = ['<link name="base_link"/>'], [], "base_link", 0.0
-    for i, (length, mass, izz) in enumerate(zip(lengths, masses, inertias), start=1):
-        links.append(f'<link name="link{i}"><inertial><origin xyz="{length / 2} 0 0"/>'
-                     f'<mass value="{mass}"/><inertia ixx="1e-6" iyy="1e-6" izz="{izz}" '
-                     'ixy="0" ixz="0" iyz="0"/></inertial></link>')
-        joints.append(f'<joint name="joint{i}" type="revolute"><parent link="{parent}"/>'
-                      f'<child link="link{i}"/><origin xyz="{offset} 0 0"/><axis xyz="0 0 1"/>'
-                      '<limit lower="-10" upper="10" effort="100" velocity="10"/></joint>')
-        parent, offset = f"link{i}", length
-    links.append('<link name="tip"/>')
-    joints.append(f'<joint name="tip_joint" type="fixed"><parent link="{parent}"/>'
-                  f'<child link="tip"/><origin xyz="{offset} 0 0"/></joint>')
-    return ('<?xml version="1.0"?>\n<robot name="planar3">\n' + "\n".join(links + joints)
-            + "\n</robot>\n")
 
 
 @pytest.fixture(scope="module")

@@ -22,6 +22,7 @@ from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
 from fts_analysis.case import PlanarCase, UrdfCase
 from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.plant import plant_model
 from fts_analysis.models.planar_arm import PlanarArm, require_regular
 
 CONDITION_LIMIT = 1e4  # cond(J), cond(J_b) above this at q0 fail the conditioning check
@@ -43,6 +44,7 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
         solver=case.solver,
         contact=case.load.contact,
         elbow=r.elbow,
+        plant_model=plant_model(case),
     )
 
 
@@ -65,7 +67,8 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
                                  f"singular or nearly so (cond {cond:.3g})")
     return CartesianLoop(model=arm, impedance=case.impedance, p=case.controller.p,
                          d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
-                         q0=r.q0, variant=case.variant, solver=case.solver, contact=contact)
+                         q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
+                         plant_model=plant_model(case))
 
 
 def cartesian_loop(case) -> CartesianLoop:
@@ -119,14 +122,42 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
 
 
 def implementation_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, dict]:
-    """The checks plus the sampled-data ones where the case sets an [implementation]."""
-    if case.implementation is None:
-        return tuple(checks), {}
-    from fts_analysis.analysis.sampled import sampled_verdict
+    """The checks plus the sampled-data ones ([implementation]) and the model-error ones
+    ([plant]), with their numbers for the JSON and the report."""
+    checks, extra = tuple(checks), {}
+    if case.implementation is not None:
+        from fts_analysis.analysis.sampled import sampled_verdict
 
-    sampled = sampled_verdict(loop, case.implementation)
-    return (tuple(checks) + sampled.checks,
-            {"sampled": sampled.to_json_dict(case.implementation)})
+        sampled = sampled_verdict(loop, case.implementation)
+        checks += sampled.checks
+        extra["sampled"] = sampled.to_json_dict(case.implementation)
+    if loop.plant_model is not None:
+        check, extra["model_error"] = model_error(loop)
+        checks += (check,)
+    return checks, extra
+
+
+def model_error(loop: CartesianLoop) -> tuple[Check, dict]:
+    """Steady-state drift and stability of the loop on a plant unlike the controller's model.
+
+    The unloaded equilibrium moves (an unmodelled payload weighs on the sensor and the joints
+    as a force the controller cannot tell from a contact); the loop is linearized there by
+    central differences of the full nonlinear right-hand side.
+    """
+    zeros = np.zeros(loop.m)
+    z_eq = loop.equilibrium(zeros)
+    a, _ = loop.linearize(z_eq, zeros)
+    eigenvalues = np.linalg.eigvals(a)
+    stable = is_hurwitz(eigenvalues)
+    drift = loop.pose(z_eq) - loop.x0
+    setpoint = loop.split(z_eq)[2] - loop.x0
+    worst = float(eigenvalues.real.max())
+    detail = (f"plant unlike the model: {'stable' if stable else 'not stable'} (largest real part "
+              f"{worst:.6g} 1/s); steady-state drift x - x_0 = "
+              "[" + ", ".join(f"{v:.6g}" for v in drift) + "]")
+    values = {"drift": drift.tolist(), "setpoint_drift": setpoint.tolist(),
+              "max_real_eig": worst, "stable": stable}
+    return Check("plant_stable", stable, detail, values), values
 
 
 def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -85,6 +85,7 @@ class CartesianLoop:
     solver: str = "first-order"
     contact: Contact | None = None
     elbow: str = "up"
+    plant_model: RobotModel | None = None
     x0: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -124,18 +125,31 @@ class CartesianLoop:
 
         Returns (ddq (n,), f_b (m,)).
         """
+        if self.plant_model is not None:
+            return self._mismatched_plant(q, dq, q_d, dq_d, f_ext)
         kin, dyn = self.model.terms(q, dq)
         tau = self.p @ (q_d - q) + self.joint_damping(dyn.mass) @ (dq_d - dq) + dyn.gravity
-        tau_b, tau_m = self._external(q, kin, f_ext)
+        tau_b, tau_m = self._external(self.model, q, kin, f_ext)
         ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
         return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
 
-    def _external(self, q, kin, f_ext):
+    def _mismatched_plant(self, q, dq, q_d, dq_d, f_ext):
+        """The plant's own dynamics under a PD whose gravity compensation and damping design
+        use the controller's model."""
+        model_dyn = self.model.dynamics(q, dq)
+        kin, dyn = self.plant_model.terms(q, dq)
+        tau = (self.p @ (q_d - q) + self.joint_damping(model_dyn.mass) @ (dq_d - dq)
+               + model_dyn.gravity)
+        tau_b, tau_m = self._external(self.plant_model, q, kin, f_ext)
+        ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
+        return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
+
+    def _external(self, model, q, kin, f_ext):
         if not np.any(f_ext):
             return np.zeros(self.m), np.zeros(self.n)
         if self.contact is None:
             return kin.base_jacobian.T @ f_ext, kin.jacobian.T @ f_ext
-        return self.model.external_torques(q, f_ext, self.contact)
+        return model.external_torques(q, f_ext, self.contact)
 
     def stiffness_term(self, x_d: np.ndarray, q_d: np.ndarray, jacobian: np.ndarray):
         """K_d (x_d - x_0) for (24); K_d (f(q^(q_d, x_0)) - x_0) for (28)."""

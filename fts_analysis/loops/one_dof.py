@@ -11,6 +11,7 @@ import numpy as np
 
 from fts_analysis.case import Impedance, OneDofCase
 from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.plant import plant_model
 from fts_analysis.models.mass_on_sensor import MassOnSensor
 
 STATE_NAMES = ("x", "x_d", "dx", "dx_d")
@@ -34,6 +35,7 @@ def one_dof_loop(case: OneDofCase) -> CartesianLoop:
         damping_ratio=0.0,
         q0=np.zeros(1),
         variant=case.variant,
+        plant_model=plant_model(case),
     )
 
 

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from fts_analysis.errors import CaseError, ConfigurationError
-from fts_analysis.models.base import Dynamics, Kinematics
+from fts_analysis.models.base import Contact, Dynamics, Kinematics
 
 SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
 PLANAR_AXES = ("x", "y", "phi")
@@ -192,6 +192,8 @@ class UrdfArm:
         if contact is None:
             kin = self.kinematics(q)
             return kin.base_jacobian.T @ f_ext, kin.jacobian.T @ f_ext
+        if isinstance(contact, Contact):  # a planar arm's contact, on the URDF planar_urdf writes
+            contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
         pin, model, data = self._pin, self.model, self._data
         frame_id = model.getFrameId(contact.frame)
         pin.computeJointJacobians(model, data, self._configuration(q))
@@ -286,14 +288,38 @@ def _cached_model(path: str, mtime: float):
 
 
 def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
-                  task: str = "spatial", sensor_frame: str | None = None) -> UrdfArm:
-    """Build the model; CaseError for a missing file, unknown frames or a redundant chain."""
+                  task: str = "spatial", sensor_frame: str | None = None,
+                  payload: float = 0.0, mass_scale: float = 1.0) -> UrdfArm:
+    """Build the model; CaseError for a missing file, unknown frames or a redundant chain.
+
+    ``payload`` [kg] adds a point mass at the end-effector frame's origin and ``mass_scale``
+    scales every body's mass and inertia (a plant that differs from the controller's model).
+    """
     import pinocchio as pin
 
     path = Path(urdf)
     if not path.is_file():
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': no such file")
     model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime))
+    return arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
+                          payload, mass_scale)
+
+
+def planar_arm_from_xml(xml: str, q0, gravity: float) -> UrdfArm:
+    """A planar URDF text (models/planar_urdf.py) as a planar-task UrdfArm, gravity along -y."""
+    import pinocchio as pin
+
+    model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
+    return arm_from_model(model, "planar arm", "base_link", "tip", q0, (0.0, -gravity, 0.0),
+                          "planar", None, 0.0, 1.0)
+
+
+def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, gravity,
+                   task: str, sensor_frame: str | None, payload: float,
+                   mass_scale: float) -> UrdfArm:
+    """Check frames and joint count of a free-flyer Pinocchio model, then wrap it."""
+    import pinocchio as pin
+
     names = [f.name for f in model.frames]
     for key, name in (("base_link", base_link), ("end_effector", end_effector),
                       ("sensor_frame", sensor_frame or base_link)):
@@ -320,6 +346,15 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
         raise CaseError(f"case key 'robot.q0' has {q0.size} entries; expected {joints} (one "
                         "per joint)")
     model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
+    if mass_scale != 1.0:
+        for i in range(1, model.njoints):
+            body = model.inertias[i]
+            model.inertias[i] = pin.Inertia(body.mass * mass_scale, body.lever,
+                                            body.inertia * mass_scale)
+    if payload > 0.0:
+        tip = model.frames[model.getFrameId(end_effector)]
+        model.appendBodyToJoint(tip.parentJoint, pin.Inertia(payload, tip.placement.translation,
+                                                              np.zeros((3, 3))), pin.SE3.Identity())
     root = base.placement.inverse()  # the root's placement that puts base_link at the origin
     root_placement = pin.SE3ToXYZQUAT(root)
     sensor_in_root = sensor.placement

@@ -1,0 +1,42 @@
+"""The plant as it is, where a case's [plant] section makes it differ from the controller's model.
+
+- 1-DOF: ``mass`` replaces M, ``payload`` adds to it.
+- planar: ``link_masses`` replace the masses, ``payload`` is a point mass at the tip; the plant
+  is then the arm written as a URDF (models/planar_urdf.py) and run by Pinocchio, which
+  reproduces PlanarArm term by term (tests/test_urdf_arm.py).
+- urdf: ``mass_scale`` scales every body, ``payload`` is a point mass at the end effector.
+"""
+
+from __future__ import annotations
+
+from fts_analysis.models.base import RobotModel
+
+
+def plant_model(case) -> RobotModel | None:
+    """The plant's robot model, or None where it is the controller's own."""
+    section = case.document.get("plant")
+    if not section:
+        return None
+    if case.kind == "one-dof":
+        from fts_analysis.models.mass_on_sensor import MassOnSensor
+
+        return MassOnSensor(section.get("mass", case.mass) + section.get("payload", 0.0))
+    if case.kind == "planar":
+        from fts_analysis.models.planar_urdf import planar_urdf
+        from fts_analysis.models.urdf_arm import planar_arm_from_xml
+
+        r = case.robot
+        masses = section.get("link_masses", list(r.link_masses))
+        if len(masses) != len(r.link_lengths):
+            from fts_analysis.errors import CaseError
+
+            raise CaseError(f"case key 'plant.link_masses' has {len(masses)} entries; expected "
+                            f"{len(r.link_lengths)}, one per link")
+        xml = planar_urdf(r.link_lengths, masses, r.link_inertias, section.get("payload", 0.0))
+        return planar_arm_from_xml(xml, r.q0, r.gravity)
+    from fts_analysis.models.urdf_arm import load_urdf_arm
+
+    r = case.robot
+    return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
+                         r.sensor_frame, section.get("payload", 0.0),
+                         section.get("mass_scale", 1.0))
