@@ -50,6 +50,14 @@ def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
                             "nothing to simulate")
     force = np.atleast_1d(np.asarray(case.load.force, dtype=float))
     load = sim.LoadStep(force, case.load.step_time, case.load.duration)
+    if case.kind != "one-dof":
+        from fts_analysis.loops.compliant import compliant_loop
+
+        compliant = compliant_loop(case, loop)
+        if compliant is not None:
+            return sim.simulate(compliant, load, task_axes(case),
+                                rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
+                                atol=sim.DEFAULT_ATOL if atol is None else atol)
     if case.implementation is not None:
         return sim.simulate_sampled(loop, case.implementation, load, task_axes(case),
                                     rtol=sim.DEFAULT_RTOL if rtol is None else rtol,

@@ -52,6 +52,7 @@ class ReportSection:
     sweeps: list
     implementation: dict | None = None
     model_error: dict | None = None
+    sensor: dict | None = None
 
 
 def _format(value) -> str:
@@ -159,7 +160,19 @@ def case_section(case: Case, title: str | None = None) -> ReportSection:
         sweeps=sweeps,
         implementation=implementation_panel((analysis.extra or {}).get("sampled")),
         model_error=model_error_panel((analysis.extra or {}).get("model_error"), case, axes),
+        sensor=sensor_panel((analysis.extra or {}).get("sensor")),
     )
+
+
+def sensor_panel(values: dict | None) -> dict | None:
+    """The compliant sensor: its stiffness, stability on it, and the lowest stable stiffness."""
+    if values is None:
+        return None
+    lowest = values["lowest_stiffness"]
+    return {"stiffness": _format(values["stiffness"]), "stable": values["stable"],
+            "max_real_eig": f"{values['max_real_eig']:.6g}",
+            "lowest": "not found (stable down to the search limit)" if lowest is None and
+            values["stable"] else ("-" if lowest is None else _format(lowest))}
 
 
 def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:

@@ -229,6 +229,12 @@ ONE_DOF["plant"] = {"mass": positive("kg", required=False),
                     "payload": nonnegative("kg", required=False)}
 PLANAR["plant"] = {"link_masses": Vector(required=False, positive=True, unit="kg"),
                    "payload": nonnegative("kg", required=False)}
+# [sensor]: a compliant sensor, a spring-damper per task wrench axis carrying the base
+SENSOR = {"stiffness": Vector(required=False, positive=True, unit="N/m | N m/rad"),
+          "damping": Vector(required=False, nonnegative=True, unit="N s/m | N m s/rad"),
+          "base_mass": nonnegative("kg", required=False),
+          "base_inertia": nonnegative("kg m^2", required=False)}
+PLANAR["sensor"] = SENSOR
 
 URDF = {
     "robot": {
@@ -257,6 +263,7 @@ URDF = {
     "implementation": IMPLEMENTATION,
     "plant": {"mass_scale": positive(required=False),
               "payload": nonnegative("kg", required=False)},
+    "sensor": SENSOR,
 }
 
 SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}

@@ -125,15 +125,11 @@ def desired_response(impedance, force: np.ndarray, times: np.ndarray) -> np.ndar
     return static + (flows @ start)[:, :m]
 
 
-def _sample_outputs(loop: CartesianLoop, states: np.ndarray, forces: np.ndarray):
-    poses, setpoints, wrenches = [], [], []
-    for z, f in zip(states, forces):
-        q, dq, x_d, dx_d = loop.split(z)
-        q_d, dq_d = loop.setpoints(x_d, dx_d)
-        poses.append(loop.model.kinematics(q).x)
-        setpoints.append(x_d)
-        wrenches.append(loop.plant(q, dq, q_d, dq_d, f)[1])
-    return np.array(poses), np.array(setpoints), np.array(wrenches)
+def _sample_outputs(loop, states: np.ndarray, forces: np.ndarray):
+    poses = np.array([loop.pose(z) for z in states])
+    setpoints = np.array([loop.setpoint(z) for z in states])
+    wrenches = np.array([loop.measured_wrench(z, f) for z, f in zip(states, forces)])
+    return poses, setpoints, wrenches
 
 
 def _windows(times: np.ndarray, step_time: float):
@@ -191,8 +187,9 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
     if diverged_at is None:
         pose, setpoint, wrench = _sample_outputs(loop, z_out, forces)
     else:  # a diverged run reports what its states say; no model calls far outside bounds
-        pose = np.array([loop.model.kinematics(loop.split(s)[0]).x for s in z_out])
-        setpoint, wrench = z_out[:, 2 * loop.n:2 * loop.n + loop.m], np.full_like(pose, np.nan)
+        pose = np.array([loop.pose(s) for s in z_out])
+        setpoint = np.array([loop.setpoint(s) for s in z_out])
+        wrench = np.full_like(pose, np.nan)
     desired = loop.x0 + desired_response(loop.impedance, force, t_out - load.step_time)
     desired[t_out < load.step_time] = loop.x0
     return SimulationResult(t_out, z_out, pose, setpoint, wrench, desired, loop.x0, axes,

@@ -122,8 +122,8 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
 
 
 def implementation_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, dict]:
-    """The checks plus the sampled-data ones ([implementation]) and the model-error ones
-    ([plant]), with their numbers for the JSON and the report."""
+    """The checks plus the sampled-data ones ([implementation]), the model-error ones
+    ([plant]) and the compliant sensor's ([sensor]), with their numbers for JSON and report."""
     checks, extra = tuple(checks), {}
     if case.implementation is not None:
         from fts_analysis.analysis.sampled import sampled_verdict
@@ -134,6 +134,14 @@ def implementation_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tup
     if loop.plant_model is not None:
         check, extra["model_error"] = model_error(loop)
         checks += (check,)
+    if case.kind != "one-dof":
+        from fts_analysis.analysis.compliance import sensor_checks
+        from fts_analysis.loops.compliant import compliant_loop
+
+        compliant = compliant_loop(case, loop)
+        if compliant is not None:
+            sensor, extra["sensor"] = sensor_checks(compliant)
+            checks += sensor
     return checks, extra
 
 

@@ -312,3 +312,13 @@ class CartesianLoop:
     def pose(self, z: np.ndarray) -> np.ndarray:
         """End-effector pose f(q) of a state, shape (m,)."""
         return self.model.kinematics(self.split(z)[0]).x
+
+    def setpoint(self, z: np.ndarray) -> np.ndarray:
+        """The admittance's x_d of a state, shape (m,)."""
+        return self.split(z)[2]
+
+    def measured_wrench(self, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
+        """F_b (m,) the sensor reads in state z under the wrench f_ext."""
+        q, dq, x_d, dx_d = self.split(z)
+        q_d, dq_d = self.setpoints(x_d, dx_d)
+        return self.plant(q, dq, q_d, dq_d, f_ext)[1]

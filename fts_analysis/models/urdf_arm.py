@@ -174,6 +174,32 @@ class UrdfArm:
                                 self._to_sensor(gravity[:6]))
         return self._kinematics_from_data(dq), dynamics
 
+    def base_map(self) -> np.ndarray:
+        """T (6 + n, k + n): free-base coordinates (sensor twist in the task's wrench rows,
+        joints) to Pinocchio's (root twist, joints)."""
+        sensor_rows = np.eye(6)[:, self._wrench_rows] if self.task != "spatial" else np.eye(6)
+        t = np.zeros((6 + self.n_joints, sensor_rows.shape[1] + self.n_joints))
+        t[:6, :sensor_rows.shape[1]] = self.sensor_adjoint @ sensor_rows
+        t[6:, sensor_rows.shape[1]:] = np.eye(self.n_joints)
+        return t
+
+    def floating_terms(self, base: np.ndarray, dbase: np.ndarray, q: np.ndarray,
+                       dq: np.ndarray):
+        """Mass matrix, bias (C v + g) and gravity of the arm with its base free, in the
+        coordinates of ``base_map`` (the base displaced by the small sensor twist ``base``).
+
+        Returns (M (k+n, k+n), nle (k+n,), g (k+n,)).
+        """
+        pin, model, data = self._pin, self.model, self._data
+        t = self.base_map()
+        displacement = t @ np.concatenate([base, np.zeros(self.n_joints)])
+        config = pin.integrate(model, self._configuration(q), displacement)
+        velocity = t @ np.concatenate([dbase, dq])
+        mass = pin.crba(model, data, config)
+        nle = pin.nonLinearEffects(model, data, config, velocity)
+        gravity = pin.computeGeneralizedGravity(model, data, config)
+        return t.T @ mass @ t, t.T @ nle, t.T @ gravity
+
     def dynamics(self, q: np.ndarray, dq: np.ndarray) -> Dynamics:
         return self.terms(q, dq)[1]
 

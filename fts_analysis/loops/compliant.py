@@ -1,0 +1,168 @@
+"""The loop on a compliant sensor: a spring-damper carries the base, so F_b is a spring force.
+
+[sensor] stiffness K_s and damping D_s (diagonal, per task axis: 3 planar, 6 spatial) and the
+moving plate's ``base_mass`` [kg] and ``base_inertia`` [kg m^2] (about each rotation axis). The base is now free in the task's wrench directions; the plant is
+the arm with its base (Pinocchio, the planar arm through its URDF), and
+
+  [M_bb + m_s  M_c; M_c^T  M] [xi''; q''] + C v + g(xi, q) = [-(K_s xi + D_s xi') + tau_ext,b;
+                                                              tau + tau_ext,m]
+  F_b = K_s xi + D_s xi'   (what the sensor reads: the well-posed version of (5))
+
+with xi the sensor plate's small twist displacement. The admittance and the PD are the rigid
+loop's. At rest the spring carries the weight: xi_0 = -K_s^-1 g_b(q0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fts_analysis.loops.cartesian import CartesianLoop
+
+
+@dataclass(frozen=True)
+class CompliantLoop:
+    """State (xi (k), q (n), xi' (k), q' (n), x_d (m), x_d' (m)); k = m task wrench axes."""
+
+    loop: CartesianLoop
+    arm: object  # UrdfArm of the plant, same kinematics as loop.model
+    stiffness: np.ndarray
+    damping: np.ndarray
+    base_mass: float = 0.0
+    base_inertia: float = 0.0
+    _plate: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        k = self.loop.m
+        plate = np.zeros((k + self.loop.n, k + self.loop.n))
+        translations, rotations = ([0, 1], [2]) if k == 3 else ([0, 1, 2], [3, 4, 5])
+        plate[translations, translations] = self.base_mass
+        plate[rotations, rotations] = self.base_inertia
+        object.__setattr__(self, "_plate", plate)
+        mass, _, _ = self.arm.floating_terms(np.zeros(k), np.zeros(k), self.loop.q0,
+                                             np.zeros(self.loop.n))
+        if np.linalg.eigvalsh(mass + plate)[0] <= 1e-9 * np.abs(mass).max():
+            from fts_analysis.errors import CaseError
+
+            raise CaseError("[sensor]: the base has no mass or no rotational inertia to move "
+                            "with the sensor plate; set sensor.base_mass and "
+                            "sensor.base_inertia > 0")
+
+    @property
+    def n(self) -> int:
+        return self.loop.n
+
+    @property
+    def m(self) -> int:
+        return self.loop.m
+
+    @property
+    def x0(self) -> np.ndarray:
+        return self.loop.x0
+
+    @property
+    def impedance(self):
+        return self.loop.impedance
+
+    def split(self, z: np.ndarray):
+        n, m = self.n, self.m
+        return (z[:m], z[m:m + n], z[m + n:2 * m + n], z[2 * m + n:2 * m + 2 * n],
+                z[2 * (m + n):2 * (m + n) + m], z[2 * (m + n) + m:])
+
+    def rest_state(self) -> np.ndarray:
+        loop = self.loop
+        g_b = loop.model.dynamics(loop.q0, np.zeros(self.n)).base_gravity
+        sag = -np.linalg.solve(self.stiffness, g_b)
+        return np.concatenate([sag, loop.q0, np.zeros(self.m + self.n), loop.x0,
+                               np.zeros(self.m)])
+
+    def sensor_force(self, base, dbase) -> np.ndarray:
+        return self.stiffness @ base + self.damping @ dbase
+
+    def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
+        loop = self.loop
+        base, q, dbase, dq, x_d, dx_d = self.split(z)
+        q_d, dq_d = loop.setpoints(x_d, dx_d)
+        model = loop.model.dynamics(q, dq)  # the controller's own model for the PD (25)
+        tau = loop.p @ (q_d - q) + loop.joint_damping(model.mass) @ (dq_d - dq) + model.gravity
+        mass, nle, _ = self.arm.floating_terms(base, dbase, q, dq)
+        f_b = self.sensor_force(base, dbase)
+        tau_b, tau_m = self.arm.external_torques(q, f_ext, loop.contact) if np.any(
+            f_ext) else (np.zeros(self.m), np.zeros(self.n))
+        generalized = np.concatenate([tau_b - f_b, tau + tau_m]) - nle
+        acceleration = np.linalg.solve(mass + self._plate, generalized)
+        ddx_d = loop.admittance(x_d, dx_d, q_d, dq_d, f_b)
+        return np.concatenate([dbase, dq, acceleration, dx_d, ddx_d])
+
+    def linearize(self, z: np.ndarray, f_ext: np.ndarray, step: float = 1e-7):
+        """(A, B) by central differences of the right-hand side."""
+        def column(direction_z, direction_f):
+            up = self.rhs(0.0, z + step * direction_z, f_ext + step * direction_f)
+            down = self.rhs(0.0, z - step * direction_z, f_ext - step * direction_f)
+            return (up - down) / (2 * step)
+
+        zeros_z, zeros_f = np.zeros(z.size), np.zeros(self.m)
+        a = np.column_stack([column(e, zeros_f) for e in np.eye(z.size)])
+        b = np.column_stack([column(zeros_z, e) for e in np.eye(self.m)])
+        return a, b
+
+    def linearize_at_rest(self):
+        return self.linearize(self.rest_state(), np.zeros(self.m))
+
+    def pose(self, z: np.ndarray) -> np.ndarray:
+        """x = f(q) + J_b (xi - xi_0): the end effector moves with the plate (first order in
+        xi), measured from the plate's rest deflection under the robot's weight."""
+        base, q = self.split(z)[:2]
+        kin = self.loop.model.kinematics(q)
+        return kin.x + kin.base_jacobian @ (base - self.rest_state()[:self.m])
+
+    def setpoint(self, z: np.ndarray) -> np.ndarray:
+        return self.split(z)[4]
+
+    def measured_wrench(self, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
+        base, _, dbase = self.split(z)[:3]
+        return self.sensor_force(base, dbase)
+
+
+def with_stiffness(compliant: CompliantLoop, scale: float) -> CompliantLoop:
+    """The same loop on a sensor ``scale`` times as stiff (damping kept)."""
+    return CompliantLoop(compliant.loop, compliant.arm, compliant.stiffness * scale,
+                         compliant.damping, compliant.base_mass, compliant.base_inertia)
+
+
+def compliant_loop(case, loop: CartesianLoop) -> CompliantLoop | None:
+    """The loop of a case with a [sensor] section on its compliant sensor (None without one)."""
+    from fts_analysis.errors import CaseError
+
+    section = case.document.get("sensor")
+    if not section:
+        return None
+    m = loop.m
+    if "stiffness" not in section:
+        raise CaseError("case key 'sensor.stiffness' is missing; it is required in [sensor]")
+    stiffness = np.asarray(section["stiffness"], dtype=float)
+    damping = np.asarray(section.get("damping", [0.0] * m), dtype=float)
+    for key, value in (("stiffness", stiffness), ("damping", damping)):
+        if value.size != m:
+            raise CaseError(f"case key 'sensor.{key}' has {value.size} entries; expected {m}, "
+                            "one per task wrench axis")
+    if case.implementation is not None:
+        raise CaseError("[sensor] together with [implementation] is not supported yet: analyse "
+                        "the compliant sensor with a continuous controller")
+    return CompliantLoop(loop, plant_arm(case, loop), np.diag(stiffness), np.diag(damping),
+                         section.get("base_mass", 0.0), section.get("base_inertia", 0.0))
+
+
+def plant_arm(case, loop: CartesianLoop):
+    """A Pinocchio model of the plant with its base: [plant]'s, or the controller's own."""
+    if loop.plant_model is not None:
+        return loop.plant_model
+    if case.kind == "urdf":
+        return loop.model
+    from fts_analysis.models.planar_urdf import planar_urdf
+    from fts_analysis.models.urdf_arm import planar_arm_from_xml
+
+    r = case.robot
+    return planar_arm_from_xml(planar_urdf(r.link_lengths, r.link_masses, r.link_inertias),
+                               r.q0, r.gravity)
