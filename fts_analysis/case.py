@@ -52,12 +52,21 @@ class Load:
 class Implementation:
     """The controller as it runs: the admittance every ``sample_time`` [s], F_b through an
     optional low-pass (``filter_cutoff`` [Hz], ``filter_order`` first-order sections) and a
-    transport delay of ``delay`` samples. The joint PD is continuous."""
+    transport delay of ``delay`` samples. The joint PD is continuous, or sampled with its
+    torque held every ``pd_sample_time`` (a whole fraction of ``sample_time``)."""
 
     sample_time: float
     filter_cutoff: float | None = None
     filter_order: int = 1
     delay: int = 0
+    pd_sample_time: float | None = None  # None: the joint PD is continuous
+
+    @property
+    def pd_steps(self) -> int:
+        """PD updates per admittance period (1 with a continuous PD: one exact step)."""
+        if self.pd_sample_time is None:
+            return 1
+        return int(round(self.sample_time / self.pd_sample_time))
 
 
 def implementation_of(doc: dict) -> Implementation | None:
@@ -71,8 +80,15 @@ def implementation_of(doc: dict) -> Implementation | None:
     order = section.get("filter_order", 1)
     if order not in (1, 2):
         raise CaseError(f"case key 'implementation.filter_order' = {order}: expected 1 or 2")
+    pd_period = section.get("pd_sample_time")
+    if pd_period is not None:
+        ratio = section["sample_time"] / pd_period
+        if pd_period > section["sample_time"] or abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise CaseError(f"case key 'implementation.pd_sample_time' = {pd_period:g}: "
+                            f"expected sample_time ({section['sample_time']:g} s) divided by a "
+                            "whole number")
     return Implementation(section["sample_time"], section.get("filter_cutoff"), order,
-                          section.get("delay", 0))
+                          section.get("delay", 0), pd_period)
 
 
 @dataclass(frozen=True)

@@ -73,10 +73,11 @@ class AdmittanceController:
         self.loop = loop
         self.implementation = implementation
         blocks = loop.rest_blocks()
-        self._inertia, self._stiffness, self._damping = (blocks.inertia, blocks.stiffness,
-                                                        blocks.damping)
         a, b = admittance_matrices(blocks.inertia, blocks.damping, blocks.stiffness)
-        self._phi, self._gamma = zero_order_hold(a, b, implementation.sample_time)
+        phi, gamma = zero_order_hold(a, b, implementation.sample_time)
+        # (e, x_d')+ = Phi (e, x_d') + Gamma (Lambda_0 x_d'' + [K_s D_d] (e, x_d')), folded
+        self._state_map = phi + gamma @ np.hstack([blocks.stiffness, blocks.damping])
+        self._acceleration_map = gamma @ blocks.inertia
         self._pole = filter_pole(implementation)
         self.reset()
 
@@ -120,9 +121,8 @@ class AdmittanceController:
         loop = self.loop
         used = self._delayed(self._filtered(np.asarray(wrench, dtype=float)))
         acceleration = loop.admittance(self.x_d, self.dx_d, self.q_d, self.dq_d, used)
-        offset = self.x_d - loop.x0
-        held = self._inertia @ acceleration + self._damping @ self.dx_d + self._stiffness @ offset
-        state = self._phi @ np.concatenate([offset, self.dx_d]) + self._gamma @ held
+        state = (self._state_map @ np.concatenate((self.x_d - loop.x0, self.dx_d))
+                 + self._acceleration_map @ acceleration)
         m = loop.m
         self.x_d, self.dx_d = loop.x0 + state[:m], state[m:]
         self.q_d, self.dq_d = loop.setpoints(self.x_d, self.dx_d)

@@ -218,6 +218,7 @@ PLANAR = {
 
 IMPLEMENTATION = {
     "sample_time": positive("s", required=False),
+    "pd_sample_time": positive("s", required=False),
     "filter_cutoff": positive("Hz", required=False),
     "filter_order": Integer(),
     "delay": Integer(minimum=0),

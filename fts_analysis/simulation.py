@@ -200,10 +200,11 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep, axes: 
                      rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL) -> SimulationResult:
     """The continuous plant with the discrete AdmittanceController, sampled at its period.
 
-    Each period: F_b is measured on the plant with the set-point held so far, the controller
-    steps once, and the plant (with its continuous PD) is integrated over the period with the
-    new set-point held: classical Runge-Kutta in substeps of at most 0.2 / |lambda| for the
-    plant's fastest rest eigenvalue (truncation below 1e-6 per step on that strongly damped
+    Each period: F_b is measured on the plant with the set-point (or, with a sampled PD, the
+    torque) held so far, the controller steps once, and the plant is integrated over the
+    period with the new set-point held; a sampled PD recomputes its torque from the measured
+    joints every ``pd_sample_time`` and holds it. Integration: classical Runge-Kutta in
+    substeps of at most 0.2 / |lambda| for the plant's fastest rest eigenvalue (truncation below 1e-6 per step on that strongly damped
     mode, far less on the slow ones; ``rtol``/``atol`` do not apply). Samples are taken at the
     controller's instants.
     """
@@ -226,9 +227,17 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep, axes: 
         q, dq = y[:n], y[n:]
         return np.concatenate([dq, loop.plant(q, dq, q_d, dq_d, f)[0]])
 
+    def torque_rhs(t, y, tau, f):  # a sampled PD: the torque is held
+        rhs_count[0] += 1
+        q, dq = y[:n], y[n:]
+        return np.concatenate([dq, loop.plant_under_torque(q, dq, tau, f)[0]])
+
+    pd_steps = implementation.pd_steps
+    sampled_pd = implementation.pd_sample_time is not None
     fastest = float(np.abs(np.linalg.eigvals(jac)).max())
-    substeps = max(1, int(np.ceil(fastest * period / RK4_REACH)))
+    substeps = max(1, int(np.ceil(fastest * period / pd_steps / RK4_REACH)))
     y = np.concatenate([loop.q0, np.zeros(n)])
+    held = loop.joint_torque(loop.q0, np.zeros(n), loop.q0, np.zeros(n))
     rest = loop.rest_state()
     rows, diverged_at, message = [], None, "finished"
     started = time.perf_counter()
@@ -241,7 +250,8 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep, axes: 
             diverged_at, message = t, f"diverged at t = {t:.6g} s: the state left every bound"
             break
         try:
-            f_b = loop.plant(q, dq, controller.q_d, controller.dq_d, f)[1]
+            f_b = (loop.plant_under_torque(q, dq, held, f)[1] if sampled_pd else
+                   loop.plant(q, dq, controller.q_d, controller.dq_d, f)[1])
             rows.append((t, state, loop.model.kinematics(q).x, controller.x_d.copy(), f_b))
             if k == steps:
                 break
@@ -249,7 +259,14 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep, axes: 
         except FtsError as err:
             diverged_at, message = t, f"diverged at t = {t:.6g} s: {err}"
             break
-        y = _runge_kutta(plant_rhs, t, y, period, substeps, (controller.q_d, controller.dq_d, f))
+        if sampled_pd:
+            for j in range(pd_steps):
+                held = loop.joint_torque(y[:n], y[n:], controller.q_d, controller.dq_d)
+                y = _runge_kutta(torque_rhs, t + j * period / pd_steps, y, period / pd_steps,
+                                 substeps, (held, f))
+        else:
+            y = _runge_kutta(plant_rhs, t, y, period, substeps,
+                             (controller.q_d, controller.dq_d, f))
         if rhs_count[0] > MAX_RHS:
             diverged_at, message = t, f"no result within {MAX_RHS} right-hand-side evaluations"
             break

@@ -68,7 +68,10 @@ def test_continuous_eigenvalues_come_back_as_the_period_goes_to_zero(preset):
 
 @pytest.mark.parametrize("extra", [(), ("implementation.filter_cutoff=20.0",),
                                    ("implementation.filter_cutoff=20.0",
-                                    "implementation.filter_order=2", "implementation.delay=3")])
+                                    "implementation.filter_order=2", "implementation.delay=3"),
+                                   ("implementation.pd_sample_time=0.0005",
+                                    "implementation.delay=1"),
+                                   ("implementation.pd_sample_time=0.002",)])
 def test_runtime_controller_on_the_plant_follows_the_discrete_linear_model(extra):
     """Second route: AdmittanceController and the RK4 plant against the matrix composition;
     the 1-DOF loop is linear, so they agree to the integrator's accuracy."""
@@ -82,6 +85,21 @@ def test_runtime_controller_on_the_plant_follows_the_discrete_linear_model(extra
         state = phi @ state + gamma @ np.array([1.0])
     np.testing.assert_allclose(run.pose[:, 0], positions, atol=1e-8)
     assert np.abs(run.pose[:, 0]).max() > 5e-3  # the response is not trivial
+
+
+def test_a_fast_sampled_pd_comes_back_to_the_continuous_pd():
+    continuous = load_case("paper-L", ["implementation.sample_time=0.001"])
+    loop = api.closed_loop(continuous)
+    reference = np.sort_complex(np.linalg.eigvals(discrete_matrix(loop, continuous.implementation)))
+    gaps = []
+    for pd_period in (1e-4, 1e-5):
+        case = load_case("paper-L", ["implementation.sample_time=0.001",
+                                     f"implementation.pd_sample_time={pd_period!r}"])
+        z = np.linalg.eigvals(discrete_matrix(api.closed_loop(case), case.implementation))
+        # the held torque adds n eigenvalues near 0; the others approach the continuous PD's
+        z = z[np.abs(z) > 1e-3]
+        gaps.append(max(np.min(np.abs(z - r)) for r in reference))
+    assert gaps[1] < gaps[0] / 5 and gaps[1] < 2e-3  # first order in pd_sample_time
 
 
 def test_filter_and_delay_slow_the_loop_down_and_a_long_delay_destabilizes_paper_l():
@@ -155,6 +173,10 @@ def test_paper_h_is_not_stable_sampled_at_1_khz():
     (["implementation.sample_time=0.001", "implementation.delay=-1"], "implementation.delay"),
     (["implementation.sample_time=0.001", "implementation.filter_cutoff=0"],
      "implementation.filter_cutoff"),
+    (["implementation.sample_time=0.001", "implementation.pd_sample_time=0.0003"],
+     "case key 'implementation.pd_sample_time' = 0.0003: expected sample_time"),
+    (["implementation.sample_time=0.001", "implementation.pd_sample_time=0.002"],
+     "case key 'implementation.pd_sample_time' = 0.002"),
 ])
 def test_bad_implementation_sections_exit_2(overrides, message):
     args = ["analyze", "paper-L"]

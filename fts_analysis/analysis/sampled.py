@@ -53,10 +53,13 @@ def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.n
 def discrete_system(loop: CartesianLoop, implementation: Implementation):
     """(Phi, Gamma): X_{k+1} = Phi X_k + Gamma F_ext, F_ext (m,) held over the period.
 
-    X = (dq, dq', e, e', filter sections, delay line newest first), as in the module docstring.
+    X = (dq, dq', [held torque with a sampled PD], e, e', filter sections, delay line newest
+    first), as in the module docstring.
     """
     n, m, period = loop.n, loop.m, implementation.sample_time
     blocks = loop.rest_blocks()
+    sampled_pd = implementation.pd_sample_time is not None
+    pd_plant = _sampled_pd_plant(loop, blocks, implementation) if sampled_pd else None
     plant_a = np.zeros((2 * n, 2 * n))
     plant_a[:n, n:] = np.eye(n)
     plant_a[n:] = blocks.ddq[:, :2 * n]
@@ -66,17 +69,20 @@ def discrete_system(loop: CartesianLoop, implementation: Implementation):
     gamma_p, gamma_f = gamma[:, :2 * m], gamma[:, 2 * m:]
     phi_a, gamma_a = zero_order_hold(*admittance_matrices(blocks.inertia, blocks.damping,
                                                           blocks.stiffness), period)
-    c_z, c_s = blocks.base_wrench[:, :2 * n], blocks.base_wrench[:, 2 * n:]
     pole = filter_pole(implementation)
     sections = implementation.filter_order if pole is not None else 0
     delay = implementation.delay
-    sizes = [2 * n, 2 * m, m * sections, m * delay]
+    sizes = [2 * n, n if sampled_pd else 0, 2 * m, m * sections, m * delay]
     total = sum(sizes)
     # columns: every state, then every load component; propagate them all at once
     inputs = np.hstack([np.eye(total), np.zeros((total, m))])
     load = np.hstack([np.zeros((m, total)), np.eye(m)])
-    z, s, w, line = np.split(inputs, np.cumsum(sizes)[:-1])
-    measured = c_z @ z + c_s @ s + blocks.base_wrench_f @ load
+    z, torque, s, w, line = np.split(inputs, np.cumsum(sizes)[:-1])
+    if sampled_pd:
+        measured = pd_plant.wrench_z @ z + pd_plant.wrench_tau @ torque + pd_plant.wrench_f @ load
+    else:
+        measured = (blocks.base_wrench[:, :2 * n] @ z + blocks.base_wrench[:, 2 * n:] @ s
+                    + blocks.base_wrench_f @ load)
     new_w, value = [], measured
     for j in range(sections):
         section = pole * w[j * m:(j + 1) * m] + (1.0 - pole) * value
@@ -85,9 +91,57 @@ def discrete_system(loop: CartesianLoop, implementation: Implementation):
     used = line[(delay - 1) * m:] if delay else value
     new_line = np.vstack([value, line[:(delay - 1) * m]]) if delay else line
     new_s = phi_a @ s + gamma_a @ (blocks.jb_inv_t @ (used + blocks.setpoint_gravity @ s[:m]))
-    new_z = phi_p @ z + gamma_p @ new_s + gamma_f @ load
-    full = np.vstack([new_z, new_s, *new_w, new_line])
+    if sampled_pd:
+        new_z = z
+        for _ in range(implementation.pd_steps):
+            torque = pd_plant.torque_z @ new_z + pd_plant.torque_s @ new_s
+            new_z = pd_plant.phi @ new_z + pd_plant.gamma_tau @ torque + pd_plant.gamma_f @ load
+        blocks_out = [new_z, torque]
+    else:
+        blocks_out = [phi_p @ z + gamma_p @ new_s + gamma_f @ load]
+    full = np.vstack([*blocks_out, new_s, *new_w, new_line])
     return full[:, :total], full[:, total:]
+
+
+@dataclass(frozen=True)
+class _SampledPdPlant:
+    phi: np.ndarray
+    gamma_tau: np.ndarray
+    gamma_f: np.ndarray
+    torque_z: np.ndarray
+    torque_s: np.ndarray
+    wrench_z: np.ndarray
+    wrench_tau: np.ndarray
+    wrench_f: np.ndarray
+
+
+def _sampled_pd_plant(loop: CartesianLoop, blocks, implementation) -> _SampledPdPlant:
+    """The plant under a held torque over one PD period, linearized at rest.
+
+    M dq'' = dtau - G dq + T_m dF (G = dg/dq: the compensation g(q) is held too), and the
+    PD's torque at its instants, dtau = -P dq - D dq' + P J^-1 e + D J^-1 e' + G dq.
+    """
+    n, m = loop.n, loop.m
+    kin, dyn = loop.model.terms(loop.q0, np.zeros(n))
+    mass_inv = np.linalg.inv(dyn.mass)
+    gravity = loop.joint_gravity_jacobian(loop.q0)
+    t_b, t_m = loop.wrench_maps(loop.q0)
+    g_b = loop.model.base_gravity_jacobian(loop.q0)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -mass_inv @ gravity
+    b = np.vstack([np.zeros((n, n + m)), np.hstack([mass_inv, mass_inv @ t_m])])
+    phi, gamma = zero_order_hold(a, b, implementation.pd_sample_time)
+    damping = loop.joint_damping(dyn.mass)
+    j_inv = np.linalg.inv(kin.jacobian)
+    accel_z = np.hstack([-mass_inv @ gravity, np.zeros((n, n))])
+    return _SampledPdPlant(
+        phi=phi, gamma_tau=gamma[:, :n], gamma_f=gamma[:, n:],
+        torque_z=np.hstack([-loop.p + gravity, -damping]),
+        torque_s=np.hstack([loop.p @ j_inv, damping @ j_inv]),
+        wrench_z=-dyn.coupling @ accel_z + np.hstack([-g_b, np.zeros((m, n))]),
+        wrench_tau=-dyn.coupling @ mass_inv,
+        wrench_f=t_b - dyn.coupling @ mass_inv @ t_m)
 
 
 def spectral_radius(loop: CartesianLoop, implementation: Implementation) -> float:

@@ -144,6 +144,27 @@ class CartesianLoop:
         ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
         return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
 
+    def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
+        """The PD (25) with gravity compensation, from the controller's model, shape (n,)."""
+        dyn = self.model.dynamics(q, dq)
+        return self.p @ (q_d - q) + self.joint_damping(dyn.mass) @ (dq_d - dq) + dyn.gravity
+
+    def plant_under_torque(self, q, dq, tau, f_ext):
+        """(q'' (n,), F_b (m,)) of the plant under a given joint torque (a sampled PD)."""
+        model = self.plant_model or self.model
+        kin, dyn = model.terms(q, dq)
+        tau_b, tau_m = self._external(model, q, kin, f_ext)
+        ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
+        return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
+
+    def joint_gravity_jacobian(self, q: np.ndarray, step: float = 1e-6) -> np.ndarray:
+        """dg/dq (n, n) of the controller's model, by central differences."""
+        zero = np.zeros(self.n)
+        columns = [(self.model.dynamics(q + step * e, zero).gravity
+                    - self.model.dynamics(q - step * e, zero).gravity) / (2 * step)
+                   for e in np.eye(self.n)]
+        return np.column_stack(columns)
+
     def _external(self, model, q, kin, f_ext):
         if not np.any(f_ext):
             return np.zeros(self.m), np.zeros(self.n)

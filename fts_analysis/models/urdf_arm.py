@@ -36,6 +36,7 @@ PLANAR_AXES = ("x", "y", "phi")
 PLANAR_ROWS = [0, 1, 5]  # (v_x, v_y, w_z) of a twist, (f_x, f_y, m_z) of a wrench
 IK_TOLERANCE = 1e-12  # [m, rad]
 IK_MAX_ITERATIONS = 60
+IK_MAX_STEP = 0.5  # [rad]: a larger Newton step means a near-singular J; damp it instead
 
 
 @dataclass(frozen=True)
@@ -81,7 +82,7 @@ class UrdfArm:
         self._config = np.concatenate([self.root_placement, np.zeros(self.n_joints)])
         self._v, self._zero_a = np.zeros(self.model.nv), np.zeros(self.model.nv)
         self._task_matrix = np.eye(6)
-        self._last_ik = np.array(self.q_ref, dtype=float)  # warm start only
+        self._solved = None  # (q, kinematics) of the last inverse kinematics: warm start only
         rotation = self._frame_rotation(np.asarray(self.q_ref, dtype=float))
         self._rotation_ref_t = rotation.T.copy()
         self._phi_ref = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
@@ -106,6 +107,8 @@ class UrdfArm:
     # -- task coordinates --------------------------------------------------------------------
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         """x = f(q), J, J_b and J' q' (zero without dq)."""
+        if dq is None and self._solved is not None and np.array_equal(q, self._solved[0]):
+            return self._solved[1]  # the inverse kinematics' last evaluation, at this q
         pin, model, data = self._pin, self.model, self._data
         config = self._configuration(q)
         pin.computeJointJacobians(model, data, config)
@@ -245,24 +248,36 @@ class UrdfArm:
     # -- inverse kinematics ----------------------------------------------------------------
     def inverse_kinematics(self, x: np.ndarray, q_guess: np.ndarray | None = None,
                            elbow: str = "up") -> np.ndarray:
-        """q with f(q) = x: Newton steps, damped near singularities, warm-started.
+        """q with f(q) = x: Newton steps, damped least squares near singularities, warm-started.
 
-        Starts from ``q_guess``, else from the last solution (only a warm start: the result
-        is the root near it). ``elbow`` is not used: the branch is the one q0 lies on.
+        Starts from ``q_guess``, else from the last solution moved by J^-1 (x - x_last) (only a
+        warm start: the result is the root near it), else from q0. ``elbow`` is not used: the branch is the one q0 lies on.
         """
         del elbow
-        q = np.array(self._last_ik if q_guess is None else q_guess, dtype=float)
+        if q_guess is not None:
+            q = np.array(q_guess, dtype=float)
+        elif self._solved is not None:  # predictor: the last solution moved by J^-1 dx
+            last_q, last = self._solved
+            q = last_q + np.linalg.solve(last.jacobian, x - last.x)
+        else:
+            q = self.q_ref.copy()
         for _ in range(IK_MAX_ITERATIONS):
+            self._solved = None
             kin = self.kinematics(q)
             error = kin.x - x
             if self.task == "planar":  # phi is an angle: any turn of 2 pi reaches the target
                 error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
             if np.max(np.abs(error)) < IK_TOLERANCE:
-                self._last_ik = q
+                self._solved = (q.copy(), kin)
                 return q
             jac = kin.jacobian
-            damping = 1e-10 if np.linalg.cond(jac) < 1e6 else 1e-4
-            q = q - jac.T @ np.linalg.solve(jac @ jac.T + damping * np.eye(self.task_dim), error)
+            try:
+                step = np.linalg.solve(jac, error)
+            except np.linalg.LinAlgError:
+                step = None
+            if step is None or np.max(np.abs(step)) > IK_MAX_STEP:  # near a singularity: damp
+                step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(self.task_dim), error)
+            q = q - step
         raise ConfigurationError(
             f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
             f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
