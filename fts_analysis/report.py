@@ -169,7 +169,10 @@ def sensor_panel(values: dict | None) -> dict | None:
     if values is None:
         return None
     lowest = values["lowest_stiffness"]
-    return {"stiffness": _format(values["stiffness"]), "stable": values["stable"],
+    summary = (f"on the compliant sensor the loop is {'stable' if values['stable'] else 'not stable'}"
+               + (f", down to a sensor stiffness of {_format(lowest)}" if lowest else ""))
+    return {"summary": summary, "stiffness": _format(values["stiffness"]),
+            "stable": values["stable"],
             "max_real_eig": f"{values['max_real_eig']:.6g}",
             "lowest": "not found (stable down to the search limit)" if lowest is None and
             values["stable"] else ("-" if lowest is None else _format(lowest))}
@@ -182,7 +185,10 @@ def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:
     plant = ", ".join(f"{k} = {_format(v)}" for k, v in case.document["plant"].items())
     rows = [{"axis": a, "drift": f"{values['drift'][i]:.6g}",
              "setpoint": f"{values['setpoint_drift'][i]:.6g}"} for i, a in enumerate(axes)]
-    return {"plant": plant, "rows": rows, "stable": values["stable"],
+    drift = ", ".join(f"{a} {values['drift'][i]:.4g}" for i, a in enumerate(axes))
+    summary = (f"on the plant ({plant}) the loop is "
+               f"{'stable' if values['stable'] else 'not stable'}, drifting by {drift}")
+    return {"summary": summary, "plant": plant, "rows": rows, "stable": values["stable"],
             "max_real_eig": f"{values['max_real_eig']:.6g}"}
 
 
