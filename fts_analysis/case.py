@@ -140,11 +140,11 @@ class CartesianLoad:
 
 
 @dataclass(frozen=True)
-class PlanarCase:
-    """A Cartesian design on the planar arm (Section V)."""
+class CartesianCase:
+    """A Cartesian design: the fields every non-1-DOF kind shares; ``robot`` is per kind."""
 
     name: str
-    robot: PlanarRobot
+    robot: object
     impedance: Impedance
     controller: JointController
     variant: str
@@ -152,6 +152,11 @@ class PlanarCase:
     load: CartesianLoad
     document: dict = field(repr=False, compare=False)
     implementation: Implementation | None = None
+
+
+@dataclass(frozen=True)
+class PlanarCase(CartesianCase):
+    """A Cartesian design on the planar arm (Section V); ``robot`` is a PlanarRobot."""
 
     kind = "planar"
     axes = ("x", "y", "phi")
@@ -171,18 +176,8 @@ class UrdfRobot:
 
 
 @dataclass(frozen=True)
-class UrdfCase:
-    """A Cartesian design on a robot from a URDF file (6-axis base sensor, or planar task)."""
-
-    name: str
-    robot: UrdfRobot
-    impedance: Impedance
-    controller: JointController
-    variant: str
-    solver: str
-    load: CartesianLoad
-    document: dict = field(repr=False, compare=False)
-    implementation: Implementation | None = None
+class UrdfCase(CartesianCase):
+    """A Cartesian design on a robot from a URDF file; ``robot`` is a UrdfRobot."""
 
     kind = "urdf"
 

@@ -33,6 +33,19 @@ def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float
     return 2.0 * ratio * chol @ small.sqrtm_spd(chol_inv @ p @ chol_inv.T) @ chol.T
 
 
+def central_differences(rhs, z: np.ndarray, f_ext: np.ndarray, step: float):
+    """(A, B) = (d rhs/dz, d rhs/dF) of rhs(t, z, F) at (z, f_ext), by central differences."""
+    def column(direction_z, direction_f):
+        up = rhs(0.0, z + step * direction_z, f_ext + step * direction_f)
+        down = rhs(0.0, z - step * direction_z, f_ext - step * direction_f)
+        return (up - down) / (2 * step)
+
+    zeros_z, zeros_f = np.zeros(z.size), np.zeros(f_ext.size)
+    a = np.column_stack([column(e, zeros_f) for e in np.eye(z.size)])
+    b = np.column_stack([column(zeros_z, e) for e in np.eye(f_ext.size)])
+    return a, b
+
+
 @dataclass(frozen=True)
 class RestBlocks:
     """Linearization pieces at rest; rows over (dq, dq', dx_d, dx_d') unless noted.
@@ -228,15 +241,7 @@ class CartesianLoop:
 
     def linearize(self, z: np.ndarray, f_ext: np.ndarray, step: float = 1e-6):
         """(A, B) of the rhs at (z, f_ext) by central differences; A (N, N), B (N, m)."""
-        def column(direction_z, direction_f):
-            up = self.rhs(0.0, z + step * direction_z, f_ext + step * direction_f)
-            down = self.rhs(0.0, z - step * direction_z, f_ext - step * direction_f)
-            return (up - down) / (2 * step)
-
-        zeros_z, zeros_f = np.zeros(z.size), np.zeros(self.m)
-        a = np.column_stack([column(e, zeros_f) for e in np.eye(z.size)])
-        b = np.column_stack([column(zeros_z, e) for e in np.eye(self.m)])
-        return a, b
+        return central_differences(self.rhs, z, f_ext, step)
 
     def wrench_maps(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """d tau_ext,b / dF (m, m) and d tau_ext,m / dF (n, m) of (2) at the tip or contact."""

@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.cartesian import CartesianLoop, central_differences
 
 
 @dataclass(frozen=True)
@@ -97,15 +97,7 @@ class CompliantLoop:
 
     def linearize(self, z: np.ndarray, f_ext: np.ndarray, step: float = 1e-7):
         """(A, B) by central differences of the right-hand side."""
-        def column(direction_z, direction_f):
-            up = self.rhs(0.0, z + step * direction_z, f_ext + step * direction_f)
-            down = self.rhs(0.0, z - step * direction_z, f_ext - step * direction_f)
-            return (up - down) / (2 * step)
-
-        zeros_z, zeros_f = np.zeros(z.size), np.zeros(self.m)
-        a = np.column_stack([column(e, zeros_f) for e in np.eye(z.size)])
-        b = np.column_stack([column(zeros_z, e) for e in np.eye(self.m)])
-        return a, b
+        return central_differences(self.rhs, z, np.asarray(f_ext, dtype=float), step)
 
     def linearize_at_rest(self):
         return self.linearize(self.rest_state(), np.zeros(self.m))
