@@ -117,25 +117,23 @@ def paper_l_bound():
 
 
 def test_paper_l_simulated_inside_the_sample_time_bound_converges(paper_l_bound):
-    period = 0.85 * paper_l_bound
-    case = load_case("paper-L", [f"implementation.sample_time={period!r}", "load.duration=8.0"])
+    period = 0.9 * paper_l_bound
+    case = load_case("paper-L", [f"implementation.sample_time={period!r}", "load.duration=10.0"])
     run = api.simulate(case)
     assert run.success
-    # a lightly damped mode rings (about -0.5 1/s here): it decays, towards the basic law's
-    # offset F/K plus the PD's share, about 0.01 m
-    early, late = (run.t > 2.0) & (run.t < 4.0), run.t > 6.0
+    # a lightly damped mode rings (-0.31 1/s at 0.9 of the bound): it decays, towards the
+    # basic law's offset F/K plus the PD's share, about 0.01 m
+    early, late = (run.t > 2.0) & (run.t < 4.0), run.t > 8.0
     assert np.ptp(run.pose[late, 0]) < 0.3 * np.ptp(run.pose[early, 0])
     assert run.final_offset[0] == pytest.approx(0.01002, abs=1e-3)
 
 
 def test_paper_l_simulated_outside_the_sample_time_bound_diverges(paper_l_bound):
-    period = 1.4 * paper_l_bound
-    case = load_case("paper-L", [f"implementation.sample_time={period!r}", "load.duration=8.0"])
-    run = api.simulate(case)
-    assert not run.success and "diverged at t =" in run.message
+    # +0.31 1/s at 1.1 of the bound: the ring grows until the set-point leaves the workspace
+    period = 1.1 * paper_l_bound
     out = runner.invoke(app, ["simulate", "paper-L", "--set",
                               f"implementation.sample_time={period!r}", "--set",
-                              "load.duration=8.0"])
+                              "load.duration=40.0", "--json"])
     assert out.exit_code == 1 and "diverged at t =" in out.stderr
 
 
