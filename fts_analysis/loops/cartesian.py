@@ -16,7 +16,7 @@ import numpy as np
 
 from fts_analysis.case import Impedance
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.loops import small
+from fts_analysis import small
 from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
 
 EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
@@ -197,7 +197,7 @@ class CartesianLoop:
     def first_order_offset(self, x_d: np.ndarray, jacobian: np.ndarray) -> np.ndarray:
         """q^ - q_d from (27) linearized about q_d: (P - J^T K_d J)^-1 J^T K_d (x_d - x_0)."""
         jk = jacobian.T @ self.impedance.stiffness
-        return np.linalg.solve(self.p - jk @ jacobian, jk @ (x_d - self.x0))
+        return small.solve(self.p - jk @ jacobian, jk @ (x_d - self.x0))
 
     def exact_q_hat(self, q_d: np.ndarray) -> np.ndarray:
         """q^ solving (27) P (q_d - q^) = -J^T(q^) K_d (f(q^) - x_0), by Newton iteration.

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from fts_analysis.errors import CaseError, ConfigurationError
+from fts_analysis import small
 from fts_analysis.models.base import Contact, Dynamics, Kinematics
 
 SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
@@ -258,7 +259,7 @@ class UrdfArm:
             q = np.array(q_guess, dtype=float)
         elif self._solved is not None:  # predictor: the last solution moved by J^-1 dx
             last_q, last = self._solved
-            q = last_q + np.linalg.solve(last.jacobian, x - last.x)
+            q = last_q + small.solve(last.jacobian, x - last.x)
         else:
             q = self.q_ref.copy()
         for _ in range(IK_MAX_ITERATIONS):
@@ -267,15 +268,15 @@ class UrdfArm:
             error = kin.x - x
             if self.task == "planar":  # phi is an angle: any turn of 2 pi reaches the target
                 error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
-            if np.max(np.abs(error)) < IK_TOLERANCE:
+            if abs(error).max() < IK_TOLERANCE:
                 self._solved = (q.copy(), kin)
                 return q
             jac = kin.jacobian
             try:
-                step = np.linalg.solve(jac, error)
+                step = small.solve(jac, error)
             except np.linalg.LinAlgError:
                 step = None
-            if step is None or np.max(np.abs(step)) > IK_MAX_STEP:  # near a singularity: damp
+            if step is None or abs(step).max() > IK_MAX_STEP:  # near a singularity: damp
                 step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(self.task_dim), error)
             q = q - step
         raise ConfigurationError(

@@ -1,8 +1,9 @@
 """Dense linear algebra for the tiny matrices of the loop's hot path (sizes 1 to 3).
 
 NumPy's linalg routines cost several microseconds per call on a 3x3 matrix, mostly in
-dispatch; closed forms on Python floats cost well under one. Larger sizes fall back to NumPy,
-so every function here accepts any square size.
+dispatch; closed forms on Python floats cost well under one. Larger sizes (the 6-DOF arm) call
+LAPACK's dgesv directly, which skips NumPy's per-call type checks, so every function here
+accepts any square size.
 """
 
 from __future__ import annotations
@@ -28,14 +29,23 @@ def inv(a: np.ndarray) -> np.ndarray:
         if a[0, 0] == 0.0:
             raise np.linalg.LinAlgError("Singular matrix")
         return 1.0 / a
-    return np.linalg.inv(a)
+    return _lapack_solve(a, np.eye(n))
 
 
 def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a^-1 b for a square ``a`` and a vector or matrix ``b``."""
     if a.shape[0] <= 3:
         return inv(a) @ b
-    return np.linalg.solve(a, b)
+    return _lapack_solve(a, b)
+
+
+def _lapack_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    from scipy.linalg.lapack import dgesv
+
+    _, _, x, info = dgesv(a, b)
+    if info > 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return x
 
 
 def _symmetric_eigenvalues3(s: list) -> tuple[float, float, float]:
