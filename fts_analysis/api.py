@@ -59,9 +59,9 @@ def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
                                 rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
                                 atol=sim.DEFAULT_ATOL if atol is None else atol)
     if case.implementation is not None:
-        return sim.simulate_sampled(loop, case.implementation, load, task_axes(case),
-                                    rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
-                                    atol=sim.DEFAULT_ATOL if atol is None else atol)
+        from fts_analysis.sampled_simulation import simulate_sampled
+
+        return simulate_sampled(loop, case.implementation, load, task_axes(case))
     return sim.simulate(loop, load, task_axes(case),
                         rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
                         atol=sim.DEFAULT_ATOL if atol is None else atol)

@@ -9,7 +9,8 @@ from fts_analysis import api
 from fts_analysis.analysis.sampled import discrete_matrix, discrete_system, sampled_verdict
 from fts_analysis.case import Implementation, load_case
 from fts_analysis.loops.one_dof import one_dof_loop
-from fts_analysis.simulation import LoadStep, simulate_sampled
+from fts_analysis.sampled_simulation import simulate_sampled
+from fts_analysis.simulation import LoadStep
 from fts_analysis.text import analysis_text
 from fts_analyze.cli import app
 

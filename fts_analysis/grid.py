@@ -1,0 +1,174 @@
+"""Grid axes of a sweep: ``section.key=start:stop:count`` over any numeric case key.
+
+A component of a vector key is ``section.key[i]``; on a matrix key, ``[i]`` is its i-th
+diagonal entry. Axes are linear or logarithmic; the grid's corners are validated as cases, so
+every point inside is one (each key is monotone along its axis).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from fts_analysis.case import build_case
+from fts_analysis.errors import CaseError, FtsError
+from fts_analysis.schema import SCHEMAS, Matrix, Number, Vector, validate_document
+
+GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
+MAX_POINTS = 50_000_000
+
+
+@dataclass(frozen=True)
+class GridAxis:
+    """One swept key: ``label`` as the user wrote it (the CSV column), and its values."""
+
+    label: str
+    section: str
+    key: str
+    index: int | None
+    values: np.ndarray
+    log: bool
+
+
+def numeric_keys(kind: str) -> dict:
+    """Swept keys of a kind: dotted key -> "scalar", "vector" or "matrix"."""
+    shapes = {Number: "scalar", Vector: "vector", Matrix: "matrix"}
+    return {f"{section}.{key}": shapes[type(field)]
+            for section, fields in SCHEMAS[kind].items() for key, field in fields.items()
+            if type(field) in shapes}
+
+
+def parse_grid(text: str, doc: dict, log_keys: tuple[str, ...] = ()) -> GridAxis:
+    """One ``--grid`` option against a validated case document; CaseError on a bad grid."""
+    where = f"--grid '{text}'"
+    if "=" not in text:
+        raise CaseError(f"{where}: expected section.key=start:stop:count")
+    label, spec = (part.strip() for part in text.split("=", 1))
+    section, key, index = _grid_key(where, label, doc)
+    log = label in log_keys
+    return GridAxis(label, section, key, index, _grid_values(where, spec, log), log)
+
+
+def _grid_key(where: str, label: str, doc: dict) -> tuple[str, str, int | None]:
+    """(section, key, index) of a grid label such as ``impedance.stiffness[0]``."""
+    match = GRID_PATTERN.match(label)
+    keys = numeric_keys(doc["kind"])
+    dotted = match["key"] if match else label
+    if not match or dotted not in keys:
+        raise CaseError(f"{where}: unknown numeric key '{label}' for kind '{doc['kind']}'; "
+                        f"allowed: {', '.join(sorted(keys))} (vectors and matrices as key[i])")
+    section, key = dotted.split(".")
+    index = None if match["index"] is None else int(match["index"])
+    shape = keys[dotted]
+    if shape == "scalar" and index is not None:
+        raise CaseError(f"{where}: '{dotted}' is a number; it takes no [index]")
+    if shape != "scalar":
+        if index is None:
+            raise CaseError(f"{where}: '{dotted}' is a {shape}; address a component as "
+                            f"{dotted}[i]")
+        size = len(doc.get(section, {}).get(key) or [])
+        if size == 0:
+            raise CaseError(f"{where}: '{dotted}' is not set in this case")
+        if index >= size:
+            raise CaseError(f"{where}: index {index} out of range; '{dotted}' has {size} "
+                            f"entries (0 to {size - 1})")
+    return section, key, index
+
+
+def _grid_values(where: str, spec: str, log: bool) -> np.ndarray:
+    """The values of ``start:stop:count``, geometric with ``log``."""
+    parts = spec.split(":")
+    if len(parts) != 3:
+        raise CaseError(f"{where}: expected start:stop:count after '='")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise CaseError(f"{where}: start and stop must be numbers, got '{parts[0]}' and "
+                        f"'{parts[1]}'") from None
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise CaseError(f"{where}: start and stop must be finite")
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise CaseError(f"{where}: count must be a whole number >= 1, got '{parts[2]}'") from None
+    if count < 1:
+        raise CaseError(f"{where}: count = {count}; expected a whole number >= 1")
+    if not log:
+        return np.linspace(start, stop, count)
+    if start <= 0 or stop <= 0:
+        raise CaseError(f"{where}: --log needs start and stop > 0, got {start:g} and {stop:g}")
+    if start > stop:
+        raise CaseError(f"{where}: --log needs start <= stop, got {start:g} > {stop:g}")
+    return np.geomspace(start, stop, count)
+
+
+def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = ()) -> tuple:
+    """Every ``--grid`` of a sweep, checked together: 1 or 2 axes, distinct keys, --log keys."""
+    if not texts:
+        raise CaseError("--grid: give one or two grid axes, e.g. impedance.inertia=0.5:5:40")
+    if len(texts) > 2:
+        raise CaseError(f"--grid: {len(texts)} axes given; a sweep has one or two")
+    axes = tuple(parse_grid(text, doc, tuple(log_keys)) for text in texts)
+    labels = [a.label for a in axes]
+    if len(set(labels)) != len(labels):
+        raise CaseError(f"--grid: key '{labels[0]}' is given twice")
+    for key in log_keys:
+        if key not in labels:
+            raise CaseError(f"--log '{key}': not a grid key (grid keys: {', '.join(labels)})")
+    points = math.prod(a.values.size for a in axes)
+    if points > MAX_POINTS:
+        raise CaseError(f"--grid: {points} points; at most {MAX_POINTS} in one sweep")
+    for corner in itertools.product(*[(a.values.min(), a.values.max()) for a in axes]):
+        _validate_point(doc, axes, corner)
+    return axes
+
+
+def _validate_point(doc: dict, axes: tuple, point) -> None:
+    """A grid corner must be a valid case; every key is monotone along its axis."""
+    try:
+        build_case(validate_document(document_at(doc, axes, point)))
+    except FtsError as err:
+        at = ", ".join(f"{a.label} = {v:g}" for a, v in zip(axes, point))
+        raise CaseError(f"--grid: at {at}: {err}") from None
+
+
+def document_at(doc: dict, axes: tuple, point) -> dict:
+    """A copy of ``doc`` with the grid values of one point set (copies only what changes)."""
+    doc = dict(doc)
+    for axis, value in zip(axes, point):
+        section = doc[axis.section] = dict(doc[axis.section])
+        value = float(value)
+        if axis.index is None:
+            section[axis.key] = value
+            continue
+        current = section[axis.key]
+        if current and isinstance(current[0], list):  # a matrix: its diagonal entry
+            rows = [list(r) for r in current]
+            rows[axis.index][axis.index] = value
+            section[axis.key] = rows
+        else:
+            entries = list(current)
+            entries[axis.index] = value
+            section[axis.key] = entries
+    return doc
+
+
+def grid_points(axes: tuple) -> np.ndarray:
+    """Every point of the grid, shape (points, axes), C order."""
+    mesh = np.meshgrid(*[a.values for a in axes], indexing="ij")
+    return np.stack([m.ravel() for m in mesh], axis=-1)
+
+
+def value_at(doc: dict, axis: GridAxis) -> float:
+    """The case's own value of a grid key (a matrix key's diagonal entry)."""
+    value = doc[axis.section][axis.key]
+    if axis.index is None:
+        return float(value)
+    entry = value[axis.index]
+    return float(entry[axis.index] if isinstance(entry, list) else entry)
+
+

@@ -1,0 +1,125 @@
+"""The continuous plant with the discrete AdmittanceController: what runs on a robot.
+
+Each period: F_b is measured on the plant with the set-point (or, with a sampled PD, the
+torque) held so far, the controller steps once, and the plant is integrated over the period
+with the new set-point held; a sampled PD recomputes its torque from the measured joints every
+``pd_sample_time`` and holds it. Integration: classical Runge-Kutta in substeps of at most
+0.2 / |lambda| for the plant's fastest rest eigenvalue (truncation below 1e-6 per step on that
+strongly damped mode, far less on the slow ones). Samples are taken at the controller's
+instants.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from fts_analysis.errors import FtsError
+from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.simulation import (
+    DIVERGENCE_NORM,
+    MAX_RHS,
+    LoadStep,
+    SimulationResult,
+    desired_response,
+)
+
+RK4_REACH = 0.2  # |lambda| h of the fastest plant mode per Runge-Kutta substep
+
+
+class SampledPlant:
+    """The plant (q, q') between controller samples, with a continuous or a sampled PD."""
+
+    def __init__(self, loop: CartesianLoop, implementation) -> None:
+        n = loop.n
+        self.loop, self.n = loop, n
+        self.period, self.pd_steps = implementation.sample_time, implementation.pd_steps
+        self.sampled_pd = implementation.pd_sample_time is not None
+        jac = np.zeros((2 * n, 2 * n))
+        jac[:n, n:] = np.eye(n)
+        jac[n:] = loop.rest_blocks().ddq[:, :2 * n]
+        fastest = float(np.abs(np.linalg.eigvals(jac)).max())
+        self.substeps = max(1, int(np.ceil(fastest * self.period / self.pd_steps / RK4_REACH)))
+        self.held = loop.joint_torque(loop.q0, np.zeros(n), loop.q0, np.zeros(n))
+        self.count = 0
+
+    def measure(self, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
+        """F_b now, with the set-point (or the torque) held so far."""
+        q, dq = y[:self.n], y[self.n:]
+        if self.sampled_pd:
+            return self.loop.plant_under_torque(q, dq, self.held, f)[1]
+        return self.loop.plant(q, dq, q_d, dq_d, f)[1]
+
+    def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
+        """The plant state one controller period later."""
+        if not self.sampled_pd:
+            return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
+        step = self.period / self.pd_steps
+        for j in range(self.pd_steps):
+            self.held = self.loop.joint_torque(y[:self.n], y[self.n:], q_d, dq_d)
+            y = self._runge_kutta(self._held_torque, t + j * step, y, step, (self.held, f))
+        return y
+
+    def _held_setpoint(self, t, y, q_d, dq_d, f):
+        q, dq = y[:self.n], y[self.n:]
+        return np.concatenate([dq, self.loop.plant(q, dq, q_d, dq_d, f)[0]])
+
+    def _held_torque(self, t, y, tau, f):
+        q, dq = y[:self.n], y[self.n:]
+        return np.concatenate([dq, self.loop.plant_under_torque(q, dq, tau, f)[0]])
+
+    def _runge_kutta(self, rhs, t: float, y: np.ndarray, span: float, args) -> np.ndarray:
+        """``substeps`` classical RK4 steps over ``span``."""
+        h = span / self.substeps
+        for i in range(self.substeps):
+            s = t + i * h
+            k1 = rhs(s, y, *args)
+            k2 = rhs(s + h / 2, y + h / 2 * k1, *args)
+            k3 = rhs(s + h / 2, y + h / 2 * k2, *args)
+            k4 = rhs(s + h, y + h * k3, *args)
+            y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        self.count += 4 * self.substeps
+        return y
+
+
+def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
+                     axes: tuple[str, ...]) -> SimulationResult:
+    """Run the sampled loop from rest under ``load`` (see the module docstring)."""
+    from fts_analysis.controller import AdmittanceController
+
+    controller = AdmittanceController(loop, implementation)
+    plant = SampledPlant(loop, implementation)
+    force = np.asarray(load.force, dtype=float)
+    y, rest = np.concatenate([loop.q0, np.zeros(loop.n)]), loop.rest_state()
+    rows, diverged_at, message = [], None, "finished"
+    started = time.perf_counter()
+    steps = int(round(load.duration / implementation.sample_time))
+    for k in range(steps + 1):
+        t = k * implementation.sample_time
+        f = force if t >= load.step_time else np.zeros_like(force)
+        state = np.concatenate([y, controller.x_d, controller.dx_d])
+        if not np.all(np.isfinite(state)) or np.max(np.abs(state - rest)) > DIVERGENCE_NORM:
+            diverged_at, message = t, f"diverged at t = {t:.6g} s: the state left every bound"
+            break
+        try:
+            f_b = plant.measure(y, controller.q_d, controller.dq_d, f)
+            rows.append((t, state, loop.model.kinematics(y[:loop.n]).x, controller.x_d.copy(),
+                         f_b))
+            if k == steps:
+                break
+            controller.step(f_b, y[:loop.n])
+        except FtsError as err:
+            diverged_at, message = t, f"diverged at t = {t:.6g} s: {err}"
+            break
+        y = plant.advance(t, y, controller.q_d, controller.dq_d, f)
+        if plant.count > MAX_RHS:
+            diverged_at, message = t, f"no result within {MAX_RHS} right-hand-side evaluations"
+            break
+    elapsed = time.perf_counter() - started
+    t_out = np.array([r[0] for r in rows])
+    desired = loop.x0 + desired_response(loop.impedance, force, t_out - load.step_time)
+    desired[t_out < load.step_time] = loop.x0
+    columns = [np.array([r[i] for r in rows]) for i in range(1, 5)]
+    return SimulationResult(t_out, *columns, desired, loop.x0, axes, diverged_at is None,
+                            message, diverged_at, plant.count, elapsed)
