@@ -16,7 +16,7 @@ import numpy as np
 
 from fts_analysis.case import build_case
 from fts_analysis.errors import CaseError, FtsError
-from fts_analysis.schema import SCHEMAS, Matrix, Number, Vector, validate_document
+from fts_analysis.schema import SCHEMAS, Integer, Matrix, Number, Vector, validate_document
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
 MAX_POINTS = 50_000_000
@@ -32,11 +32,12 @@ class GridAxis:
     index: int | None
     values: np.ndarray
     log: bool
+    whole: bool = False  # an integer key (implementation.delay): values are whole numbers
 
 
 def numeric_keys(kind: str) -> dict:
-    """Swept keys of a kind: dotted key -> "scalar", "vector" or "matrix"."""
-    shapes = {Number: "scalar", Vector: "vector", Matrix: "matrix"}
+    """Swept keys of a kind: dotted key -> "scalar", "integer", "vector" or "matrix"."""
+    shapes = {Number: "scalar", Integer: "integer", Vector: "vector", Matrix: "matrix"}
     return {f"{section}.{key}": shapes[type(field)]
             for section, fields in SCHEMAS[kind].items() for key, field in fields.items()
             if type(field) in shapes}
@@ -50,7 +51,12 @@ def parse_grid(text: str, doc: dict, log_keys: tuple[str, ...] = ()) -> GridAxis
     label, spec = (part.strip() for part in text.split("=", 1))
     section, key, index = _grid_key(where, label, doc)
     log = label in log_keys
-    return GridAxis(label, section, key, index, _grid_values(where, spec, log), log)
+    values = _grid_values(where, spec, log)
+    whole = numeric_keys(doc["kind"])[f"{section}.{key}"] == "integer"
+    if whole and not np.all(values == np.round(values)):
+        raise CaseError(f"{where}: '{section}.{key}' takes whole numbers; choose start, stop "
+                        "and count so that every grid value is one")
+    return GridAxis(label, section, key, index, values, log, whole)
 
 
 def _grid_key(where: str, label: str, doc: dict) -> tuple[str, str, int | None]:
@@ -64,9 +70,9 @@ def _grid_key(where: str, label: str, doc: dict) -> tuple[str, str, int | None]:
     section, key = dotted.split(".")
     index = None if match["index"] is None else int(match["index"])
     shape = keys[dotted]
-    if shape == "scalar" and index is not None:
+    if shape in ("scalar", "integer") and index is not None:
         raise CaseError(f"{where}: '{dotted}' is a number; it takes no [index]")
-    if shape != "scalar":
+    if shape not in ("scalar", "integer"):
         if index is None:
             raise CaseError(f"{where}: '{dotted}' is a {shape}; address a component as "
                             f"{dotted}[i]")
@@ -140,8 +146,8 @@ def document_at(doc: dict, axes: tuple, point) -> dict:
     """A copy of ``doc`` with the grid values of one point set (copies only what changes)."""
     doc = dict(doc)
     for axis, value in zip(axes, point):
-        section = doc[axis.section] = dict(doc[axis.section])
-        value = float(value)
+        section = doc[axis.section] = dict(doc.get(axis.section, {}))
+        value = int(round(value)) if axis.whole else float(value)
         if axis.index is None:
             section[axis.key] = value
             continue
@@ -164,8 +170,10 @@ def grid_points(axes: tuple) -> np.ndarray:
 
 
 def value_at(doc: dict, axis: GridAxis) -> float:
-    """The case's own value of a grid key (a matrix key's diagonal entry)."""
-    value = doc[axis.section][axis.key]
+    """The case's own value of a grid key (a matrix key's diagonal entry); NaN if unset."""
+    value = doc.get(axis.section, {}).get(axis.key)
+    if value is None:
+        return math.nan  # the case does not set it (e.g. a sweep that adds [implementation])
     if axis.index is None:
         return float(value)
     entry = value[axis.index]

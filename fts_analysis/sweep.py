@@ -17,6 +17,7 @@ import numpy as np
 
 from fts_analysis.case import build_case, task_axes_of
 from fts_analysis.errors import CaseError, ConfigurationError
+from fts_analysis.schema import validate_document
 from fts_analysis.grid import (  # noqa: F401  (parse_grids is the sweep's public entry too)
     GridAxis,
     document_at,
@@ -77,8 +78,8 @@ class SweepResult:
         """
         columns = [self.columns.index(c) for c in self.check_names]
         failing = ~np.all(self.table[:, columns] > 0, axis=1)
-        point = {a.label: float(v) for a, v in zip(self.axes, self.design)}
-        if not failing.any():
+        point = {a.label: _finite_or_none(v) for a, v in zip(self.axes, self.design)}
+        if not failing.any() or None in point.values():
             return {"point": point, "nearest_failure": None, "distance": None}
         scaled = np.column_stack([_unit_scale(a, self.table[failing, i])
                                   for i, a in enumerate(self.axes)])
@@ -105,13 +106,29 @@ def _finite_or_none(value: float):
     return float(value) if math.isfinite(value) else None
 
 
+HARDWARE_CHECKS = {  # in the order analyze appends them
+    "implementation": ("sampled_stable", "delay_margin", "sample_time_margin"),
+    "plant": ("plant_stable",),
+    "sensor": ("compliant_stable", "sensor_stiffness_margin"),
+}
+
+
+def hardware_sections(doc: dict, axes: tuple) -> tuple[str, ...]:
+    """The [implementation], [plant] and [sensor] sections the sweep's points have."""
+    swept = {a.section for a in axes}
+    return tuple(name for name in HARDWARE_CHECKS if doc.get(name) or name in swept)
+
+
 def sweep_columns(doc: dict, axes: tuple) -> tuple[tuple, tuple]:
     """(all columns, check columns) of a sweep of this case."""
-    checks = check_names(doc)
+    checks = check_names(doc) + tuple(c for name in hardware_sections(doc, axes)
+                                      for c in HARDWARE_CHECKS[name])
     stiffness = (("effective_stiffness",) if doc["kind"] == "one-dof" else
                  tuple(f"effective_stiffness_{a}" for a in task_axes_of(doc)))
     rest = tuple(c for c in checks if c != "stable")
-    return (*[a.label for a in axes], "stable", "max_real_eig", *rest, *stiffness), checks
+    sampled = ("max_abs_z",) if "implementation" in hardware_sections(doc, axes) else ()
+    return (*[a.label for a in axes], "stable", "max_real_eig", *rest, *stiffness,
+            *sampled), checks
 
 
 def check_names(doc: dict) -> tuple[str, ...]:
@@ -128,9 +145,48 @@ def check_names(doc: dict) -> tuple[str, ...]:
 
 def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level."""
+    if hardware_sections(doc, axes):
+        return np.array([_analysis_row(doc, axes, point) for point in points])
     if doc["kind"] == "one-dof":
         return _one_dof_rows(doc, axes, points)
     return np.array([_cartesian_row(doc, axes, point) for point in points])
+
+
+def _analysis_row(doc: dict, axes: tuple, point) -> np.ndarray:
+    """One point through the full ``analyze`` (for the implementation, plant and sensor
+    checks); the effective stiffness is then the one at the loaded equilibrium."""
+    from fts_analysis.api import analyze
+
+    columns, _ = sweep_columns(doc, axes)
+    m = len(task_axes_of(doc))
+    sampled = columns[-1] == "max_abs_z"
+    stiffness_end = len(columns) - 1 if sampled else len(columns)
+    row = _failing_row(columns[:stiffness_end], axes, point, m)
+    row = np.append(row, np.nan) if sampled else row
+    try:
+        result = analyze(build_case(validate_document(document_at(doc, axes, point))))
+    except (ConfigurationError, np.linalg.LinAlgError):
+        return row
+    passed = {c.name: c.passed for c in result.checks}
+    row[len(axes)] = result.stable
+    if result.eigenvalues.size:
+        row[len(axes) + 1] = result.eigenvalues.real.max()
+    for j in range(len(axes) + 2, stiffness_end - m):
+        row[j] = passed.get(columns[j], False)
+    if result.effective_stiffness is not None:
+        row[stiffness_end - m:stiffness_end] = np.diag(np.atleast_2d(result.effective_stiffness))
+    if sampled and result.extra and "sampled" in result.extra:
+        row[-1] = result.extra["sampled"]["max_abs_eigenvalue"]
+    return row
+
+
+def _failing_row(columns, axes, point, m: int) -> np.ndarray:
+    """A row where nothing passes: the grid values, zeros, and NaN for the numbers."""
+    row = np.full(len(columns), np.nan)
+    row[:len(axes)] = point
+    row[len(axes)] = 0.0
+    row[len(axes) + 2:-m] = 0.0
+    return row
 
 
 def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
@@ -166,10 +222,7 @@ def _cartesian_row(doc: dict, axes: tuple, point) -> np.ndarray:
 
     columns, _ = sweep_columns(doc, axes)
     m = len(task_axes_of(doc))
-    row = np.full(len(columns), np.nan)
-    row[:len(axes)] = point
-    row[len(axes)] = 0.0
-    row[len(axes) + 2:-m] = 0.0
+    row = _failing_row(columns, axes, point, m)
     try:
         case = build_case(document_at(doc, axes, point))
         loop = cartesian_loop(case)
@@ -198,7 +251,7 @@ def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | 
     import time
 
     points = grid_points(axes)
-    step = CHUNK[doc["kind"]]
+    step = 8 if hardware_sections(doc, axes) else CHUNK[doc["kind"]]
     chunks = [points[i:i + step] for i in range(0, points.shape[0], step)]
     if doc["kind"] == "one-dof":
         from fts_analysis.analysis.one_dof_batch import prepare

@@ -71,7 +71,9 @@ def sweep_text(result) -> str:
         lines.append(f"largest real part of the eigenvalues: {np.nanmin(margin):.6g} to "
                      f"{np.nanmax(margin):.6g} 1/s")
     design = result.design_margin()
-    if design["nearest_failure"] is None:
+    if None in design["point"].values():
+        pass  # the case has no value of its own on an axis: no design point to measure from
+    elif design["nearest_failure"] is None:
         lines.append("no grid point fails a check")
     else:
         where = ", ".join(f"{k} = {v:.6g}" for k, v in design["nearest_failure"].items())

@@ -103,12 +103,17 @@ def test_a_fast_sampled_pd_comes_back_to_the_continuous_pd():
     assert gaps[1] < gaps[0] / 5 and gaps[1] < 2e-3  # first order in pd_sample_time
 
 
-def test_filter_and_delay_slow_the_loop_down_and_a_long_delay_destabilizes_paper_l():
+def test_the_delay_margin_is_the_first_loss_of_stability():
+    """paper-L at 1 kHz: stable up to 17 samples, unstable from 18 to 23, stable again from 24
+    to 54. The margin is 17: a design must survive every smaller delay."""
+    from fts_analysis.analysis.sampled import spectral_radius
+
     loop = api.closed_loop(load_case("paper-L"))
     plain = sampled_verdict(loop, Implementation(1e-3))
-    assert plain.stable and plain.largest_delay is not None
-    longer = sampled_verdict(loop, Implementation(1e-3, delay=plain.largest_delay + 1))
-    assert not longer.stable
+    assert plain.stable and plain.largest_delay == 17
+    radius = {d: spectral_radius(loop, Implementation(1e-3, delay=d)) for d in (17, 18, 23, 24)}
+    assert radius[17] < 1 < radius[18] and radius[23] > 1 > radius[24]
+    assert all(spectral_radius(loop, Implementation(1e-3, delay=d)) < 1 for d in range(18))
 
 
 @pytest.fixture(scope="module")

@@ -199,3 +199,33 @@ def test_json_names_the_failing_point_nearest_to_the_design():
     everywhere_fine = runner.invoke(app, ["sweep", "one-dof", "--grid",
                                           "impedance.inertia=2:8:4", "--json", "--quiet"])
     assert json.loads(everywhere_fine.stdout)["design"]["nearest_failure"] is None
+
+
+def test_sample_time_sweep_switches_at_the_analysis_bound():
+    """The [implementation] checks enter the table (each point through analyze); the
+    sampled_stable column flips exactly at the bisection's largest stable sample time."""
+    from fts_analysis.analysis.sampled import sampled_verdict
+    from fts_analysis.api import closed_loop
+    from fts_analysis.case import Implementation
+    from fts_analysis.plotting.sweep import verdict_grid
+
+    doc, result = sweep_of("paper-L", ["implementation.sample_time=0.0009:0.0012:4"])
+    bound = sampled_verdict(closed_loop(load_case("paper-L")),
+                            Implementation(5e-4)).largest_period
+    periods = result.column("implementation.sample_time")
+    np.testing.assert_array_equal(result.column("sampled_stable") > 0, periods < bound)
+    np.testing.assert_array_equal(result.column("max_abs_z") < 1.0, periods < bound)
+    np.testing.assert_array_equal(verdict_grid(result) == 0, periods > bound)  # unstable
+    assert result.columns[-1] == "max_abs_z" and "delay_margin" in result.check_names
+
+
+def test_integer_keys_sweep_whole_numbers_only():
+    doc, result = sweep_of("paper-L", ["implementation.delay=0:60:4"],
+                           overrides=["implementation.sample_time=0.001"])
+    np.testing.assert_array_equal(result.column("implementation.delay"), [0, 20, 40, 60])
+    # not monotone: paper-L at 1 kHz is unstable for delays of 18 to 23 samples and again
+    # from 55 (tests/test_sampled.py), stable in between
+    assert list(result.column("sampled_stable")) == [1.0, 0.0, 1.0, 0.0]
+    out = runner.invoke(app, ["sweep", "paper-L", "--set", "implementation.sample_time=0.001",
+                              "--grid", "implementation.delay=0:5:4"])
+    assert out.exit_code == 2 and "takes whole numbers" in out.stderr

@@ -6,8 +6,9 @@ One period, exactly as the controller and the continuous plant run it:
   y_k      = filter(F_b,k);  used_k = y_{k-d}  (d = delay)
   s_{k+1}  = Phi_a s_k + Gamma_a J_b^-T (used_k + G_b J^-1 e_k)
   z_{k+1}  = Phi_p z_k + Gamma_p s_{k+1}       (plant + PD over T, set-point held: exact ZOH)
-The margins are found by bisection: the largest delay and the largest sample period at which
-every eigenvalue stays inside the unit circle.
+The margins are the first loss of stability: the largest delay and the largest sample period
+such that every smaller one keeps every eigenvalue inside the unit circle (stability is not
+monotone in either: a scan, then bisection for the period).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from fts_analysis.loops.cartesian import CartesianLoop
 UNIT_CIRCLE_TOLERANCE = 1e-9
 MAX_DELAY = 200  # samples searched for the delay margin (eigenvalues of a matrix growing with it)
 MAX_PERIOD = 1.0  # [s] searched for the sample-period margin
+SCAN_RATIO = 1.02  # sample-period scan step: a stable pocket narrower than 2% may be missed
 
 
 @dataclass(frozen=True)
@@ -152,20 +154,29 @@ def is_stable(loop, implementation) -> bool:
     return spectral_radius(loop, implementation) < 1.0 - UNIT_CIRCLE_TOLERANCE
 
 
-def largest_stable(stable_at, start, limit, integer: bool):
-    """Largest value >= start with stable_at(value), by doubling then bisection.
+def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
+    """Largest d >= start with every delay start..d stable: a scan (stability is not
+    monotone in the delay; paper-L at 1 kHz loses it at 20 samples and regains it at 21).
+    None where every delay up to ``limit`` is stable."""
+    for delay in range(start + 1, limit + 1):
+        if not stable_at(delay):
+            return delay - 1
+    return None
 
-    Assumes one crossing (stable below, unstable above). Returns None if still stable at
-    ``limit``, and ``start`` is assumed stable.
-    """
-    low, high = start, max(start * 2, 1 if integer else start * 2)
-    while stable_at(high):
+
+def largest_stable_period(stable_at, start: float, limit: float) -> float | None:
+    """Largest T >= start with the loop stable on the whole interval, to 2% by a geometric
+    scan and then to 1e-4 relative by bisection in the last step. None if stable to ``limit``."""
+    low = start
+    while low < limit:
+        high = min(low * SCAN_RATIO, limit)
+        if not stable_at(high):
+            break
         low = high
-        if high >= limit:
-            return None
-        high = min(high * 2, limit)
-    while (high - low > 1) if integer else (high - low > 1e-4 * low):
-        middle = (low + high) // 2 if integer else (low + high) / 2
+    else:
+        return None
+    while high - low > 1e-4 * low:
+        middle = (low + high) / 2
         low, high = (middle, high) if stable_at(middle) else (low, middle)
     return low
 
@@ -185,10 +196,12 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> Samp
         checks.append(Check("sample_time_margin", False, "no sample-time margin: the sampled "
                             "loop is unstable at the case's sample time"))
         return SampledVerdict(eigenvalues, False, None, None, tuple(checks))
-    delay = largest_stable(lambda d: is_stable(loop, replace(implementation, delay=int(d))),
-                           implementation.delay, MAX_DELAY, integer=True)
-    period = largest_stable(lambda t: is_stable(loop, replace(implementation, sample_time=t)),
-                            implementation.sample_time, MAX_PERIOD, integer=False)
+    delay = largest_stable_delay(
+        lambda d: is_stable(loop, replace(implementation, delay=d)), implementation.delay,
+        MAX_DELAY)
+    period = largest_stable_period(
+        lambda t: is_stable(loop, replace(implementation, sample_time=t)),
+        implementation.sample_time, MAX_PERIOD)
     checks.append(_margin_check("delay_margin", delay, implementation.delay, MAX_DELAY,
                                 "samples", implementation.sample_time))
     checks.append(_margin_check("sample_time_margin", period, implementation.sample_time,

@@ -6,13 +6,17 @@ import numpy as np
 
 VERDICT_LABELS = ("unstable", "stable, a check fails", "all checks pass")
 VERDICT_COLOURS = ("#d9534f", "#f0ad4e", "#5cb85c")
+# "unstable" means any of these fails: rigid and continuous, sampled, on the plant, on the sensor
+STABILITY_CHECKS = ("stable", "sampled_stable", "plant_stable", "compliant_stable")
 
 
 def verdict_grid(result) -> np.ndarray:
-    """0 unstable, 1 stable with a failing check, 2 every check passes; shape of the grid."""
+    """0 unstable (any STABILITY_CHECKS fails), 1 stable with a failing check, 2 every check
+    passes; shape of the grid."""
     columns = [result.columns.index(c) for c in result.check_names]
     passed = np.all(result.table[:, columns] > 0, axis=1)
-    stable = result.table[:, result.columns.index("stable")] > 0
+    stability = [result.columns.index(c) for c in STABILITY_CHECKS if c in result.columns]
+    stable = np.all(result.table[:, stability] > 0, axis=1)
     return np.where(passed, 2, np.where(stable, 1, 0)).reshape(result.shape)
 
 
@@ -30,16 +34,19 @@ def sweep_figure(result, boundaries: dict | None = None, title: str = ""):
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     verdict_ax, margin_ax = fig.subplots(1, 2)
     verdict = verdict_grid(result)
-    margin = result.column("max_real_eig")
+    sampled = "max_abs_z" in result.columns  # a sampled-data sweep: |z| - 1 is the margin
+    margin = result.column("max_abs_z") - 1.0 if sampled else result.column("max_real_eig")
+    label = ("largest |z| - 1 of the sampled loop" if sampled else
+             "largest real part of the eigenvalues [1/s]")
     if len(result.axes) == 1:
-        _line_panels(result, verdict, margin, boundaries or {}, verdict_ax, margin_ax)
+        _line_panels(result, verdict, margin, boundaries or {}, verdict_ax, margin_ax, label)
     else:
-        _map_panels(result, verdict, margin, boundaries or {}, fig, verdict_ax, margin_ax)
+        _map_panels(result, verdict, margin, boundaries or {}, fig, verdict_ax, margin_ax, label)
     fig.suptitle(title or f"feasibility map ({result.kind}, variant {result.variant})")
     return fig
 
 
-def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax) -> None:
+def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax, label) -> None:
     from matplotlib.colors import BoundaryNorm, ListedColormap, SymLogNorm
     from matplotlib.patches import Patch
 
@@ -54,7 +61,7 @@ def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax)
                                 norm=SymLogNorm(linthresh=max(limit * 1e-3, 1e-12),
                                                 vmin=-limit, vmax=limit),
                                 shading="nearest")
-    fig.colorbar(mesh, ax=margin_ax, label="largest real part of the eigenvalues [1/s]")
+    fig.colorbar(mesh, ax=margin_ax, label=label)
     for ax in (verdict_ax, margin_ax):
         if np.nanmin(margin) < 0 < np.nanmax(margin) and x.size > 1 and y.size > 1:
             ax.contour(x, y, np.nan_to_num(margin, nan=limit), levels=[0.0], colors="black",
@@ -77,7 +84,7 @@ def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax)
     margin_ax.set_title("stability margin (black: 0)")
 
 
-def _line_panels(result, verdict, margin, boundaries, verdict_ax, margin_ax) -> None:
+def _line_panels(result, verdict, margin, boundaries, verdict_ax, margin_ax, label) -> None:
     axis = result.axes[0]
     x = axis.values
     verdict_ax.scatter(x, verdict, c=[VERDICT_COLOURS[v] for v in verdict], s=12)
@@ -86,7 +93,7 @@ def _line_panels(result, verdict, margin, boundaries, verdict_ax, margin_ax) -> 
     margin_ax.axhline(0.0, color="grey", linewidth=0.8)
     margin_ax.set_yscale("symlog", linthresh=max(np.nanmax(np.abs(margin)) * 1e-3, 1e-12)
                          if np.isfinite(margin).any() else 1.0)
-    margin_ax.set_ylabel("largest real part [1/s]")
+    margin_ax.set_ylabel(label)
     drawn = False
     for k, (label, values) in enumerate(boundaries.items()):
         for at in _zero_crossings(x, values):
