@@ -11,6 +11,7 @@ from fts_analysis.analysis.linear import is_hurwitz
 from fts_analysis.loops.compliant import CompliantLoop, with_stiffness
 
 LOWEST_SCALE = 1e-8  # the stiffness search goes down to this fraction of the case's
+SCAN_RATIO = 1.5  # stiffness scan step: a stable pocket narrower than this may be missed
 
 
 def compliant_eigenvalues(compliant: CompliantLoop) -> np.ndarray:
@@ -18,16 +19,24 @@ def compliant_eigenvalues(compliant: CompliantLoop) -> np.ndarray:
 
 
 def lowest_stable_scale(compliant: CompliantLoop) -> float | None:
-    """Smallest s with the loop stable on s K_s, by bisection in log s (one crossing assumed).
+    """Smallest s such that the loop is stable on every sensor from s K_s up to K_s.
 
+    A geometric scan down from 1 in steps of SCAN_RATIO (stability need not be monotone in
+    the stiffness, as it is not in the delay), then bisection in log s within the last step.
     None where the loop is stable down to LOWEST_SCALE.
     """
     def stable(scale: float) -> bool:
         return is_hurwitz(compliant_eigenvalues(with_stiffness(compliant, scale)))
 
-    if stable(LOWEST_SCALE):
+    high = 1.0
+    while high > LOWEST_SCALE:
+        low = max(high / SCAN_RATIO, LOWEST_SCALE)
+        if not stable(low):
+            break
+        high = low
+    else:
         return None
-    low, high = math.log10(LOWEST_SCALE), 0.0
+    low, high = math.log10(low), math.log10(high)
     while high - low > 1e-3:
         middle = (low + high) / 2
         low, high = (low, middle) if stable(10.0**middle) else (middle, high)
