@@ -136,37 +136,32 @@ class CartesianLoop:
     def plant(self, q, dq, q_d, dq_d, f_ext):
         """Joint accelerations (4) under (25), and the measured base wrench F_b (5).
 
-        Returns (ddq (n,), f_b (m,)).
+        The plant runs ``plant_model`` where one is given; the PD's gravity compensation and
+        damping design always use the controller's ``model``. Returns (ddq (n,), f_b (m,)).
         """
-        if self.plant_model is not None:
-            return self._mismatched_plant(q, dq, q_d, dq_d, f_ext)
-        kin, dyn = self.model.terms(q, dq)
-        tau = self.p @ (q_d - q) + self.joint_damping(dyn.mass) @ (dq_d - dq) + dyn.gravity
-        tau_b, tau_m = self._external(self.model, q, kin, f_ext)
-        ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
-        return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
-
-    def _mismatched_plant(self, q, dq, q_d, dq_d, f_ext):
-        """The plant's own dynamics under a PD whose gravity compensation and damping design
-        use the controller's model."""
-        model_dyn = self.model.dynamics(q, dq)
-        kin, dyn = self.plant_model.terms(q, dq)
-        tau = (self.p @ (q_d - q) + self.joint_damping(model_dyn.mass) @ (dq_d - dq)
-               + model_dyn.gravity)
-        tau_b, tau_m = self._external(self.plant_model, q, kin, f_ext)
-        ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
-        return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
+        plant = self.plant_model or self.model
+        kin, dyn = plant.terms(q, dq)
+        controller = dyn if self.plant_model is None else self.model.dynamics(q, dq)
+        return self._response(plant, q, kin, dyn, self._pd_torque(controller, q, dq, q_d, dq_d),
+                              f_ext)
 
     def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
         """The PD (25) with gravity compensation, from the controller's model, shape (n,)."""
-        dyn = self.model.dynamics(q, dq)
-        return self.p @ (q_d - q) + self.joint_damping(dyn.mass) @ (dq_d - dq) + dyn.gravity
+        return self._pd_torque(self.model.dynamics(q, dq), q, dq, q_d, dq_d)
 
     def plant_under_torque(self, q, dq, tau, f_ext):
         """(q'' (n,), F_b (m,)) of the plant under a given joint torque (a sampled PD)."""
-        model = self.plant_model or self.model
-        kin, dyn = model.terms(q, dq)
-        tau_b, tau_m = self._external(model, q, kin, f_ext)
+        plant = self.plant_model or self.model
+        kin, dyn = plant.terms(q, dq)
+        return self._response(plant, q, kin, dyn, tau, f_ext)
+
+    def _pd_torque(self, controller_dynamics, q, dq, q_d, dq_d) -> np.ndarray:
+        return (self.p @ (q_d - q) + self.joint_damping(controller_dynamics.mass) @ (dq_d - dq)
+                + controller_dynamics.gravity)
+
+    def _response(self, plant, q, kin, dyn, tau, f_ext):
+        """(q'', F_b) of (4) and (5) for the plant's terms under the joint torque ``tau``."""
+        tau_b, tau_m = self._external(plant, q, kin, f_ext)
         ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
         return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
 
@@ -276,11 +271,12 @@ class CartesianLoop:
         ddq_f = mass_inv @ t_m
         zeros = np.zeros((m, n))
         measured = -dyn.coupling @ ddq + np.hstack([-g_b, zeros, np.zeros((m, 2 * m))])
+        jb_inv_t = np.linalg.inv(kin.base_jacobian.T)
         return RestBlocks(
             ddq=ddq, ddq_f=ddq_f, base_wrench=measured, base_wrench_f=t_b - dyn.coupling @ ddq_f,
-            setpoint_gravity=g_b @ j_inv, jb_inv_t=np.linalg.inv(kin.base_jacobian.T),
-            inertia=self.impedance.inertia - np.linalg.inv(kin.base_jacobian.T) @ dyn.coupling
-            @ j_inv, stiffness=self.admittance_stiffness_at_rest(kin.jacobian),
+            setpoint_gravity=g_b @ j_inv, jb_inv_t=jb_inv_t,
+            inertia=self.impedance.inertia - jb_inv_t @ dyn.coupling @ j_inv,
+            stiffness=self.admittance_stiffness_at_rest(kin.jacobian),
             damping=self.impedance.damping)
 
     def linearize_at_rest(self) -> tuple[np.ndarray, np.ndarray]:

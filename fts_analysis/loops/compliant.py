@@ -84,8 +84,7 @@ class CompliantLoop:
         loop = self.loop
         base, q, dbase, dq, x_d, dx_d = self.split(z)
         q_d, dq_d = loop.setpoints(x_d, dx_d)
-        model = loop.model.dynamics(q, dq)  # the controller's own model for the PD (25)
-        tau = loop.p @ (q_d - q) + loop.joint_damping(model.mass) @ (dq_d - dq) + model.gravity
+        tau = loop.joint_torque(q, dq, q_d, dq_d)
         mass, nle, _ = self.arm.floating_terms(base, dbase, q, dq)
         f_b = self.sensor_force(base, dbase)
         tau_b, tau_m = self.arm.external_torques(q, f_ext, loop.contact) if np.any(
