@@ -101,9 +101,13 @@ class UrdfArm:
         return self._data.oMf[self.end_effector].rotation.copy()
 
     def _to_sensor(self, wrench_rows: np.ndarray) -> np.ndarray:
-        """Rows of root wrenches (6, ...) -> sensor axes and origin, task rows."""
+        """Rows of root wrenches (6, ...) -> sensor axes and origin, task rows.
+
+        With the sensor at the root and a spatial task this is ``wrench_rows`` itself: pass
+        arrays of your own, not views of Pinocchio's data.
+        """
         moved = wrench_rows if self._dual is None else self._dual @ wrench_rows
-        return moved[self._wrench_rows] if self.task != "spatial" else moved.copy()
+        return moved[self._wrench_rows] if self.task != "spatial" else moved
 
     # -- task coordinates --------------------------------------------------------------------
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
@@ -169,13 +173,8 @@ class UrdfArm:
         # one fresh copy each of M, g and C q' + C_1 q'; the terms are views into them
         gravity = pin.computeGeneralizedGravity(model, data, config).copy()
         mass, bias = data.M.copy(), data.nle - gravity
-        if self._dual is None and self.task == "spatial":
-            dynamics = Dynamics(mass[6:, 6:], mass[:6, 6:], bias[6:], bias[:6], gravity[6:],
-                                gravity[:6])
-        else:
-            dynamics = Dynamics(mass[6:, 6:], self._to_sensor(mass[:6, 6:]), bias[6:],
-                                self._to_sensor(bias[:6]), gravity[6:],
-                                self._to_sensor(gravity[:6]))
+        dynamics = Dynamics(mass[6:, 6:], self._to_sensor(mass[:6, 6:]), bias[6:],
+                            self._to_sensor(bias[:6]), gravity[6:], self._to_sensor(gravity[:6]))
         return self._kinematics_from_data(dq), dynamics
 
     def base_map(self) -> np.ndarray:
@@ -211,7 +210,7 @@ class UrdfArm:
         """dg_b/dq (m, n), from Pinocchio's gravity derivatives."""
         derivative = self._pin.computeGeneralizedGravityDerivatives(
             self.model, self._data, self._configuration(q))
-        return self._to_sensor(derivative[:6, 6:])
+        return self._to_sensor(derivative[:6, 6:].copy())
 
     def external_torques(self, q: np.ndarray, f_ext: np.ndarray, contact=None):
         """(tau_ext,b (m,), tau_ext,m (n,)) of (2) for a wrench at the tip or a FrameContact.
