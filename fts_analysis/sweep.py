@@ -145,47 +145,49 @@ def check_names(doc: dict) -> tuple[str, ...]:
 
 def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level."""
-    if hardware_sections(doc, axes):
-        return np.array([_analysis_row(doc, axes, point) for point in points])
-    if doc["kind"] == "one-dof":
+    if doc["kind"] == "one-dof" and not hardware_sections(doc, axes):
         return _one_dof_rows(doc, axes, points)
-    return np.array([_cartesian_row(doc, axes, point) for point in points])
+    columns, _ = sweep_columns(doc, axes)
+    evaluate = _analysis_row if hardware_sections(doc, axes) else _cartesian_row
+    return np.array([evaluate(doc, axes, columns, point) for point in points])
 
 
-def _analysis_row(doc: dict, axes: tuple, point) -> np.ndarray:
+def _analysis_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
     """One point through the full ``analyze`` (for the implementation, plant and sensor
     checks); the effective stiffness is then the one at the loaded equilibrium."""
     from fts_analysis.api import analyze
 
-    columns, _ = sweep_columns(doc, axes)
-    m = len(task_axes_of(doc))
-    sampled = columns[-1] == "max_abs_z"
-    stiffness_end = len(columns) - 1 if sampled else len(columns)
-    row = _failing_row(columns[:stiffness_end], axes, point, m)
-    row = np.append(row, np.nan) if sampled else row
     try:
         result = analyze(build_case(validate_document(document_at(doc, axes, point))))
     except (ConfigurationError, np.linalg.LinAlgError):
-        return row
-    passed = {c.name: c.passed for c in result.checks}
-    row[len(axes)] = result.stable
-    if result.eigenvalues.size:
-        row[len(axes) + 1] = result.eigenvalues.real.max()
-    for j in range(len(axes) + 2, stiffness_end - m):
-        row[j] = passed.get(columns[j], False)
-    if result.effective_stiffness is not None:
-        row[stiffness_end - m:stiffness_end] = np.diag(np.atleast_2d(result.effective_stiffness))
-    if sampled and result.extra and "sampled" in result.extra:
-        row[-1] = result.extra["sampled"]["max_abs_eigenvalue"]
-    return row
+        return _row(columns, axes, point)
+    stiffness = (None if result.effective_stiffness is None else
+                 np.diag(np.atleast_2d(result.effective_stiffness)))
+    sampled = (result.extra or {}).get("sampled", {})
+    return _row(columns, axes, point, result.checks, result.stable, result.eigenvalues,
+                stiffness, sampled.get("max_abs_eigenvalue", np.nan))
 
 
-def _failing_row(columns, axes, point, m: int) -> np.ndarray:
-    """A row where nothing passes: the grid values, zeros, and NaN for the numbers."""
+def _row(columns: tuple, axes: tuple, point, checks=(), stable=False, eigenvalues=None,
+         stiffness=None, max_abs_z=np.nan) -> np.ndarray:
+    """One table row: the grid values, ``stable``, ``max_real_eig``, a 0/1 per check (0 where
+    a check was not reached), the effective stiffness and, for sampled sweeps, ``max_abs_z``.
+    With only ``point`` given: a row where nothing passes and the numbers are NaN."""
+    sampled = columns[-1] == "max_abs_z"
+    stiffness_columns = [j for j, c in enumerate(columns) if c.startswith("effective_stiffness")]
+    first = len(axes)
     row = np.full(len(columns), np.nan)
-    row[:len(axes)] = point
-    row[len(axes)] = 0.0
-    row[len(axes) + 2:-m] = 0.0
+    row[:first] = point
+    row[first] = stable
+    if eigenvalues is not None and eigenvalues.size:
+        row[first + 1] = eigenvalues.real.max()
+    passed = {c.name: c.passed for c in checks}
+    for j in range(first + 2, stiffness_columns[0]):
+        row[j] = passed.get(columns[j], False)
+    if stiffness is not None:
+        row[stiffness_columns] = stiffness
+    if sampled:
+        row[-1] = max_abs_z
     return row
 
 
@@ -217,27 +219,19 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     return table
 
 
-def _cartesian_row(doc: dict, axes: tuple, point) -> np.ndarray:
+def _cartesian_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
     from fts_analysis.analysis.cartesian import cartesian_loop, linear_verdict, stiffness_at_rest
 
-    columns, _ = sweep_columns(doc, axes)
-    m = len(task_axes_of(doc))
-    row = _failing_row(columns, axes, point, m)
     try:
         case = build_case(document_at(doc, axes, point))
         loop = cartesian_loop(case)
         verdict = linear_verdict(loop, case.variant, refine=False)
     except (ConfigurationError, np.linalg.LinAlgError):
-        return row  # e.g. a singular configuration: nothing passes
-    passed = {c.name: c.passed for c in verdict.checks}
-    row[len(axes)] = verdict.stable
-    if verdict.eigenvalues.size:
-        row[len(axes) + 1] = verdict.eigenvalues.real.max()
-    for j, name in enumerate(columns[len(axes) + 2:-m], start=len(axes) + 2):
-        row[j] = passed.get(name, False)
-    if verdict.a is not None:
-        row[-m:] = np.diag(stiffness_at_rest(loop, verdict.a, verdict.b))
-    return row
+        return _row(columns, axes, point)  # e.g. a singular configuration: nothing passes
+    stiffness = (None if verdict.a is None else
+                 np.diag(stiffness_at_rest(loop, verdict.a, verdict.b)))
+    return _row(columns, axes, point, verdict.checks, verdict.stable, verdict.eigenvalues,
+                stiffness)
 
 
 def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | None = None,
