@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.linear import is_hurwitz
+from fts_analysis.analysis.margins import first_loss
 from fts_analysis.loops.compliant import CompliantLoop, with_stiffness
 
 LOWEST_SCALE = 1e-8  # the stiffness search goes down to this fraction of the case's
@@ -21,26 +21,13 @@ def compliant_eigenvalues(compliant: CompliantLoop) -> np.ndarray:
 def lowest_stable_scale(compliant: CompliantLoop) -> float | None:
     """Smallest s such that the loop is stable on every sensor from s K_s up to K_s.
 
-    A geometric scan down from 1 in steps of SCAN_RATIO (stability need not be monotone in
-    the stiffness, as it is not in the delay), then bisection in log s within the last step.
-    None where the loop is stable down to LOWEST_SCALE.
+    The first loss of stability going down from 1 in steps of SCAN_RATIO (margins.first_loss),
+    to 0.23% (1e-3 in log10). None where the loop is stable down to LOWEST_SCALE.
     """
     def stable(scale: float) -> bool:
         return is_hurwitz(compliant_eigenvalues(with_stiffness(compliant, scale)))
 
-    high = 1.0
-    while high > LOWEST_SCALE:
-        low = max(high / SCAN_RATIO, LOWEST_SCALE)
-        if not stable(low):
-            break
-        high = low
-    else:
-        return None
-    low, high = math.log10(low), math.log10(high)
-    while high - low > 1e-3:
-        middle = (low + high) / 2
-        low, high = (low, middle) if stable(10.0**middle) else (middle, high)
-    return 10.0**high
+    return first_loss(stable, 1.0, LOWEST_SCALE, 1.0 / SCAN_RATIO, 2.3e-3)
 
 
 def sensor_checks(compliant: CompliantLoop) -> tuple[tuple, dict]:

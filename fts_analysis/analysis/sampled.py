@@ -18,6 +18,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.margins import first_loss
 from fts_analysis.case import Implementation
 from fts_analysis.controller import admittance_matrices, filter_pole, zero_order_hold
 from fts_analysis.loops.cartesian import CartesianLoop
@@ -164,23 +165,6 @@ def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
     return None
 
 
-def largest_stable_period(stable_at, start: float, limit: float) -> float | None:
-    """Largest T >= start with the loop stable on the whole interval, to 2% by a geometric
-    scan and then to 1e-4 relative by bisection in the last step. None if stable to ``limit``."""
-    low = start
-    while low < limit:
-        high = min(low * SCAN_RATIO, limit)
-        if not stable_at(high):
-            break
-        low = high
-    else:
-        return None
-    while high - low > 1e-4 * low:
-        middle = (low + high) / 2
-        low, high = (middle, high) if stable_at(middle) else (low, middle)
-    return low
-
-
 def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> SampledVerdict:
     """Discrete stability at the case's implementation, the delay and period margins."""
     eigenvalues = np.linalg.eigvals(discrete_matrix(loop, implementation))
@@ -199,9 +183,8 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> Samp
     delay = largest_stable_delay(
         lambda d: is_stable(loop, replace(implementation, delay=d)), implementation.delay,
         MAX_DELAY)
-    period = largest_stable_period(
-        lambda t: is_stable(loop, replace(implementation, sample_time=t)),
-        implementation.sample_time, MAX_PERIOD)
+    period = first_loss(lambda t: is_stable(loop, replace(implementation, sample_time=t)),
+                        implementation.sample_time, MAX_PERIOD, SCAN_RATIO, 1e-4)
     checks.append(_margin_check("delay_margin", delay, implementation.delay, MAX_DELAY,
                                 "samples", implementation.sample_time))
     checks.append(_margin_check("sample_time_margin", period, implementation.sample_time,
