@@ -314,10 +314,6 @@ def _planar_case(doc: dict) -> PlanarCase:
     if (elbow == "up") != (q0[1] <= 0):
         raise CaseError(f"case key 'robot.elbow' = {elbow!r} does not match q0: q0[1] = "
                         f"{q0[1]:g} rad is on the \"{'up' if q0[1] <= 0 else 'down'}\" branch")
-    pc = doc["position_controller"]
-    d = _sized(doc, "position_controller", "d", n, "joints") if "d" in pc else None
-    if d is None and "damping_ratio" not in pc:
-        raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
     load = doc["load"]
     contact = None
     if ("contact_link" in load) != ("contact_distance" in load):
@@ -330,24 +326,35 @@ def _planar_case(doc: dict) -> PlanarCase:
             raise CaseError(f"case key 'load.contact_distance' = {distance:g}: expected 0 to "
                             f"{robot['link_lengths'][link - 1]:g} m (link {link}'s length)")
         contact = Contact(link, distance)
-    task = len(PLANAR_TASK)
     return PlanarCase(
-        name=doc["name"],
         robot=PlanarRobot(tuple(robot["link_lengths"]), tuple(masses.tolist()),
                           tuple(inertias.tolist()),
                           robot["gravity"], q0, elbow),
-        impedance=Impedance(
-            *(_sized(doc, "impedance", k, task, "task (x, y, phi)")
-              for k in ("inertia", "damping", "stiffness"))),
-        controller=JointController(_sized(doc, "position_controller", "p", n, "joints"), d,
-                                   pc.get("damping_ratio")),
-        variant=doc["admittance"]["variant"],
-        solver=doc["admittance"]["solver"],
-        load=CartesianLoad(_sized(doc, "load", "force", task, "f_x, f_y, m_z"), contact,
+        load=CartesianLoad(_sized(doc, "load", "force", n, "f_x, f_y, m_z"), contact,
                            load["step_time"], load["duration"]),
-        document=doc,
-        implementation=implementation_of(doc),
+        **_cartesian_parts(doc, PLANAR_TASK),
     )
+
+
+def _cartesian_parts(doc: dict, axes: tuple[str, ...]) -> dict:
+    """The fields every Cartesian case shares: impedance, joint controller, admittance,
+    [implementation]; sizes are the task's (non-redundant arms: as many joints as axes)."""
+    task = len(axes)
+    pc = doc["position_controller"]
+    d = _sized(doc, "position_controller", "d", task, "joints") if "d" in pc else None
+    if d is None and "damping_ratio" not in pc:
+        raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
+    return {
+        "name": doc["name"],
+        "impedance": Impedance(*(_sized(doc, "impedance", k, task, f"task ({', '.join(axes)})")
+                                 for k in ("inertia", "damping", "stiffness"))),
+        "controller": JointController(_sized(doc, "position_controller", "p", task, "joints"), d,
+                                      pc.get("damping_ratio")),
+        "variant": doc["admittance"]["variant"],
+        "solver": doc["admittance"]["solver"],
+        "document": doc,
+        "implementation": implementation_of(doc),
+    }
 
 
 def _one_dof_case(doc: dict) -> OneDofCase:
@@ -382,10 +389,6 @@ def _urdf_case(doc: dict) -> UrdfCase:
     axes = task_axes_of(doc)
     task = len(axes)
     gravity = _sized(doc, "robot", "gravity", 3, "a vector in the base frame")
-    pc = doc["position_controller"]
-    d = _sized(doc, "position_controller", "d", task, "joints") if "d" in pc else None
-    if d is None and "damping_ratio" not in pc:
-        raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
     force = (_sized(doc, "load", "force", task, ", ".join(f"F_{a}" for a in axes))
              if "force" in load else np.zeros(task))
     if "contact_point" in load and "contact_frame" not in load:
@@ -396,18 +399,10 @@ def _urdf_case(doc: dict) -> UrdfCase:
                  if "contact_point" in load else np.zeros(3))
         contact = FrameContact(load["contact_frame"], tuple(point.tolist()))
     return UrdfCase(
-        name=doc["name"],
         robot=UrdfRobot(robot["urdf"], robot["base_link"], robot["end_effector"],
                         robot.get("sensor_frame"),
                         _sized(doc, "robot", "q0", task, "one angle per joint"),
                         robot["task"], tuple(gravity.tolist())),
-        impedance=Impedance(*(_sized(doc, "impedance", k, task, f"task ({', '.join(axes)})")
-                              for k in ("inertia", "damping", "stiffness"))),
-        controller=JointController(_sized(doc, "position_controller", "p", task, "joints"), d,
-                                   pc.get("damping_ratio")),
-        variant=doc["admittance"]["variant"],
-        solver=doc["admittance"]["solver"],
         load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
-        document=doc,
-        implementation=implementation_of(doc),
+        **_cartesian_parts(doc, axes),
     )
