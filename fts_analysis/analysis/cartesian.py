@@ -18,6 +18,7 @@ from fts_analysis.analysis.checks import (
     passivity_check,
     stability_check,
 )
+from fts_analysis.analysis.hardware import hardware_checks
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
 from fts_analysis.case import PlanarCase, UrdfCase
@@ -121,53 +122,6 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
     return LinearVerdict(tuple(checks), a, b, eigenvalues, stable)
 
 
-def implementation_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, dict]:
-    """The checks plus the sampled-data ones ([implementation]), the model-error ones
-    ([plant]) and the compliant sensor's ([sensor]), with their numbers for JSON and report."""
-    checks, extra = tuple(checks), {}
-    if case.implementation is not None:
-        from fts_analysis.analysis.sampled import sampled_verdict
-
-        sampled = sampled_verdict(loop, case.implementation)
-        checks += sampled.checks
-        extra["sampled"] = sampled.to_json_dict(case.implementation)
-    if loop.plant_model is not None:
-        check, extra["model_error"] = model_error(loop)
-        checks += (check,)
-    if case.kind != "one-dof":
-        from fts_analysis.analysis.compliance import sensor_checks
-        from fts_analysis.loops.compliant import compliant_loop
-
-        compliant = compliant_loop(case, loop)
-        if compliant is not None:
-            sensor, extra["sensor"] = sensor_checks(compliant)
-            checks += sensor
-    return checks, extra
-
-
-def model_error(loop: CartesianLoop) -> tuple[Check, dict]:
-    """Steady-state drift and stability of the loop on a plant unlike the controller's model.
-
-    The unloaded equilibrium moves (an unmodelled payload weighs on the sensor and the joints
-    as a force the controller cannot tell from a contact); the loop is linearized there by
-    central differences of the full nonlinear right-hand side.
-    """
-    zeros = np.zeros(loop.m)
-    z_eq = loop.equilibrium(zeros)
-    a, _ = loop.linearize(z_eq, zeros)
-    eigenvalues = np.linalg.eigvals(a)
-    stable = is_hurwitz(eigenvalues)
-    drift = loop.pose(z_eq) - loop.x0
-    setpoint = loop.split(z_eq)[2] - loop.x0
-    worst = float(eigenvalues.real.max())
-    detail = (f"plant unlike the model: {'stable' if stable else 'not stable'} (largest real part "
-              f"{worst:.6g} 1/s); steady-state drift x - x_0 = "
-              "[" + ", ".join(f"{v:.6g}" for v in drift) + "]")
-    values = {"drift": drift.tolist(), "setpoint_drift": setpoint.tolist(),
-              "max_real_eig": worst, "stable": stable}
-    return Check("plant_stable", stable, detail, values), values
-
-
 def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """(dx/dF)^-1 at the unloaded equilibrium: the inverse DC gain of the linearization."""
     return np.linalg.inv(output_rows(loop)[0] @ -np.linalg.solve(a, b))
@@ -182,7 +136,7 @@ def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
         return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
                               {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
                               verdict.checks, None)
-    checks, extra = implementation_checks(loop, case, verdict.checks)
+    checks, extra = hardware_checks(loop, case, verdict.checks)
     z_eq = loop.equilibrium(case.load.force)
     q_eq, _, xd_eq, _ = loop.split(z_eq)
     effective = effective_stiffness(loop, z_eq, case.load.force)

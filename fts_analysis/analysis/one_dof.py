@@ -40,10 +40,10 @@ def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
     checks.append(stability_check(eigenvalues, stable))
     checks.extend(proof_checks(case))
     checks.append(passivity_check(sys.A, sys.B, sys.C[1:], eigenvalues))
-    from fts_analysis.analysis.cartesian import implementation_checks
+    from fts_analysis.analysis.hardware import hardware_checks
     from fts_analysis.loops.one_dof import one_dof_loop
 
-    checks, extra = implementation_checks(one_dof_loop(case), case, tuple(checks))
+    checks, extra = hardware_checks(one_dof_loop(case), case, tuple(checks))
     offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
     dc_x = float(np.real(sys.dcgain()).ravel()[0])
     return AnalysisResult(

@@ -1,0 +1,57 @@
+"""The checks of the controller as it runs on a robot, added to any kind's analysis:
+[implementation] (sampled data), [plant] (model errors) and [sensor] (a compliant sensor)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.linear import is_hurwitz
+from fts_analysis.loops.cartesian import CartesianLoop
+
+
+def hardware_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, dict]:
+    """The checks plus the sampled-data ones ([implementation]), the model-error ones
+    ([plant]) and the compliant sensor's ([sensor]), with their numbers for JSON and report."""
+    checks, extra = tuple(checks), {}
+    if case.implementation is not None:
+        from fts_analysis.analysis.sampled import sampled_verdict
+
+        sampled = sampled_verdict(loop, case.implementation)
+        checks += sampled.checks
+        extra["sampled"] = sampled.to_json_dict(case.implementation)
+    if loop.plant_model is not None:
+        check, extra["model_error"] = model_error(loop)
+        checks += (check,)
+    if case.kind != "one-dof":
+        from fts_analysis.analysis.compliance import sensor_checks
+        from fts_analysis.loops.compliant import compliant_loop
+
+        compliant = compliant_loop(case, loop)
+        if compliant is not None:
+            sensor, extra["sensor"] = sensor_checks(compliant)
+            checks += sensor
+    return checks, extra
+
+
+def model_error(loop: CartesianLoop) -> tuple[Check, dict]:
+    """Steady-state drift and stability of the loop on a plant unlike the controller's model.
+
+    The unloaded equilibrium moves (an unmodelled payload weighs on the sensor and the joints
+    as a force the controller cannot tell from a contact); the loop is linearized there by
+    central differences of the full nonlinear right-hand side.
+    """
+    zeros = np.zeros(loop.m)
+    z_eq = loop.equilibrium(zeros)
+    a, _ = loop.linearize(z_eq, zeros)
+    eigenvalues = np.linalg.eigvals(a)
+    stable = is_hurwitz(eigenvalues)
+    drift = loop.pose(z_eq) - loop.x0
+    setpoint = loop.split(z_eq)[2] - loop.x0
+    worst = float(eigenvalues.real.max())
+    detail = (f"plant unlike the model: {'stable' if stable else 'not stable'} (largest real part "
+              f"{worst:.6g} 1/s); steady-state drift x - x_0 = "
+              "[" + ", ".join(f"{v:.6g}" for v in drift) + "]")
+    values = {"drift": drift.tolist(), "setpoint_drift": setpoint.tolist(),
+              "max_real_eig": worst, "stable": stable}
+    return Check("plant_stable", stable, detail, values), values
