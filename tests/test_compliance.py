@@ -10,6 +10,7 @@ from fts_analysis.analysis.linear import is_hurwitz
 from fts_analysis.case import load_case
 from fts_analysis.loops.compliant import compliant_loop
 from fts_analyze.cli import app
+from tests.cli_runs import run_with_overrides
 
 runner = CliRunner()
 PLATE = ["sensor.base_mass=0.5", "sensor.base_inertia=0.01"]
@@ -101,9 +102,6 @@ def test_arm6_on_a_compliant_sensor_needs_more_target_inertia(tmp_path):
      "[sensor] together with [implementation] is not supported yet"),
 ])
 def test_bad_sensor_sections_exit_2(overrides, message):
-    args = ["analyze", "paper-L"]
-    for override in overrides:
-        args += ["--set", override]
-    out = runner.invoke(app, args)
+    out = run_with_overrides("analyze", "paper-L", overrides)
     assert out.exit_code == 2, out.output
     assert message in out.stderr

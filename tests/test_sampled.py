@@ -13,6 +13,7 @@ from fts_analysis.sampled_simulation import simulate_sampled
 from fts_analysis.simulation import LoadStep
 from fts_analysis.text import analysis_text
 from fts_analyze.cli import app
+from tests.cli_runs import run_with_overrides
 
 runner = CliRunner()
 
@@ -183,8 +184,5 @@ def test_paper_h_is_not_stable_sampled_at_1_khz():
      "case key 'implementation.pd_sample_time' = 0.002"),
 ])
 def test_bad_implementation_sections_exit_2(overrides, message):
-    args = ["analyze", "paper-L"]
-    for override in overrides:
-        args += ["--set", override]
-    out = runner.invoke(app, args)
+    out = run_with_overrides("analyze", "paper-L", overrides)
     assert out.exit_code == 2 and message in out.stderr

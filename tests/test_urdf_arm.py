@@ -13,6 +13,7 @@ from fts_analysis.models import Contact, PlanarArm
 from fts_analysis.models.planar_urdf import planar_urdf
 from fts_analysis.models.urdf_arm import FrameContact, load_urdf_arm
 from fts_analyze.cli import app
+from tests.cli_runs import run_with_overrides
 
 pin = pytest.importorskip("pinocchio")
 runner = CliRunner()
@@ -250,10 +251,7 @@ def test_arm6_sweep_runs():
     (["impedance.inertia=[20.0, 20.0, 20.0]"], "expected 6x6"),
 ])
 def test_bad_urdf_cases_exit_2(overrides, message):
-    args = ["analyze", "arm6"]
-    for override in overrides:
-        args += ["--set", override]
-    out = runner.invoke(app, args)
+    out = run_with_overrides("analyze", "arm6", overrides)
     assert out.exit_code == 2, out.output
     assert message in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1
