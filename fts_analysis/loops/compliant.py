@@ -32,6 +32,7 @@ class CompliantLoop:
     base_mass: float = 0.0
     base_inertia: float = 0.0
     _plate: np.ndarray = field(init=False, repr=False, compare=False)
+    _sag: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         k = self.loop.m
@@ -40,6 +41,8 @@ class CompliantLoop:
         plate[translations, translations] = self.base_mass
         plate[rotations, rotations] = self.base_inertia
         object.__setattr__(self, "_plate", plate)
+        g_b = self.loop.model.dynamics(self.loop.q0, np.zeros(self.loop.n)).base_gravity
+        object.__setattr__(self, "_sag", -np.linalg.solve(self.stiffness, g_b))  # xi_0
         mass, _, _ = self.arm.floating_terms(np.zeros(k), np.zeros(k), self.loop.q0,
                                              np.zeros(self.loop.n))
         if np.linalg.eigvalsh(mass + plate)[0] <= 1e-9 * np.abs(mass).max():
@@ -72,9 +75,7 @@ class CompliantLoop:
 
     def rest_state(self) -> np.ndarray:
         loop = self.loop
-        g_b = loop.model.dynamics(loop.q0, np.zeros(self.n)).base_gravity
-        sag = -np.linalg.solve(self.stiffness, g_b)
-        return np.concatenate([sag, loop.q0, np.zeros(self.m + self.n), loop.x0,
+        return np.concatenate([self._sag, loop.q0, np.zeros(self.m + self.n), loop.x0,
                                np.zeros(self.m)])
 
     def sensor_force(self, base, dbase) -> np.ndarray:
@@ -106,7 +107,7 @@ class CompliantLoop:
         xi), measured from the plate's rest deflection under the robot's weight."""
         base, q = self.split(z)[:2]
         kin = self.loop.model.kinematics(q)
-        return kin.x + kin.base_jacobian @ (base - self.rest_state()[:self.m])
+        return kin.x + kin.base_jacobian @ (base - self._sag)
 
     def setpoint(self, z: np.ndarray) -> np.ndarray:
         return self.split(z)[4]
