@@ -152,9 +152,6 @@ def plant_arm(case, loop: CartesianLoop):
         return loop.plant_model
     if case.kind == "urdf":
         return loop.model
-    from fts_analysis.models.planar_urdf import planar_urdf
-    from fts_analysis.models.urdf_arm import planar_arm_from_xml
+    from fts_analysis.loops.plant import planar_pinocchio_arm
 
-    r = case.robot
-    return planar_arm_from_xml(planar_urdf(r.link_lengths, r.link_masses, r.link_inertias),
-                               r.q0, r.gravity)
+    return planar_pinocchio_arm(case.robot)
