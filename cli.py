@@ -359,7 +359,10 @@ def version() -> None:
 
 
 def main() -> None:
-    """Console-script entry point."""
+    """Console-script entry point: one BLAS thread unless the user set a thread count."""
+    from fts_analysis.threads import limit_environment
+
+    limit_environment()  # before anything imports NumPy (see fts_analysis/threads.py)
     app(prog_name="fts-analyze")
 
 

@@ -5,8 +5,10 @@ from __future__ import annotations
 from fts_analysis.analysis.result import AnalysisResult
 from fts_analysis.case import Case
 from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.threads import single_threaded
 
 
+@single_threaded
 def analyze(case: Case) -> AnalysisResult:
     """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data."""
     if case.kind != "one-dof":
@@ -34,6 +36,7 @@ def task_axes(case: Case) -> tuple[str, ...]:
     return case.axes
 
 
+@single_threaded
 def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
     """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult."""
     import numpy as np

@@ -18,6 +18,7 @@ import numpy as np
 from fts_analysis.case import build_case, task_axes_of
 from fts_analysis.errors import CaseError, ConfigurationError
 from fts_analysis.schema import validate_document
+from fts_analysis.threads import single_threaded
 from fts_analysis.grid import (  # noqa: F401  (parse_grids is the sweep's public entry too)
     GridAxis,
     document_at,
@@ -143,6 +144,7 @@ def check_names(doc: dict) -> tuple[str, ...]:
             "lyapunov_equation", "passive")
 
 
+@single_threaded
 def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level."""
     if doc["kind"] == "one-dof" and not hardware_sections(doc, axes):

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 import copy
 
-import pytest
-import tomli_w
+from fts_analysis.threads import limit_environment
+
+limit_environment()  # one BLAS thread for the suite, as the CLI does (unless the user chose)
+
+import pytest  # noqa: E402
+import tomli_w  # noqa: E402
 
 ONE_DOF_DOC = {
     "kind": "one-dof",
