@@ -38,9 +38,22 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines.append(f"equilibrium under F_ext = {_number(np.asarray(force).tolist())}: {eq}")
     lines.append(f"effective stiffness: {_number(result.effective_stiffness)} "
                  f"(desired K_d = {_number(result.desired_stiffness)})")
+    lines += _port_lines((result.extra or {}).get("contact_port"))
     lines.append("checks:")
     lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
     return "\n".join(lines)
+
+
+def _port_lines(port: dict | None) -> list[str]:
+    """The contact port's static stiffness, and what the effective stiffness compares."""
+    if not port:
+        return []
+    lines = ([] if port["point"] == "the tip" else
+             [f"  (effective stiffness: {port['effective_stiffness_compares']})"])
+    desired = port["perceived"]["desired_compliance_sym_eigs"]
+    lines.append(f"perceived at {port['point']}: {port['summary']}; the desired impedance (19) "
+                 f"felt there: compliance sym eigenvalues {_number(desired)} m/N")
+    return lines
 
 
 def simulation_text(result) -> str:

@@ -15,11 +15,11 @@ from fts_analysis.analysis.checks import (
     Check,
     lyapunov_equation,
     min_symmetric_eig,
-    passivity_check,
     stability_check,
 )
 from fts_analysis.analysis.hardware import hardware_checks
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
+from fts_analysis.analysis.ports import port_passivity_check, port_rows
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
 from fts_analysis.case import PlanarCase, UrdfCase
 from fts_analysis.loops.cartesian import CartesianLoop
@@ -118,7 +118,8 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
     checks.append(lyapunov_equation(a, stable))
-    checks.append(passivity_check(a, b, output_rows(loop)[1], eigenvalues, refine))
+    checks.append(port_passivity_check(a, b, port_rows(loop)[1], eigenvalues, loop.contact,
+                                       refine))
     return LinearVerdict(tuple(checks), a, b, eigenvalues, stable)
 
 
@@ -154,8 +155,23 @@ def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
         frequency_response=axis_responses(verdict.a, verdict.b, output_rows(loop)[0],
                                           verdict.eigenvalues, case),
         extra={"x0": loop.x0.tolist(), "series_stiffness": series_stiffness(loop).tolist(),
-               **extra},
+               "contact_port": contact_port(loop, verdict), **extra},
     )
+
+
+def contact_port(loop: CartesianLoop, verdict: LinearVerdict) -> dict:
+    """Where the load acts, what ``effective_stiffness`` compares, and the perceived static
+    stiffness at the load's point (analysis/ports.py)."""
+    from fts_analysis.analysis.ports import contact_label, perceived_stiffness
+
+    perceived = perceived_stiffness(loop, verdict.a, verdict.b)
+    tip = loop.contact is None
+    compares = ("the tip pose x per tip wrench, against K_d" if tip else
+                "the tip pose x per wrench at " + contact_label(loop.contact)
+                + "; K_d is the tip's desired stiffness and is not comparable: see "
+                "contact_port.perceived for the stiffness felt at the point")
+    return {"point": contact_label(loop.contact), "effective_stiffness_compares": compares,
+            "perceived": perceived.to_json_dict(), "summary": perceived.summary()}
 
 
 def effective_stiffness(loop: CartesianLoop, z_eq: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
