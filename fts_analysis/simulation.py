@@ -112,17 +112,57 @@ class _CountedRhs:
 
 
 def desired_response(impedance, force: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Offsets x - x_0 (N, m) of the desired impedance (19) under a step of ``force`` at t = 0."""
-    from scipy.linalg import expm
+    """Offsets x - x_0 (N, m) of the desired impedance (19) under a step of ``force`` at t = 0.
 
+    ``times`` (N,) [s]; before the step (t <= 0) the offset is zero. The deviation from the
+    loaded equilibrium flows as exp(A t); see :func:`linear_flow`.
+    """
     m = force.size
     inertia_inv = np.linalg.inv(impedance.inertia)
     a = np.block([[np.zeros((m, m)), np.eye(m)],
                   [-inertia_inv @ impedance.stiffness, -inertia_inv @ impedance.damping]])
     static = np.linalg.solve(impedance.stiffness, force)
     start = np.concatenate([-static, np.zeros(m)])  # deviation from the loaded equilibrium
-    flows = expm(a[None] * np.maximum(times, 0.0)[:, None, None])  # batched, (N, 2m, 2m)
-    return static + (flows @ start)[:, :m]
+    return static + linear_flow(a, start, np.maximum(times, 0.0))[:, :m]
+
+
+FLOW_BLOCK = 64  # samples advanced per matrix product in linear_flow's recurrence
+GRID_TOLERANCE = 1e-9  # |t_k - (t_1 + k h)| / h below which times count as a uniform grid
+
+
+def linear_flow(a: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarray:
+    """exp(A t_k) start for every t_k >= 0: rows (N, n).
+
+    Where the positive times form a uniform grid t_1 + k h (to GRID_TOLERANCE h, so the times
+    used differ from the given ones by at most 1e-9 h), one expm(A t_1), one expm(A h) and the
+    recurrence s_{k+1} = exp(A h) s_k give every sample, FLOW_BLOCK samples per product with
+    the powers exp(A h)^j; round-off does not grow along a stable flow. Other times take one
+    expm each.
+    """
+    from scipy.linalg import expm
+
+    out = np.tile(np.asarray(start, dtype=float), (times.size, 1))
+    positive = np.flatnonzero(times > 0.0)
+    t = times[positive]
+    if t.size < 3:
+        out[positive] = expm(a[None] * t[:, None, None]) @ start
+        return out
+    h = (t[-1] - t[0]) / (t.size - 1)
+    if h <= 0.0 or np.max(np.abs(t - (t[0] + h * np.arange(t.size)))) > GRID_TOLERANCE * h:
+        out[positive] = expm(a[None] * t[:, None, None]) @ start
+        return out
+    step = expm(a * h)
+    powers = [np.eye(a.shape[0])]
+    for _ in range(FLOW_BLOCK - 1):
+        powers.append(step @ powers[-1])
+    powers = np.array(powers)  # (B, n, n): exp(A h)^0 ... exp(A h)^(B-1)
+    advance = step @ powers[-1]  # exp(A h)^B
+    state, rows = expm(a * t[0]) @ start, []
+    for first in range(0, t.size, FLOW_BLOCK):
+        rows.append((powers @ state)[:min(FLOW_BLOCK, t.size - first)])
+        state = advance @ state
+    out[positive] = np.concatenate(rows)
+    return out
 
 
 def _sample_outputs(loop, states: np.ndarray, forces: np.ndarray):

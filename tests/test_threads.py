@@ -17,6 +17,7 @@ import pytest
 
 from fts_analysis.threads import MARKER, THREAD_VARIABLES
 
+pytest.importorskip("threadpoolctl")  # a dependency; absent only in a stale environment
 pytestmark = pytest.mark.skipif((os.cpu_count() or 1) < 2,
                                 reason="one core: BLAS runs on one thread anyway")
 
