@@ -286,6 +286,24 @@ def sweep(
         typer.echo(sweep_text(result))
 
 
+class _ReportProgress:
+    """Which report section is being computed, on one stderr line (only when it is a tty)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+
+    def __call__(self, done: int, total: int, title: str) -> None:
+        if self.enabled:
+            where = f"{done}/{total} ready" if total and done else "computing"
+            sys.stderr.write(f"\r\033[Kreport: {where}: {title}")
+            sys.stderr.flush()
+
+    def finish(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\r\033[K")
+            sys.stderr.flush()
+
+
 REPORT_ONLY_PRESETS = {"paper": "the paper reproduction: Section III and Figs. 6-8 (report only)"}
 
 
@@ -306,19 +324,28 @@ def report(
     command = ["fts-analyze", "report", case, "-o", str(output)]
     for override in set_ or []:
         command += ["--set", override]
+    progress = _ReportProgress(sys.stderr.isatty())
+    claims = None
     if case == "paper":
         if set_:
             fail("--set: the paper report takes no overrides (it is the paper's own designs)")
-        title, sections = "fts-analyze: reproduction of Ott & Nakamura", reporting.paper_sections()
+        from fts_analysis.paper_report import paper_claims
+
+        title = "fts-analyze: reproduction of Ott & Nakamura"
+        sections = reporting.paper_sections(progress=progress)
+        progress(0, 0, "the paper's claims and the overlays")
+        claims = paper_claims(sections)
     else:
         loaded = _load(case, set_)
         title = f"fts-analyze report: {loaded.name or case}"
-        sections = [reporting.case_section(loaded)]
+        progress(0, 1, loaded.name or case)
+        sections = [reporting.case_section(loaded, source=case)]
+    progress.finish()
     import shlex
 
     html = reporting.render_report(
         title, sections, shlex.join(command), __version__,
-        datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"))
+        datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"), claims)
     write_atomic(output, lambda tmp: tmp.write_text(html, encoding="utf-8"))
     verdict = "PASS" if all(s.passed for s in sections) else "FAIL"
     typer.echo(f"wrote {output} ({verdict})")

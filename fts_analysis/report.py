@@ -6,12 +6,16 @@ the three Cartesian runs of Figs. 6-8. Figures are inline SVG, so the file is se
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from fts_analysis.case import Case, load_case
+from fts_analysis.case_text import case_folder, case_toml, relative_paths
+from fts_analysis.plotting.style import UNITS as AXIS_UNITS
 from fts_analysis.schema import unit_of
+
+STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}
 
 SYMBOLS = {
     "robot.mass": "M", "robot.link_lengths": "l_i", "robot.link_masses": "m_i",
@@ -53,6 +57,11 @@ class ReportSection:
     implementation: dict | None = None
     model_error: dict | None = None
     sensor: dict | None = None
+    anchor: str = "section-1"
+    summary: dict | None = None
+    measured: dict | None = None
+    case_toml: str = ""
+    run: object = None  # the SimulationResult, for overlays of several sections' runs
 
 
 def _format(value) -> str:
@@ -68,9 +77,11 @@ def _format(value) -> str:
     return str(value)
 
 
-def parameter_rows(case: Case) -> list[dict]:
-    """Key, symbol, value, unit and source of every resolved case value."""
-    doc, sources = case.document, case.document.get("sources", {})
+def parameter_rows(case: Case, document: dict | None = None) -> list[dict]:
+    """Key, symbol, value, unit and source of every resolved case value (of ``document``, the
+    case's own with its paths made relative, when given)."""
+    doc = case.document if document is None else document
+    sources = doc.get("sources", {})
     rows = []
     for section, values in doc.items():
         if not isinstance(values, dict) or section == "sources":
@@ -113,55 +124,128 @@ def equilibrium_rows(case: Case, analysis, axes) -> list[dict]:
     effective = np.atleast_2d(analysis.effective_stiffness)
     return [{"axis": axis, "x": f"{x[i]:.6g}", "x_d": f"{x_d[i]:.6g}",
              "desired": f"{desired[i]:.6g}", "k_eff": f"{effective[i, i]:.6g}",
-             "k_d": f"{stiffness[i, i]:.6g}"} for i, axis in enumerate(axes)]
+             "k_d": f"{stiffness[i, i]:.6g}", "unit": AXIS_UNITS.get(axis, "m"),
+             "k_unit": STIFFNESS_UNITS[AXIS_UNITS.get(axis, "m")]}
+            for i, axis in enumerate(axes)]
 
 
-def case_section(case: Case, title: str | None = None) -> ReportSection:
-    """Analyse and simulate a case and gather everything its report section shows."""
+def case_section(case: Case, title: str | None = None, anchor: str = "section-1",
+                 source: str | None = None) -> ReportSection:
+    """Analyse and simulate a case and gather everything its report section shows.
+
+    ``source`` is the case file or preset the case came from (its folder anchors the relative
+    paths of the resolved case shown in the report).
+    """
     from fts_analysis import api
-    from fts_analysis.plotting.bode import bode_figure
-    from fts_analysis.plotting.poles import pole_map_figure
-    from fts_analysis.plotting.response import response_figure
-    from fts_analysis.plotting.svg import figure_svg
 
     analysis = api.analyze(case)
     axes = api.task_axes(case)
-    figures = {}
-    simulation = None
     failures = [{"name": c.name, "detail": c.detail} for c in analysis.checks if not c.passed]
-    if analysis.eigenvalues.size:
-        figures["poles"] = figure_svg(pole_map_figure(analysis.eigenvalues,
-                                                      desired_poles(case.impedance)))
+    figures, simulation, run = section_figures(case, analysis), None, None
     if analysis.frequency_response is not None:
-        figures["bode"] = figure_svg(bode_figure(analysis.frequency_response))
         run = api.simulate(case)
-        figures["step"] = figure_svg(response_figure(run))
-        simulation = {"message": run.message, "success": run.success, "n_rhs": run.n_rhs,
-                      "rows": [{"axis": a, "final": f"{run.final_offset[i]:.6g}",
-                                "peak": f"{run.max_offset[i]:.6g}",
-                                "desired": f"{run.desired_final_offset[i]:.6g}"}
-                               for i, a in enumerate(axes)]}
+        figures["step"] = _svg("response", run, rest=rest_wrench(case, run))
+        simulation = simulation_panel(run, axes)
         if not run.success:
             failures.append({"name": "simulation", "detail": run.message})
     sweeps = [sweep_panel(case, i, spec) for i, spec in enumerate(case.document.get("sweeps", []))]
-    return ReportSection(
+    extra = analysis.extra or {}
+    shown = relative_paths(case.document, case_folder(source or case.name))
+    section = ReportSection(
         title=title or case.name or case.kind,
         case_name=case.name,
         kind=case.kind,
         variant=case.variant,
         passed=not failures,
         failures=failures,
-        parameters=parameter_rows(case),
+        parameters=parameter_rows(case, shown),
         eigenvalues=eigenvalue_rows(analysis.eigenvalues),
         checks=[{"name": c.name, "passed": c.passed, "detail": c.detail} for c in analysis.checks],
         equilibrium=equilibrium_rows(case, analysis, axes),
         simulation=simulation,
         figures=figures,
         sweeps=sweeps,
-        implementation=implementation_panel((analysis.extra or {}).get("sampled")),
-        model_error=model_error_panel((analysis.extra or {}).get("model_error"), case, axes),
-        sensor=sensor_panel((analysis.extra or {}).get("sensor")),
+        implementation=implementation_panel(extra.get("sampled")),
+        model_error=model_error_panel(extra.get("model_error"), case, axes),
+        sensor=sensor_panel(extra.get("sensor")),
+        anchor=anchor,
+        measured=measurements(case, analysis, run),
+        case_toml=case_toml(shown),
+        run=run,
     )
+    from fts_analysis.report_summary import summary_row
+
+    decay = -float(np.max(desired_poles(case.impedance).real))
+    return replace(section, summary=summary_row(section, analysis, decay))
+
+
+def _svg(kind: str, *args, **kwargs) -> str:
+    """One figure drawn and saved as inline SVG (the drawing modules load on first use)."""
+    from fts_analysis.plotting.svg import figure_svg
+
+    if kind == "poles":
+        from fts_analysis.plotting.poles import pole_map_figure as draw
+    elif kind == "bode":
+        from fts_analysis.plotting.bode import bode_figure as draw
+    elif kind == "overlay":
+        from fts_analysis.plotting.response import overlay_figure as draw
+    else:
+        from fts_analysis.plotting.response import response_figure as draw
+    return figure_svg(draw(*args, **kwargs))
+
+
+def section_figures(case: Case, analysis) -> dict:
+    """The pole map and the Bode plot of a case (the step response comes with its run)."""
+    figures = {}
+    if analysis.eigenvalues.size:
+        figures["poles"] = _svg("poles", analysis.eigenvalues, desired_poles(case.impedance))
+    if analysis.frequency_response is not None:
+        figures["bode"] = _svg("bode", analysis.frequency_response)
+    return figures
+
+
+def rest_wrench(case: Case, run) -> np.ndarray:
+    """F_b at rest before the load: the rigid loop's reading at its rest state, no load."""
+    from fts_analysis import api
+
+    if run.t.size and case.load.step_time > 0.0:
+        return run.base_wrench[0]
+    loop = api.closed_loop(case)
+    return np.atleast_1d(loop.measured_wrench(loop.rest_state(),
+                                              np.zeros(run.base_wrench.shape[1])))
+
+
+def simulation_panel(run, axes) -> dict:
+    """The step response's status and, per axis, final, peak and desired offsets with units."""
+    error = run.pose - run.desired_pose
+    return {"message": run.message, "success": run.success, "n_rhs": run.n_rhs,
+            "rows": [{"axis": a, "unit": AXIS_UNITS.get(a, "m"),
+                      "final": f"{run.final_offset[i]:.6g}",
+                      "peak": f"{run.max_offset[i]:.6g}",
+                      "desired": f"{run.desired_final_offset[i]:.6g}",
+                      "error": f"{np.abs(error[:, i]).max():.3g}" if error.size else "-"}
+                     for i, a in enumerate(axes)]}
+
+
+def measurements(case: Case, analysis, run) -> dict:
+    """The numbers the paper's claims are judged on (plain floats and lists)."""
+    force = np.atleast_1d(np.asarray(case.load.force, float))
+    static = np.linalg.solve(np.atleast_2d(analysis.desired_stiffness), force)
+    out = {"desired_static": static.tolist(),"stable": bool(analysis.stable),
+           "max_real_eig": float(np.max(analysis.eigenvalues.real))
+           if analysis.eigenvalues.size else None,
+           "checks": {c.name: bool(c.passed) for c in analysis.checks},
+           "details": {c.name: c.detail for c in analysis.checks},
+           "effective_stiffness": analysis.effective_stiffness,
+           "desired_stiffness": analysis.desired_stiffness,
+           "series_stiffness": (analysis.extra or {}).get("series_stiffness"),
+           "equilibrium": analysis.equilibrium}
+    if run is not None and run.t.size:
+        error = run.pose - run.desired_pose
+        out.update(final_error=error[-1].tolist(), peak_error=np.abs(error).max(0).tolist(),
+                   desired_final=run.desired_final_offset.tolist(),
+                   final_offset=run.final_offset.tolist(), success=bool(run.success))
+    return out
 
 
 def sensor_panel(values: dict | None) -> dict | None:
@@ -248,16 +332,20 @@ def sweep_panel(case: Case, index: int, spec: dict) -> dict:
             "figure": figure_svg(sweep_figure(result, boundaries))}
 
 
-def paper_sections() -> list[ReportSection]:
-    """The paper reproduction: Section III, then Figs. 6-8."""
-    return [case_section(load_case(preset, overrides), title)
-            for title, preset, overrides in PAPER_SECTIONS]
+def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
+    """The paper reproduction: Section III, then Figs. 6-8 (see paper_report.paper_sections)."""
+    from fts_analysis.paper_report import paper_sections as compute
+
+    return compute(jobs, progress)
 
 
 def render_report(title: str, sections: list[ReportSection], command: str, version: str,
-                  timestamp: str) -> str:
+                  timestamp: str, claims: dict | None = None) -> str:
     """The HTML text of a report (templates/report.html.j2, autoescaped)."""
     import jinja2
+
+    from fts_analysis.provenance import environment_rows
+    from fts_analysis.report_summary import table_of_contents
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("fts_analyze", "templates"),
                              autoescape=True, undefined=jinja2.StrictUndefined,
@@ -265,4 +353,5 @@ def render_report(title: str, sections: list[ReportSection], command: str, versi
     failed = [s for s in sections if not s.passed]
     return env.get_template("report.html.j2").render(
         title=title, sections=sections, failed=failed, command=command, version=version,
-        timestamp=timestamp)
+        timestamp=timestamp, claims=claims, environment=environment_rows(version),
+        contents=table_of_contents(sections, claims))

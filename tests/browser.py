@@ -3,6 +3,7 @@ collect console errors, uncaught exceptions, failed requests and requests for an
 
 from __future__ import annotations
 
+import contextlib
 import fcntl
 import json
 import os
@@ -80,8 +81,26 @@ class _Pipe:
         return False
 
 
-def page_problems(path: str, settle: float = 1.0) -> list[str]:
-    """Load ``path`` and list every console error, exception, failed or foreign request."""
+class Page:
+    """A page open in headless Chromium: ``call`` sends DevTools commands to its session."""
+
+    def __init__(self, pipe: _Pipe, session: str, loaded: bool):
+        self.pipe, self.session, self.loaded = pipe, session, loaded
+
+    def call(self, method: str, params: dict | None = None, timeout: float = 60.0) -> dict:
+        return self.pipe.call(method, params, self.session, timeout)
+
+    def evaluate(self, expression: str):
+        """The JSON value of a JavaScript expression evaluated in the page."""
+        result = self.call("Runtime.evaluate", {"expression": expression, "returnByValue": True})
+        if "exceptionDetails" in result:
+            raise RuntimeError(f"{expression[:60]}: {result['exceptionDetails']}")
+        return result["result"].get("value")
+
+
+@contextlib.contextmanager
+def open_page(path: str, width: int = 1280, height: int = 900, settle: float = 1.0):
+    """Open ``path`` in headless Chromium at ``width`` x ``height`` CSS px; yields a Page."""
     binary = chromium()
     if binary is None:
         raise FileNotFoundError("chromium")
@@ -108,19 +127,31 @@ def page_problems(path: str, settle: float = 1.0) -> list[str]:
                                 {"targetId": target, "flatten": True})["sessionId"]
             for domain in ("Runtime", "Log", "Network", "Page"):
                 pipe.call(f"{domain}.enable", session=session)
+            pipe.call("Emulation.setDeviceMetricsOverride",
+                      {"width": width, "height": height, "deviceScaleFactor": 1,
+                       "mobile": False}, session=session)
             pipe.call("Page.navigate", {"url": url}, session=session)
-            loaded = pipe.wait_for("Page.loadEventFired", 30.0)
+            loaded = pipe.wait_for("Page.loadEventFired", 60.0)
             pipe.wait_for("never", settle)
-            pipe.send("Browser.close")
+            yield Page(pipe, session, loaded)
         finally:
             try:
+                pipe.send("Browser.close")
                 proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
+            except (subprocess.TimeoutExpired, OSError):
                 proc.kill()
+                proc.wait()
             os.close(browser_in)
             os.close(browser_out)
+
+
+def page_problems(path: str, settle: float = 1.0) -> list[str]:
+    """Load ``path`` and list every console error, exception, failed or foreign request."""
+    url = "file://" + os.path.abspath(path)
+    with open_page(path, settle=settle) as page:
+        loaded, events = page.loaded, page.pipe.events
     problems = [] if loaded else ["the page never fired its load event"]
-    for event in pipe.events:
+    for event in events:
         method, params = event.get("method"), event.get("params", {})
         if method == "Runtime.consoleAPICalled" and params.get("type") in ("error", "assert"):
             problems.append(f"console error: {params.get('args')}")
@@ -135,3 +166,54 @@ def page_problems(path: str, settle: float = 1.0) -> list[str]:
             if requested != url and not requested.startswith(("data:", "about:")):
                 problems.append(f"request for {requested}")
     return problems
+
+
+SVG_TEXT_SIZES = """Array.from(document.querySelectorAll('svg text')).filter(
+  t => t.getBoundingClientRect().height > 0 && t.textContent.trim()).map(t => {
+    const m = t.getScreenCTM();
+    return [t.textContent.trim(), parseFloat(getComputedStyle(t).fontSize) * Math.hypot(m.a, m.b)];
+  })"""
+
+BROKEN_LINKS = """(sel => Array.from(document.querySelectorAll(sel + ' a[href]')).filter(a =>
+  !a.getAttribute('href').startsWith('#') ||
+  !document.getElementById(decodeURIComponent(a.getAttribute('href').slice(1))))
+  .map(a => a.getAttribute('href')))"""
+
+
+def svg_text_sizes(page: Page) -> list[tuple[str, float]]:
+    """Every visible SVG text of the page and its rendered font size [CSS px]."""
+    return [(text, size) for text, size in page.evaluate(SVG_TEXT_SIZES)]
+
+
+def print_pdf(page: Page, margin_inches: float = 0.5) -> bytes:
+    """The page printed to A4 PDF with print media, with a document outline of its headings."""
+    import base64
+
+    result = page.call("Page.printToPDF", {
+        "paperWidth": 8.27, "paperHeight": 11.69, "marginTop": margin_inches,
+        "marginBottom": margin_inches, "marginLeft": margin_inches, "marginRight": margin_inches,
+        "printBackground": True, "generateDocumentOutline": True}, timeout=120.0)
+    return base64.b64decode(result["data"])
+
+
+def pdf_headings(pdf: bytes) -> list[dict]:
+    """Title, page number (from 1) and top y [pt, from the page's bottom] of each heading in
+    a Chromium PDF's outline (Skia writes outline items as plain, uncompressed objects)."""
+    import re
+
+    nodes = {int(m.group(1)): [int(k) for k in re.findall(rb"(\d+) 0 R", m.group(2))]
+             for m in re.finditer(rb"(\d+) 0 obj\s*<</Type /Pages\b[^>]*?/Kids \[([^\]]*)\]", pdf)}
+    children = {k for kids in nodes.values() for k in kids}
+
+    def leaves(node: int) -> list[int]:
+        return [leaf for kid in nodes[node] for leaf in leaves(kid)] if node in nodes else [node]
+
+    pages = [leaf for root in nodes if root not in children for leaf in leaves(root)]
+    order = {ref: i + 1 for i, ref in enumerate(pages)}
+    headings = []
+    for found in re.finditer(rb"/Title \(([^\n]*?)\)\s*/Dest \[(\d+) 0 R /XYZ (-?[\d.]+) (-?[\d.]+)",
+                             pdf, re.S):
+        if int(found.group(2)) in order:
+            headings.append({"title": found.group(1).decode("latin-1").replace("\\", ""),
+                             "page": order[int(found.group(2))], "y": float(found.group(4))})
+    return sorted(headings, key=lambda h: (h["page"], -h["y"]))

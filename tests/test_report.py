@@ -9,11 +9,17 @@ import pytest
 from typer.testing import CliRunner
 
 from fts_analyze.cli import app
-from tests.browser import chromium, page_problems
+from tests.browser import (BROKEN_LINKS, chromium, open_page, page_problems, pdf_headings,
+                           print_pdf, svg_text_sizes)
 
 runner = CliRunner()
 GOLD = Path(__file__).parent / "gold" / "one-dof-report.html"
 TIMESTAMP = re.compile(r'<p class="meta" id="generated">Generated at [^<]*</p>')
+ENVIRONMENT = re.compile(r'<table class="environment">.*?</table>', re.S)  # versions vary by host
+NEEDS_CHROMIUM = pytest.mark.skipif(chromium() is None,
+                                    reason="Chromium cannot be had on this machine")
+MIN_TEXT_PX = 9.0  # smallest rendered figure text at 1280 px width
+MIN_ROOM_BELOW_HEADING = 48.0  # [pt] from a heading's top to the page's bottom margin
 NS = {"h": "http://www.w3.org/1999/xhtml", "svg": "http://www.w3.org/2000/svg"}
 
 
@@ -43,7 +49,7 @@ def test_paper_report_is_valid_html5(paper_html):
 
 def test_paper_report_has_every_table_and_figure_filled(paper_html):
     tree = parse_strict(paper_html.read_text(encoding="utf-8"))
-    sections = tree.findall(".//h:section", NS)
+    sections = [s for s in tree.findall(".//h:section", NS) if s.get("class") == "design"]
     assert len(sections) == 5  # Section III twice, Figs. 6, 7, 8
     for section in sections:
         for table in ("parameters", "checks", "eigenvalues", "equilibrium", "simulation"):
@@ -71,13 +77,53 @@ def test_paper_report_is_self_contained(paper_html):
         assert f'id="{reference}"' in text
 
 
-@pytest.mark.skipif(chromium() is None, reason="Chromium cannot be had on this machine")
+@NEEDS_CHROMIUM
 def test_paper_report_opens_in_chromium_without_errors(paper_html):
     assert page_problems(str(paper_html)) == []
 
 
+@NEEDS_CHROMIUM
+def test_paper_report_first_screen_figures_and_print_layout_in_chromium(paper_html):
+    with open_page(str(paper_html), width=1280) as page:
+        summary_rows = page.evaluate("document.querySelectorAll('#summary tbody tr').length")
+        contents = page.evaluate("document.querySelectorAll('#contents li a').length")
+        summary_top = page.evaluate(
+            "document.getElementById('summary').getBoundingClientRect().top")
+        broken = page.evaluate(BROKEN_LINKS + "('#contents')") + \
+            page.evaluate(BROKEN_LINKS + "('#summary')")
+        sizes = svg_text_sizes(page)
+        pdf = print_pdf(page)
+    assert summary_rows == 5 and contents >= 8 and broken == []
+    assert summary_top < 900  # on the first screen
+    assert len(sizes) > 500
+    small = [(text, round(size, 2)) for text, size in sizes if size < MIN_TEXT_PX]
+    assert small == [], small[:10]
+    headings = pdf_headings(pdf)
+    assert len(headings) >= 30  # h1, h2 and h3 of every section, in the PDF's outline
+    stranded = [h for h in headings if h["y"] - 36.0 < MIN_ROOM_BELOW_HEADING]
+    assert stranded == []
+
+
+@NEEDS_CHROMIUM
+def test_the_print_check_sees_a_heading_alone_at_a_page_end(tmp_path):
+    # A4 less 0.5 in margins is 1027 CSS px tall: the heading ends at 1000 px, its block
+    # cannot follow on the same page, and nothing keeps the two together
+    page_file = tmp_path / "stranded.html"
+    page_file.write_text(
+        "<!DOCTYPE html><html><head><title>x</title><style>body, h1, h3 { margin: 0; }"
+        " h1, h3 { height: 40px; line-height: 20px; } h3 { height: 20px; }"
+        " .big { height: 600px; break-inside: avoid; background: #eee; }</style></head><body>"
+        "<h1>Start</h1><div style='height: 940px'></div><h3>Stranded</h3>"
+        "<div class='big'></div></body></html>")
+    with open_page(str(page_file)) as page:
+        headings = pdf_headings(print_pdf(page))
+    low = {h["title"]: h for h in headings if h["y"] - 36.0 < MIN_ROOM_BELOW_HEADING}
+    assert list(low) == ["Stranded"] and low["Stranded"]["page"] == 1
+
+
 def test_case_report_matches_the_gold_file(tmp_path, monkeypatch):
     text = TIMESTAMP.sub("<!-- timestamp -->", render(tmp_path, monkeypatch, "one-dof"))
+    text = ENVIRONMENT.sub("<!-- environment -->", text)
     assert TIMESTAMP.search(render(tmp_path, monkeypatch, "one-dof", name="again.html"))
     if os.environ.get("FTS_UPDATE_GOLD"):
         GOLD.write_text(text, encoding="utf-8")
@@ -123,7 +169,7 @@ def test_templates_are_found_through_the_package():
     assert "report.html.j2" in loader.list_templates()
 
 
-@pytest.mark.skipif(chromium() is None, reason="Chromium cannot be had on this machine")
+@NEEDS_CHROMIUM
 def test_the_browser_check_sees_errors_and_foreign_requests(tmp_path):
     page = tmp_path / "bad.html"
     page.write_text('<!DOCTYPE html><html><head><title>x</title></head><body>'
@@ -183,3 +229,90 @@ def test_bad_sweep_in_a_case_file_exits_2(tmp_path, monkeypatch):
     assert result.exit_code == 2
     assert "case key 'sweeps[1]': --grid 'impedance.inertia=0.2:5:0': count = 0" in result.stderr
     assert not (tmp_path / "r.html").exists()
+
+
+def test_paper_report_summary_names_every_design_with_its_verdict(paper_html):
+    tree = parse_strict(paper_html.read_text(encoding="utf-8"))
+    table = next(t for t in tree.iter(f"{{{NS['h']}}}table") if t.get("class") == "summary")
+    rows = table.findall(".//h:tbody/h:tr", NS)
+    sections = {s.get("id"): s for s in tree.findall(".//h:section", NS)
+                if s.get("class") == "design"}
+    assert len(rows) == len(sections) == 5
+    for row in rows:
+        cells = row.findall("h:td", NS)
+        target = cells[0].find("h:a", NS).get("href")[1:]
+        assert target in sections
+        verdict = "".join(cells[1].itertext())
+        section_verdict = "".join(next(d for d in sections[target].iter(f"{{{NS['h']}}}div")
+                                       if "verdict" in (d.get("class") or "")).itertext())
+        assert section_verdict.startswith(verdict) and verdict == "PASS"
+        assert "1/s" in "".join(cells[3].itertext()) and "%" in "".join(cells[4].itertext())
+
+
+CLAIMS = ("K_d P/(K_d + P)", "(18) the loop reaches K_d", "Fig. 6", "removes the steady-state",
+          "shrink the y and φ transients")
+
+
+def test_paper_report_claims_table_measures_each_claim(paper_html):
+    tree = parse_strict(paper_html.read_text(encoding="utf-8"))
+    table = next(t for t in tree.iter(f"{{{NS['h']}}}table") if t.get("class") == "claims")
+    rows = [["".join(c.itertext()) for c in row.findall("h:td", NS)]
+            for row in table.findall(".//h:tbody/h:tr", NS)]
+    assert len(rows) >= 5
+    text = " | ".join(" ".join(r) for r in rows)
+    for claim in CLAIMS:
+        assert claim in text, claim
+    for number, claim, where, expected, measured, verdict in rows:
+        assert re.search(r"\d", measured) and where and verdict == "pass", claim
+    figures = [d for d in tree.iter(f"{{{NS['h']}}}h3")
+               if (d.get("id") or "").startswith("overlay-")]
+    assert [f.get("id") for f in figures] == ["overlay-24-28", "overlay-L-H"]
+
+
+def test_claims_fail_when_the_measurements_contradict_them(paper_html):
+    from fts_analysis.paper_report import section_five_claims
+
+    fig6 = {"desired_static": [0.01, 0.0, 0.0], "equilibrium": {"x": [0.0100243, 6e-5, 3e-5]},
+            "final_offset": [0.0100243, 6e-5, 2.6e-5], "final_error": [2.4e-5, 6e-5, 2.6e-5],
+            "peak_error": [2.7e-5, 6.2e-5, 7.3e-5], "effective_stiffness": [[99.77]],
+            "desired_stiffness": [[100.0]]}
+    # (28) measured as if it were (24): no error removed, no stiffness reached; H as L
+    rows = {r["claim"]: r["passed"] for r in section_five_claims(fig6, fig6, fig6)}
+    verdicts = {key: [v for claim, v in rows.items() if key in claim]
+                for key in ("leaves a steady-state", "removes", "shrink")}
+    assert verdicts == {"leaves a steady-state": [True], "removes": [False], "shrink": [False]}
+
+
+def test_the_report_records_what_produced_it(tmp_path, monkeypatch):
+    import tomllib
+    from importlib import metadata
+
+    from fts_analysis.case import load_case
+
+    text = render(tmp_path, monkeypatch, "arm6")
+    assert str(Path(__file__).parent.parent) not in text  # no absolute paths of this checkout
+    tree = parse_strict(text)
+    table = next(t for t in tree.iter(f"{{{NS['h']}}}table") if t.get("class") == "environment")
+    versions = dict(tuple("".join(c.itertext()) for c in row.findall("h:td", NS))
+                    for row in table.findall(".//h:tbody/h:tr", NS))
+    for name in ("numpy", "scipy", "control", "pin"):
+        assert versions[name] == metadata.version(name)
+    assert versions["python"].startswith(".".join(map(str, __import__("sys").version_info[:2])))
+    assert "platform" in versions and "fts-analyze" in versions
+    pre = next(p for p in tree.iter(f"{{{NS['h']}}}pre") if p.get("class") == "case")
+    resolved = tomllib.loads("".join(pre.itertext()))
+    assert resolved["robot"]["urdf"] == "arm6.urdf"
+    assert resolved["impedance"] == load_case("arm6").document["impedance"] or \
+        resolved["impedance"]["stiffness"] == [500.0, 500.0, 500.0, 50.0, 50.0, 50.0]
+    assert "fts-analyze report arm6 -o report.html" in text
+
+
+def test_report_progress_goes_to_a_terminal_only(capsys):
+    from fts_analyze.cli import _ReportProgress
+
+    quiet, loud = _ReportProgress(False), _ReportProgress(True)
+    quiet(1, 5, "Fig. 6")
+    assert capsys.readouterr().err == ""
+    loud(2, 5, "Fig. 6: admittance (24)")
+    loud.finish()
+    assert "2/5 ready: Fig. 6: admittance (24)" in capsys.readouterr().err

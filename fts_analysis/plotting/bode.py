@@ -5,34 +5,63 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.result import FrequencyResponse
+from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, styled
+
+FORCES = {1: ("F_ext",), 3: ("F_x", "F_y", "M_z"), 6: ("F_x", "F_y", "F_z", "M_x", "M_y", "M_z")}
 
 
-def bode_figure(response: FrequencyResponse, title: str = ""):
-    """Magnitude and phase per axis, achieved (solid) vs desired (dotted).
+def input_names(count: int) -> tuple[str, ...]:
+    """The external wrench component that drives each task axis (F_ext, or F_x ... M_z)."""
+    return FORCES.get(count, tuple(f"F_{j + 1}" for j in range(count)))
+
+
+def admittance_unit(axis: str, force: str) -> str:
+    """The unit of axis / force: m/N, rad/(N m), ..."""
+    return f"{UNITS.get(axis, 'm')}/" + ("(N m)" if force.startswith("M_") else "N")
+
+
+@styled
+def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | None = None):
+    """Magnitude and phase of each diagonal entry axis_i / F_i, achieved (solid) vs desired
+    (dotted); six axes as a 2 x 3 grid of magnitudes above a 2 x 3 grid of phases.
+
+    ``overlays`` maps a label to another FrequencyResponse on the same axes, drawn dashed.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.figure import Figure
+    from matplotlib.ticker import NullLocator
 
-    axes_count = len(response.axes)
-    fig = Figure(figsize=(6.0 * axes_count, 6.0), layout="constrained")
-    grid = fig.subplots(2, axes_count, sharex=True, squeeze=False)
+    count = len(response.axes)
+    cols = columns_for(count)
+    blocks = -(-count // cols)
+    panel = (2.55, 1.7) if cols == 3 else (5.0, 2.0)
+    fig, grid = grid_figure(2 * blocks, cols, panel, hgap=0.85, wgap=0.75, sharex=False)
+    forces = input_names(count)
+    curves = [(response.achieved, "-", "achieved")]
+    curves += [(r.achieved, "--", label) for label, r in (overlays or {}).items()]
+    curves.append((response.desired, ":", "desired (19)"))
     for i, axis in enumerate(response.axes):
-        mag, phase = grid[0, i], grid[1, i]
-        for data, style, label in ((response.achieved[:, i], "-", "achieved"),
-                                   (response.desired[:, i], ":", "desired (19)")):
-            mag.semilogx(response.omega, 20 * np.log10(np.abs(data)), style, label=label)
-            phase.semilogx(response.omega, np.degrees(np.unwrap(np.angle(data))), style,
-                           label=label)
-        mag.set_title(f"{axis} / F_ext")
-        mag.set_ylabel("magnitude [dB]")
+        row, col = divmod(i, cols)
+        mag, phase = grid[row, col], grid[blocks + row, col]
+        for data, style, label in curves:
+            kwargs = {"color": "black"} if style == ":" else {}
+            mag.semilogx(response.omega, 20 * np.log10(np.abs(data[:, i])), style, label=label,
+                         **kwargs)
+            phase.semilogx(response.omega, np.degrees(np.unwrap(np.angle(data[:, i]))), style,
+                           **kwargs)
+        unit = admittance_unit(axis, forces[i])
+        mag.set_title(f"{axis} / {forces[i]}: magnitude")
+        mag.set_ylabel(f"|{axis}/{forces[i]}| [dB re 1 {unit}]")
+        phase.set_title(f"{axis} / {forces[i]}: phase")
         phase.set_ylabel("phase [deg]")
         phase.set_xlabel("frequency [rad/s]")
-        mag.grid(True, which="both", alpha=0.3)
-        phase.grid(True, which="both", alpha=0.3)
-        mag.legend()
+        mag.set_xlabel("frequency [rad/s]")
+        for ax in (mag, phase):
+            ax.xaxis.set_minor_locator(NullLocator())  # decades suffice; minor ticks cost
+        if i == 0:
+            mag.legend(loc="lower left")
     if title:
         fig.suptitle(title)
     return fig

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.plotting.style import grid_figure, styled
 
+
+@styled
 def pole_map_figure(eigenvalues: np.ndarray, desired: np.ndarray, title: str = ""):
     """Closed-loop eigenvalues (x) and desired impedance poles (o) in the complex plane.
 
@@ -12,10 +15,8 @@ def pole_map_figure(eigenvalues: np.ndarray, desired: np.ndarray, title: str = "
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(6.0, 4.0), layout="constrained")
-    ax = fig.subplots()
+    fig, axes = grid_figure(1, 1, (5.5, 3.2), left=0.95, top=0.4)
+    ax = axes[0, 0]
     ax.axvline(0.0, color="grey", linewidth=0.8)
     ax.axhline(0.0, color="grey", linewidth=0.8)
     ax.plot(eigenvalues.real, eigenvalues.imag, "x", markersize=8, label="closed loop")
@@ -25,7 +26,6 @@ def pole_map_figure(eigenvalues: np.ndarray, desired: np.ndarray, title: str = "
         ax.set_xscale("symlog", linthresh=max(1.0, np.abs(desired.real).max()))
     ax.set_xlabel("real part [1/s]")
     ax.set_ylabel("imaginary part [rad/s]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small")
+    ax.legend(loc="best")
     ax.set_title(title or "pole map")
     return fig

@@ -1,46 +1,123 @@
-"""Step-response figure: simulated vs desired per task axis, as in the paper's Figs. 6-8."""
+"""Step-response figures: simulated vs desired per task axis, as in the paper's Figs. 6-8."""
 
 from __future__ import annotations
 
+import numpy as np
+
+from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, scaled, styled
 from fts_analysis.simulation import SimulationResult
 
-UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
-WRENCH_NAMES = {1: ("F_b",), 3: ("f_x [N]", "f_y [N]", "m_z [N m]"),
-                6: ("f_x [N]", "f_y [N]", "f_z [N]", "m_x [N m]", "m_y [N m]", "m_z [N m]")}
+WRENCH_NAMES = {1: ("F_b",), 3: ("f_x", "f_y", "m_z"),
+                6: ("f_x", "f_y", "f_z", "m_x", "m_y", "m_z")}
 
 
-def response_figure(result: SimulationResult, title: str = ""):
-    """One panel per axis: offset from x_0 of the pose (solid), the set-point x_d (dashed) and
-    the desired impedance (19) (dotted); a last panel with the base sensor reading F_b.
+def rest_reading(result: SimulationResult) -> np.ndarray:
+    """F_b before the load: the first sample (the run starts from rest)."""
+    return result.base_wrench[0]
+
+
+def _panel(ax, curves, name: str, unit: str, title: str) -> None:
+    """Curves (t, values, style, label, colour) on one axis, scaled to a readable unit."""
+    factor, shown = scaled(np.concatenate([c[1] for c in curves]), unit)
+    for t, values, style, label, colour in curves:
+        ax.plot(t, values * factor, linestyle=style, label=label, color=colour)
+    ax.set_ylabel(f"{name} [{shown}]")
+    ax.set_title(title)
+
+
+def _wrench_panels(axes_row, result: SimulationResult, rest: np.ndarray) -> None:
+    size = result.base_wrench.shape[1]
+    names = WRENCH_NAMES.get(size, tuple(f"F_b[{j}]" for j in range(size)))
+    groups = [[j for j in range(size) if not names[j].startswith("m_")],
+              [j for j in range(size) if names[j].startswith("m_")]]
+    used = 0
+    for group, unit in zip(groups, ("N", "N m")):
+        if not group:
+            continue
+        ax = axes_row[used]
+        used += 1
+        for j in group:
+            ax.plot(result.t, result.base_wrench[:, j] - rest[j],
+                    label=f"{names[j]} (rest {rest[j]:.4g} {unit})")
+        what = "force" if unit == "N" else "moment"
+        ax.set_title(f"base sensor {what}: change from rest")
+        ax.set_ylabel(f"ΔF_b [{unit}]")
+        ax.set_xlabel("time [s]")
+        ax.legend(loc="best")
+    for ax in axes_row[used:]:
+        ax.set_visible(False)
+
+
+@styled
+def response_figure(result: SimulationResult, title: str = "", rest: np.ndarray | None = None):
+    """Per axis the offset from x_0 of the pose (solid), the set-point x_d (dashed) and the
+    desired impedance (19) (dotted); below, the error x - x_des per axis; last, the base sensor
+    reading F_b as its change from the rest reading ``rest`` (default: the first sample).
 
     Returns
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.figure import Figure
-
     count = len(result.axes)
-    fig = Figure(figsize=(7.0, 2.2 * (count + 1)), layout="constrained")
-    panels = fig.subplots(count + 1, 1, sharex=True, squeeze=False)[:, 0]
+    cols = columns_for(count)
+    blocks = -(-count // cols)
+    panel = (2.55, 1.8) if cols == 3 else (5.5, 1.8)
+    fig, grid = grid_figure(2 * blocks + 1, cols, panel, top=0.6)
     for i, axis in enumerate(result.axes):
-        ax = panels[i]
-        ax.plot(result.t, result.pose[:, i] - result.x0[i], "-", label=f"{axis} simulated")
-        ax.plot(result.t, result.setpoint[:, i] - result.x0[i], "--", label=f"{axis}_d set-point")
-        ax.plot(result.t, result.desired_pose[:, i] - result.x0[i], ":", color="black",
-                label=f"{axis} desired (19)")
-        ax.set_ylabel(f"{axis} - {axis}0 [{UNITS.get(axis, 'm')}]")
-        ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
-    wrench = panels[-1]
-    size = result.base_wrench.shape[1]
-    names = WRENCH_NAMES.get(size, tuple(f"F_b[{j}]" for j in range(size)))
-    for j in range(size):
-        wrench.plot(result.t, result.base_wrench[:, j], label=names[j])
-    wrench.set_ylabel("base sensor F_b")
-    wrench.set_xlabel("time [s]")
-    wrench.grid(True, alpha=0.3)
-    wrench.legend(loc="best", fontsize="small")
-    fig.suptitle(title or "step response")
+        row, col = divmod(i, cols)
+        unit = UNITS.get(axis, "m")
+        offset = result.pose[:, i] - result.x0[i]
+        desired = result.desired_pose[:, i] - result.x0[i]
+        t = result.t
+        _panel(grid[row, col],
+               [(t, offset, "-", "simulated", "C0"),
+                (t, result.setpoint[:, i] - result.x0[i], "--", "set-point x_d", "C1"),
+                (t, desired, ":", "desired (19)", "black")],
+               f"{axis} - {axis}0", unit, f"{axis}: response")
+        _panel(grid[blocks + row, col], [(t, offset - desired, "-", "error", "C3")],
+               f"{axis} - {axis}_des", unit, f"{axis}: error against (19)")
+        if i == 0:
+            grid[row, col].legend(loc="best")
+    for j in range(count, blocks * cols):
+        row, col = divmod(j, cols)
+        grid[row, col].set_visible(False)
+        grid[blocks + row, col].set_visible(False)
+    _wrench_panels(grid[-1], result, rest_reading(result) if rest is None else rest)
+    fig.suptitle(title or "step response (nonlinear simulation)")
     if not result.success:
         fig.text(0.5, 0.01, result.message, ha="center", color="red")
+    return fig
+
+
+@styled
+def overlay_figure(runs: dict, title: str):
+    """Several runs of the same task on one axis each: pose offsets (top row) and their errors
+    against the desired impedance (19) (bottom row); ``runs`` maps a label to a result.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    first = next(iter(runs.values()))
+    count = len(first.axes)
+    cols = columns_for(count)
+    blocks = -(-count // cols)
+    fig, grid = grid_figure(2 * blocks, cols, (2.55, 1.8) if cols == 3 else (5.5, 1.8), top=0.6)
+    styles = ("-", "--", "-.", (0, (5, 1, 1, 1)))
+    for i, axis in enumerate(first.axes):
+        row, col = divmod(i, cols)
+        unit = UNITS.get(axis, "m")
+        desired = first.desired_pose[:, i] - first.x0[i]
+        curves = [(r.t, r.pose[:, i] - r.x0[i], styles[k % 4], label, f"C{k}")
+                  for k, (label, r) in enumerate(runs.items())]
+        _panel(grid[row, col], curves + [(first.t, desired, ":", "desired (19)", "black")],
+               f"{axis} - {axis}0", unit, f"{axis}: response")
+        errors = [(r.t, r.pose[:, i] - r.desired_pose[:, i], styles[k % 4], label, f"C{k}")
+                  for k, (label, r) in enumerate(runs.items())]
+        _panel(grid[blocks + row, col], errors, f"{axis} - {axis}_des", unit,
+               f"{axis}: error against (19)")
+        grid[blocks + row, col].set_xlabel("time [s]")
+        if i == 0:
+            grid[row, col].legend(loc="best")
+    fig.suptitle(title)
     return fig

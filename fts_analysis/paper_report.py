@@ -1,0 +1,173 @@
+"""The paper reproduction report: the five sections of Section III and Figs. 6-8, computed in
+parallel processes, the claims of Sections III and V judged on their measurements, and the
+overlays the paper compares by eye ((24) against (28), gains L against H)."""
+
+from __future__ import annotations
+
+import os
+
+from fts_analysis.case import load_case
+from fts_analysis.report import PAPER_SECTIONS, ReportSection, case_section
+
+
+def _paper_section(index: int) -> ReportSection:
+    title, preset, overrides = PAPER_SECTIONS[index]
+    return case_section(load_case(preset, overrides), title, f"section-{index + 1}", preset)
+
+
+def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
+    """The paper reproduction: Section III, then Figs. 6-8, computed over ``jobs`` processes
+    (0: one per core, at most one per section; 1: in this process). ``progress(done, total,
+    title)`` is called as each section is ready."""
+    total = len(PAPER_SECTIONS)
+    workers = min(total, jobs or os.cpu_count() or 1)
+    if progress:
+        progress(0, total, f"{total} sections in {workers} process(es)")
+    if workers <= 1:
+        sections = []
+        for i in range(total):
+            sections.append(_paper_section(i))
+            if progress:
+                progress(i + 1, total, PAPER_SECTIONS[i][0])
+        return sections
+    import concurrent.futures
+
+    import matplotlib.figure  # noqa: F401  (loaded once here, shared by forked workers)
+    import scipy.integrate  # noqa: F401
+
+    with concurrent.futures.ProcessPoolExecutor(workers) as pool:
+        futures = {pool.submit(_paper_section, i): i for i in range(total)}
+        for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
+            if progress:
+                progress(done, total, PAPER_SECTIONS[futures[future]][0])
+        return [f.result() for f in sorted(futures, key=futures.get)]
+
+
+
+
+def _rest_eigenvalues(preset: str, overrides: list[str]):
+    """Eigenvalues of a loop linearized at rest (a design the paper says must fail)."""
+    import numpy as np
+
+    from fts_analysis import api
+
+    jacobian, _ = api.closed_loop(load_case(preset, overrides)).linearize_at_rest()
+    return np.linalg.eigvals(jacobian)
+
+
+def _claim(text: str, where: str, expected: str, measured: str, passed: bool) -> dict:
+    return {"claim": text, "where": where, "expected": expected, "measured": measured,
+            "passed": bool(passed)}
+
+
+def section_three_claims(basic: dict, compensated: dict) -> list[dict]:
+    """Claims of Section III, judged on the two 1-DOF sections' measurements."""
+    case = load_case("one-dof")
+    k_d, p, m, m_d = case.impedance.stiffness, case.controller.p, case.mass, \
+        case.impedance.inertia
+    series = k_d * p / (k_d + p)
+    k13, k18 = basic["effective_stiffness"], compensated["effective_stiffness"]
+    light = _rest_eigenvalues("one-dof", ["impedance.inertia=0.5"]).real.max()
+    stiff = _rest_eigenvalues("one-dof", ["admittance.variant=compensated",
+                                          f"impedance.stiffness={1.2 * p}"]).real.max()
+    proofs = all(basic["checks"].get(n) and compensated["checks"].get(n)
+                 for n in ("lyapunov_derivative", "lyapunov_positive_definite"))
+    passive = all(s["checks"].get(n) for s in (basic, compensated)
+                  for n in ("storage_derivative", "passive"))
+    return [
+        _claim("With admittance (13) the loop reaches the series stiffness K_d P/(K_d + P), "
+               "not K_d", "(13), (17)", f"{series:.6g} N/m",
+               f"{k13:.6g} N/m (DC gain of the linearized loop; relative gap "
+               f"{abs(k13 - series) / series:.1e})", abs(k13 - series) <= 1e-6 * series),
+        _claim("With admittance (18) the loop reaches K_d exactly", "(18)", f"{k_d:.6g} N/m",
+               f"{k18:.6g} N/m (relative gap {abs(k18 - k_d) / k_d:.1e})",
+               abs(k18 - k_d) <= 1e-6 * k_d),
+        _claim(f"For M_d > M ({m_d:g} kg > {m:g} kg) the loop is asymptotically stable: "
+               "V' = -D_d x_d'^2 - D (x' - x_d')^2", "(14)-(15), Lyapunov V",
+               "largest Re λ < 0 1/s; V' as stated",
+               f"largest Re λ {basic['max_real_eig']:.4g} 1/s ((13)), "
+               f"{compensated['max_real_eig']:.4g} 1/s ((18)); V' re-derived by sympy: "
+               f"{'equal' if proofs else 'differs'}",
+               proofs and basic["max_real_eig"] < 0 and compensated["max_real_eig"] < 0),
+        _claim("The target inertia must exceed M, otherwise (12) is unstable", "(12)",
+               "largest Re λ > 0 1/s at M_d = 0.5 kg < M = 1 kg",
+               f"largest Re λ {light:.4g} 1/s at M_d = 0.5 kg", light > 0),
+        _claim("The loop is passive from F_ext to x'", "Section III, storage S",
+               "S' = -D_d x_d'^2 - D (x' - x_d')^2 + x' F_ext; Re G(jω) >= 0",
+               "storage derivatives re-derived by sympy: "
+               + ("equal" if passive else "differ") + f"; (13): {basic['details']['passive']}",
+               passive),
+        _claim("(18) needs K_d < P", "(18)", "unstable at K_d = 1.2 P",
+               f"largest Re λ {stiff:.4g} 1/s at K_d = {1.2 * p:g} N/m", stiff > 0),
+    ]
+
+
+def _mm(value: float) -> str:
+    return f"{value * 1e3:.4g} mm"
+
+
+def _um(value: float) -> str:
+    return f"{value * 1e6:.3g} µm"
+
+
+def section_five_claims(fig6: dict, fig7: dict, fig8: dict) -> list[dict]:
+    """Claims of Section V, judged on the simulations and equilibria of Figs. 6-8."""
+    import numpy as np
+
+    desired = fig6["desired_static"][0]
+    error24 = fig6["equilibrium"]["x"][0] - desired
+    error28 = fig7["equilibrium"]["x"][0] - desired
+    k28 = np.diag(np.atleast_2d(fig7["effective_stiffness"]))
+    k_d = np.diag(np.atleast_2d(fig7["desired_stiffness"]))
+    k_gap = float(np.max(np.abs(k28 - k_d) / k_d))
+    ratios = [fig8["peak_error"][i] / fig7["peak_error"][i] for i in (1, 2)]
+    drift = fig6["final_offset"]
+    transient = fig7["peak_error"][0] / abs(desired)
+    return [
+        _claim("Admittance (24) with gains L leaves a steady-state error in x (finite P)",
+               "Fig. 6", "x̂ - x_des > 0 (the paper reads about 0.24 %)",
+               f"x̂ - x_des = {_um(error24)} = {100 * error24 / desired:.3g} % of "
+               f"{_mm(desired)} (equilibrium; simulation at 3 s: "
+               f"{_um(fig6['final_error'][0])})", error24 > 1e-3 * desired),
+        _claim("With (24) the arm also moves in y and φ, which should stay at rest",
+               "Fig. 6", "y, φ ≠ 0",
+               f"at 3 s: y - y0 = {_um(drift[1])}, φ - φ0 = {drift[2] * 1e6:.3g} µrad",
+               abs(drift[1]) > 1e-7 and abs(drift[2]) > 1e-7),
+        _claim("Admittance (28) removes the steady-state error in x", "Fig. 7",
+               "|x̂ - x_des| < 1 % of (24)'s",
+               f"x̂ - x_des = {_um(error28)} ({abs(error28 / error24):.2g} of (24)'s)",
+               abs(error28) < 0.01 * abs(error24)),
+        _claim("(28) brings the effective stiffness to K_d (first-order q̂ of (27))",
+               "(27)-(28), Fig. 7", "relative gap < 1 %",
+               f"diag K_eff = {', '.join(f'{k:.6g}' for k in k28)}; largest gap "
+               f"{100 * k_gap:.3g} %", k_gap < 0.01),
+        _claim("With (28) the transient in x is close to the desired one", "Fig. 7",
+               "max |x - x_des| < 5 % of x_des(∞)",
+               f"{_um(fig7['peak_error'][0])} = {100 * transient:.3g} %", transient < 0.05),
+        _claim("The higher gains H shrink the y and φ transients", "Fig. 8 against Fig. 7",
+               "max |y - y_des| and max |φ - φ_des| below half of gains L's",
+               f"y: {_um(fig7['peak_error'][1])} → {_um(fig8['peak_error'][1])} (× {ratios[0]:.2g}); "
+               f"φ: {fig7['peak_error'][2] * 1e6:.3g} → {fig8['peak_error'][2] * 1e6:.3g} µrad "
+               f"(× {ratios[1]:.2g})", max(ratios) < 0.5),
+    ]
+
+
+def paper_claims(sections: list[ReportSection]) -> dict:
+    """The claims table and the overlays of the paper report."""
+    measured = [s.measured for s in sections]
+    rows = section_three_claims(measured[0], measured[1]) + \
+        section_five_claims(measured[2], measured[3], measured[4])
+    return {"rows": rows, "passed": sum(r["passed"] for r in rows), "overlays": overlays(sections)}
+
+
+def overlays(sections: list[ReportSection]) -> list[dict]:
+    """(24) against (28) with gains L, and L against H with (28), on one axis each."""
+    from fts_analysis.report import _svg
+
+    runs = [s.run for s in sections]
+    pairs = [("overlay-24-28", "Figs. 6 and 7: admittance (24) against (28), gains L",
+              {"(24), L (Fig. 6)": runs[2], "(28), L (Fig. 7)": runs[3]}),
+             ("overlay-L-H", "Figs. 7 and 8: gains L against H, admittance (28)",
+              {"(28), L (Fig. 7)": runs[3], "(28), H (Fig. 8)": runs[4]})]
+    return [{"anchor": anchor, "title": title, "figure": _svg("overlay", chosen, title)}
+            for anchor, title, chosen in pairs if all(r is not None for r in chosen.values())]
