@@ -9,15 +9,18 @@ from fts_analysis.threads import single_threaded
 
 
 @single_threaded
-def analyze(case: Case) -> AnalysisResult:
-    """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data."""
+def analyze(case: Case, environment_margin: bool = True) -> AnalysisResult:
+    """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data.
+
+    ``environment_margin=False`` skips the environment stiffness margin where no check needs
+    it (sweeps)."""
     if case.kind != "one-dof":
         from fts_analysis.analysis.cartesian import analyze_cartesian
 
-        return analyze_cartesian(case)
+        return analyze_cartesian(case, environment_margin)
     from fts_analysis.analysis.one_dof import analyze_one_dof
 
-    return analyze_one_dof(case)
+    return analyze_one_dof(case, environment_margin)
 
 
 def closed_loop(case: Case) -> CartesianLoop:

@@ -16,7 +16,7 @@ import numpy as np
 
 from fts_analysis.case import build_case
 from fts_analysis.errors import CaseError, FtsError
-from fts_analysis.schema import SCHEMAS, Integer, Matrix, Number, Vector, validate_document
+from fts_analysis.schema import SCHEMAS, Integer, Matrix, Number, Stiffness, Vector, validate_document
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
 MAX_POINTS = 50_000_000
@@ -37,7 +37,8 @@ class GridAxis:
 
 def numeric_keys(kind: str) -> dict:
     """Swept keys of a kind: dotted key -> "scalar", "integer", "vector" or "matrix"."""
-    shapes = {Number: "scalar", Integer: "integer", Vector: "vector", Matrix: "matrix"}
+    shapes = {Number: "scalar", Integer: "integer", Vector: "vector", Matrix: "matrix",
+              Stiffness: "scalar or matrix"}
     return {f"{section}.{key}": shapes[type(field)]
             for section, fields in SCHEMAS[kind].items() for key, field in fields.items()
             if type(field) in shapes}
@@ -70,6 +71,8 @@ def _grid_key(where: str, label: str, doc: dict) -> tuple[str, str, int | None]:
     section, key = dotted.split(".")
     index = None if match["index"] is None else int(match["index"])
     shape = keys[dotted]
+    if shape == "scalar or matrix":  # [environment] stiffness: a number, a diagonal or rows
+        shape = "matrix" if isinstance(doc.get(section, {}).get(key), list) else "scalar"
     if shape in ("scalar", "integer") and index is not None:
         raise CaseError(f"{where}: '{dotted}' is a number; it takes no [index]")
     if shape not in ("scalar", "integer"):

@@ -130,6 +130,12 @@ class Matrix:
     unit: str = ""
 
     def validate(self, key: str, value: Any) -> list[list[float]]:
+        rows = self.validate_rows(key, value)
+        _require_spd(key, rows)
+        return rows
+
+    def validate_rows(self, key: str, value: Any) -> list[list[float]]:
+        """The square matrix of a diagonal list or a list of rows (not yet checked SPD)."""
         if isinstance(value, list) and value and all(isinstance(r, list) for r in value):
             rows = [[_finite_number(f"{key}[{i}][{j}]", v) for j, v in enumerate(r)]
                     for i, r in enumerate(value)]
@@ -144,8 +150,29 @@ class Matrix:
         else:
             raise CaseError(f"case key '{key}' = {value!r}: expected a list of diagonal entries "
                             "or a list of rows")
-        _require_spd(key, rows)
         return rows
+
+
+@dataclass(frozen=True)
+class Stiffness:
+    """A number, a list of diagonal entries or a symmetric positive semidefinite matrix."""
+
+    required: bool = True
+    default: float | None = None
+    unit: str = ""
+
+    def validate(self, key: str, value: Any):
+        import numpy as np
+
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            return Number(minimum=0.0, strict=False).validate(key, value)
+        rows = Matrix().validate_rows(key, value)
+        a = np.array(rows)
+        if np.abs(a - a.T).max() > 1e-12 * max(np.abs(a).max(), 1e-300):
+            raise CaseError(f"case key '{key}': the matrix is not symmetric")
+        if np.linalg.eigvalsh(a)[0] < -1e-12 * max(np.abs(a).max(), 1e-300):
+            raise CaseError(f"case key '{key}': must be positive semidefinite (entries >= 0)")
+        return rows if isinstance(value[0], list) else [rows[i][i] for i in range(len(rows))]
 
 
 def _require_spd(key: str, rows: list[list[float]]) -> None:
@@ -268,6 +295,19 @@ URDF = {
 }
 
 SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}
+
+# [environment]: a spring-damper(-mass) or a unilateral wall at the load's point (issue 13);
+# stiffness/damping: a number, one entry per wrench axis, or a matrix in base axes
+ENVIRONMENT = {"kind": Choice(("spring", "wall")),
+               "stiffness": Stiffness(required=False, unit="N/m | N m/rad"),
+               "damping": Stiffness(required=False, unit="N s/m | N m s/rad"),
+               "mass": nonnegative("kg", required=False),
+               "normal": Vector(required=False, unit="1"),
+               "position": Vector(required=False, unit="m")}
+for _schema in SCHEMAS.values():
+    _schema["environment"] = ENVIRONMENT
+    _schema.setdefault("requirements", {})["min_environment_stiffness"] = nonnegative(
+        "N/m", required=False)
 
 
 def _check_keys(given: dict, allowed: dict, unknown: str) -> None:

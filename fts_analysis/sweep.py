@@ -111,6 +111,7 @@ HARDWARE_CHECKS = {  # in the order analyze appends them
     "implementation": ("sampled_stable", "delay_margin", "sample_time_margin"),
     "plant": ("plant_stable",),
     "sensor": ("compliant_stable", "sensor_stiffness_margin"),
+    "environment": ("coupled_stable", "environment_stiffness_margin"),
 }
 
 
@@ -160,7 +161,8 @@ def _analysis_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
     from fts_analysis.api import analyze
 
     try:
-        result = analyze(build_case(validate_document(document_at(doc, axes, point))))
+        result = analyze(build_case(validate_document(document_at(doc, axes, point))),
+                         environment_margin=False)
     except (ConfigurationError, np.linalg.LinAlgError):
         return _row(columns, axes, point)
     stiffness = (None if result.effective_stiffness is None else

@@ -39,6 +39,7 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines.append(f"effective stiffness: {_number(result.effective_stiffness)} "
                  f"(desired K_d = {_number(result.desired_stiffness)})")
     lines += _port_lines((result.extra or {}).get("contact_port"))
+    lines += _environment_lines((result.extra or {}).get("environment"))
     lines.append("checks:")
     lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
     return "\n".join(lines)
@@ -54,6 +55,21 @@ def _port_lines(port: dict | None) -> list[str]:
     lines.append(f"perceived at {port['point']}: {port['summary']}; the desired impedance (19) "
                  f"felt there: compliance sym eigenvalues {_number(desired)} m/N")
     return lines
+
+
+def _environment_lines(environment: dict | None) -> list[str]:
+    """The environment stiffness margin at the load's point (continuous, sampled)."""
+    if not environment:
+        return []
+    parts = []
+    for name, margin in environment["margin"].items():
+        if margin["stiffness"] is None:
+            parts.append(f"{name}: no spring up to {margin['cap']:g} N/m destabilizes")
+        else:
+            direction = _number([round(v, 4) for v in margin["direction"]])
+            parts.append(f"{name}: {margin['stiffness']:.4g} N/m along {direction}")
+    return [f"environment stiffness margin at {environment['point']} (softest one-directional "
+            f"spring that destabilizes): " + "; ".join(parts)]
 
 
 def simulation_text(result) -> str:

@@ -128,7 +128,7 @@ def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.n
     return np.linalg.inv(output_rows(loop)[0] @ -np.linalg.solve(a, b))
 
 
-def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
+def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> AnalysisResult:
     """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
     loop = cartesian_loop(case)
     k_d = case.impedance.stiffness
@@ -137,7 +137,7 @@ def analyze_cartesian(case: PlanarCase | UrdfCase) -> AnalysisResult:
         return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
                               {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
                               verdict.checks, None)
-    checks, extra = hardware_checks(loop, case, verdict.checks)
+    checks, extra = hardware_checks(loop, case, verdict.checks, environment_margin)
     z_eq = loop.equilibrium(case.load.force)
     q_eq, _, xd_eq, _ = loop.split(z_eq)
     effective = effective_stiffness(loop, z_eq, case.load.force)

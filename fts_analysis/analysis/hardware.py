@@ -10,9 +10,12 @@ from fts_analysis.analysis.linear import is_hurwitz
 from fts_analysis.loops.cartesian import CartesianLoop
 
 
-def hardware_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, dict]:
+def hardware_checks(loop: CartesianLoop, case, checks: tuple,
+                    report_margin: bool = True) -> tuple[tuple, dict]:
     """The checks plus the sampled-data ones ([implementation]), the model-error ones
-    ([plant]) and the compliant sensor's ([sensor]), with their numbers for JSON and report."""
+    ([plant]), the compliant sensor's ([sensor]) and the environment's ([environment]), with
+    their numbers for JSON and report. ``report_margin=False`` (sweeps) skips the environment
+    stiffness margin where no check needs it."""
     checks, extra = tuple(checks), {}
     if case.implementation is not None:
         from fts_analysis.analysis.sampled import sampled_verdict
@@ -31,6 +34,14 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple) -> tuple[tuple, di
         if compliant is not None:
             sensor, extra["sensor"] = sensor_checks(compliant)
             checks += sensor
+    if report_margin or case.document.get("environment") or (
+            case.document.get("requirements") or {}).get("min_environment_stiffness"):
+        from fts_analysis.analysis.environment import environment_report
+        from fts_analysis.loops.environment import environment_of
+
+        contact, extra["environment"] = environment_report(loop, case,
+                                                           environment_of(case, loop.m))
+        checks += contact
     return checks, extra
 
 

@@ -24,7 +24,7 @@ def state_space(case: OneDofCase):
                       outputs=list(OUTPUT_NAMES))
 
 
-def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
+def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> AnalysisResult:
     """Eigenvalues, equilibrium, achieved stiffness, checks and Bode data of a 1-DOF case."""
     imp = case.impedance
     checks = [positive_gains(case), inertia_condition(case)]
@@ -43,7 +43,7 @@ def analyze_one_dof(case: OneDofCase) -> AnalysisResult:
     from fts_analysis.analysis.hardware import hardware_checks
     from fts_analysis.loops.one_dof import one_dof_loop
 
-    checks, extra = hardware_checks(one_dof_loop(case), case, tuple(checks))
+    checks, extra = hardware_checks(one_dof_loop(case), case, tuple(checks), environment_margin)
     offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
     dc_x = float(np.real(sys.dcgain()).ravel()[0])
     return AnalysisResult(

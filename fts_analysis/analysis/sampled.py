@@ -53,16 +53,21 @@ def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.n
     return discrete_system(loop, implementation)[0]
 
 
-def discrete_system(loop: CartesianLoop, implementation: Implementation):
+def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=None,
+                    environment_rows: np.ndarray | None = None, pieces=None):
     """(Phi, Gamma): X_{k+1} = Phi X_k + Gamma F_ext, F_ext (m,) held over the period.
 
     X = (dq, dq', [held torque with a sampled PD], e, e', filter sections, delay line newest
-    first), as in the module docstring.
+    first), as in the module docstring. ``blocks`` (default the loop's rest blocks) may carry
+    a continuous environment (loops/environment.couple_blocks); a sampled PD then needs its
+    rows F = -E z too, ``environment_rows`` (m, 2 n) on (dq, dq'); ``pieces`` (pd_pieces)
+    spares scans re-evaluating the model.
     """
     n, m, period = loop.n, loop.m, implementation.sample_time
-    blocks = loop.rest_blocks()
+    blocks = loop.rest_blocks() if blocks is None else blocks
     sampled_pd = implementation.pd_sample_time is not None
-    pd_plant = _sampled_pd_plant(loop, blocks, implementation) if sampled_pd else None
+    pd_plant = (_sampled_pd_plant(loop, blocks, implementation, environment_rows, pieces)
+                if sampled_pd else None)
     plant_a = np.zeros((2 * n, 2 * n))
     plant_a[:n, n:] = np.eye(n)
     plant_a[n:] = blocks.ddq[:, :2 * n]
@@ -118,33 +123,43 @@ class _SampledPdPlant:
     wrench_f: np.ndarray
 
 
-def _sampled_pd_plant(loop: CartesianLoop, blocks, implementation) -> _SampledPdPlant:
+def pd_pieces(loop: CartesianLoop) -> tuple:
+    """The model's terms at rest that a sampled PD's plant needs (computed once per scan)."""
+    kin, dyn = loop.model.terms(loop.q0, np.zeros(loop.n))
+    t_b, t_m = loop.wrench_maps(loop.q0)
+    return (kin, dyn, np.linalg.inv(dyn.mass), loop.joint_gravity_jacobian(loop.q0), t_b, t_m,
+            loop.model.base_gravity_jacobian(loop.q0))
+
+
+def _sampled_pd_plant(loop: CartesianLoop, blocks, implementation, environment_rows=None,
+                      pieces=None) -> _SampledPdPlant:
     """The plant under a held torque over one PD period, linearized at rest.
 
     M dq'' = dtau - G dq + T_m dF (G = dg/dq: the compensation g(q) is held too), and the
-    PD's torque at its instants, dtau = -P dq - D dq' + P J^-1 e + D J^-1 e' + G dq.
+    PD's torque at its instants, dtau = -P dq - D dq' + P J^-1 e + D J^-1 e' + G dq. An
+    environment dF = -E (dq, dq') acts continuously on the plant and the sensor.
     """
     n, m = loop.n, loop.m
-    kin, dyn = loop.model.terms(loop.q0, np.zeros(n))
-    mass_inv = np.linalg.inv(dyn.mass)
-    gravity = loop.joint_gravity_jacobian(loop.q0)
-    t_b, t_m = loop.wrench_maps(loop.q0)
-    g_b = loop.model.base_gravity_jacobian(loop.q0)
+    kin, dyn, mass_inv, gravity, t_b, t_m, g_b = pieces or pd_pieces(loop)
     a = np.zeros((2 * n, 2 * n))
     a[:n, n:] = np.eye(n)
     a[n:, :n] = -mass_inv @ gravity
     b = np.vstack([np.zeros((n, n + m)), np.hstack([mass_inv, mass_inv @ t_m])])
+    if environment_rows is not None:
+        a[n:] -= mass_inv @ t_m @ environment_rows
     phi, gamma = zero_order_hold(a, b, implementation.pd_sample_time)
     damping = loop.joint_damping(dyn.mass)
     j_inv = np.linalg.inv(kin.jacobian)
     accel_z = np.hstack([-mass_inv @ gravity, np.zeros((n, n))])
+    wrench_f = t_b - dyn.coupling @ mass_inv @ t_m
+    wrench_z = -dyn.coupling @ accel_z + np.hstack([-g_b, np.zeros((m, n))])
+    if environment_rows is not None:
+        wrench_z = wrench_z - wrench_f @ environment_rows
     return _SampledPdPlant(
         phi=phi, gamma_tau=gamma[:, :n], gamma_f=gamma[:, n:],
         torque_z=np.hstack([-loop.p + gravity, -damping]),
         torque_s=np.hstack([loop.p @ j_inv, damping @ j_inv]),
-        wrench_z=-dyn.coupling @ accel_z + np.hstack([-g_b, np.zeros((m, n))]),
-        wrench_tau=-dyn.coupling @ mass_inv,
-        wrench_f=t_b - dyn.coupling @ mass_inv @ t_m)
+        wrench_z=wrench_z, wrench_tau=-dyn.coupling @ mass_inv, wrench_f=wrench_f)
 
 
 def spectral_radius(loop: CartesianLoop, implementation: Implementation) -> float:

@@ -289,8 +289,12 @@ class CartesianLoop:
           (Lambda_d - J_b^-T Lambda_c) dx_d'' = J_b^-T (dF_b + G_b J^-1 dx_d) - D_d dx_d' - K_s dx_d
         the Cartesian analogue of (14)-(15), with G_b = dg_b/dq and K_s the stiffness term's slope.
         """
+        return self.state_matrices(self.rest_blocks())
+
+    def state_matrices(self, blocks: "RestBlocks") -> tuple[np.ndarray, np.ndarray]:
+        """(A, B) of the linearization at rest assembled from its RestBlocks (an environment
+        folds into the blocks: loops/environment.py)."""
         n, m = self.n, self.m
-        blocks = self.rest_blocks()
         size = 2 * n + 2 * m
         own = np.zeros((m, size))
         own[:, 2 * n:2 * n + m] = blocks.jb_inv_t @ blocks.setpoint_gravity - blocks.stiffness

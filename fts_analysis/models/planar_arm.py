@@ -220,6 +220,13 @@ class PlanarArm:
         tau_b = np.array([f_ext[0], f_ext[1], _cross(point, f_ext[:2]) + f_ext[2]])
         return tau_b, tau_m
 
+    def contact_pose(self, q: np.ndarray, contact: Contact | None = None) -> np.ndarray:
+        """(p_x, p_y, the link's angle) of the contact point (the tip when None), shape (3,)."""
+        geo = self._geometry(np.asarray(q, dtype=float))
+        link, distance = self._contact_point(contact)
+        point = geo.joints[link] + distance * geo.unit[link]
+        return np.array([point[0], point[1], geo.theta[link]])
+
     def _contact_point(self, contact: Contact | None) -> tuple[int, float]:
         """0-based link index and distance of a contact; the tip when ``contact`` is None."""
         if contact is None:

@@ -235,6 +235,18 @@ class UrdfArm:
         generalized = jacobian.T @ wrench
         return self._to_sensor(generalized[:6]), generalized[6:]
 
+    def contact_placement(self, q: np.ndarray, contact=None) -> tuple[np.ndarray, np.ndarray]:
+        """(position (3,), rotation (3, 3)) in base axes of a contact point (None: the tip)."""
+        if contact is None:
+            frame_id, point = self.end_effector, np.zeros(3)
+        else:
+            if isinstance(contact, Contact):
+                contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
+            frame_id, point = self.model.getFrameId(contact.frame), np.asarray(contact.point)
+        self._pin.framesForwardKinematics(self.model, self._data, self._configuration(q))
+        placement = self._data.oMf[frame_id]
+        return placement.translation + placement.rotation @ point, placement.rotation.copy()
+
     def base_wrench(self, q, dq, ddq, f_ext=None, contact=None) -> np.ndarray:
         """F_b of (5) for any motion (q, q', q''), shape (m,)."""
         from fts_analysis.models.base import base_wrench_from_terms

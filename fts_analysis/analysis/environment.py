@@ -1,0 +1,231 @@
+"""The loop coupled to its environment, and the environment stiffness margin.
+
+The margin is the softest one-directional spring k n n^T at the load's point that
+destabilizes the loop: for every direction n (the plane's for planar cases, the sphere's for
+spatial ones, +1 for the 1-DOF loop) the first loss of stability in k from MARGIN_START up to
+MARGIN_CAP (analysis/margins.first_loss), then the smallest over the directions, refined
+around the worst. An isotropic spring is not enough: it pins the point and can hide the loss.
+The spring is pure (no damping, no mass); the loop is the free one, continuous and, with
+[implementation], sampled (the spring acts continuously on the plant between samples).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from fts_analysis.analysis.linear import is_hurwitz
+from fts_analysis.analysis.margins import first_loss
+from fts_analysis.analysis.ports import contact_jacobian, port_rows
+from fts_analysis.loops.environment import (
+    Environment,
+    couple_blocks,
+    feedback_rows,
+    spring_along,
+    translation_rows,
+)
+
+MARGIN_START = 1e-2  # [N/m] the scan's first spring
+MARGIN_CAP = 1e8  # [N/m] the scan's last: "no loss up to the cap" above it
+SCAN_RATIO = 1.5  # a stable pocket narrower than 50% in k may be passed over
+PLANAR_DIRECTIONS = 18  # over the half circle (n and -n are one spring), then refined
+SPHERE_DIRECTIONS = 40  # over the half sphere
+
+
+@dataclass(frozen=True)
+class CoupledLinear:
+    """A way to ask "is the loop stable with this environment?" of one loop.
+
+    ``stable_with(environment)`` and ``eigenvalues_with(environment)``: continuous (complex
+    eigenvalues) or sampled (eigenvalues of the one-period map).
+    """
+
+    eigenvalues_with: Callable[[Environment], np.ndarray]
+    sampled: bool
+    m: int
+
+    def stable_with(self, environment: Environment) -> bool:
+        lam = self.eigenvalues_with(environment)
+        if self.sampled:
+            return bool(np.abs(lam).max() < 1.0 - 1e-9)
+        return is_hurwitz(lam)
+
+
+def rigid_coupling(loop, implementation=None) -> CoupledLinear:
+    """The rigid loop's coupled linearization at rest, continuous or sampled."""
+    blocks = loop.rest_blocks()
+    c_p, c_v = port_rows(loop)
+    jc = contact_jacobian(loop)
+    n = loop.n
+
+    def coupled(environment: Environment):
+        rows = feedback_rows(environment, blocks, c_p, c_v, jc)
+        return couple_blocks(blocks, rows), rows
+
+    if implementation is None:
+        def eigenvalues(environment):
+            return np.linalg.eigvals(loop.state_matrices(coupled(environment)[0])[0])
+    else:
+        from fts_analysis.analysis.sampled import discrete_system, pd_pieces
+
+        sampled_pd = implementation.pd_sample_time is not None
+        pieces = pd_pieces(loop) if sampled_pd else None
+
+        def eigenvalues(environment):
+            if sampled_pd and environment.mass:
+                from fts_analysis.errors import CaseError
+
+                raise CaseError("environment.mass with implementation.pd_sample_time: the "
+                                "mass couples to the held torque; not composed yet")
+            new_blocks, rows = coupled(environment)
+            phi = discrete_system(loop, implementation, new_blocks, rows[:, :2 * n], pieces)[0]
+            return np.linalg.eigvals(phi)
+    return CoupledLinear(eigenvalues, implementation is not None, loop.m)
+
+
+def directions(m: int, count: int | None = None) -> np.ndarray:
+    """Unit spring directions (k, t): one for 1-DOF, the half circle, the half sphere."""
+    t = len(translation_rows(m))
+    if t == 1:
+        return np.ones((1, 1))
+    if t == 2:
+        count = count or PLANAR_DIRECTIONS
+        angles = np.pi * np.arange(count) / count
+        return np.column_stack([np.cos(angles), np.sin(angles)])
+    count = count or SPHERE_DIRECTIONS
+    i = np.arange(count) + 0.5  # a Fibonacci lattice on the upper half sphere
+    z = 1.0 - i / count
+    phi = np.pi * (1.0 + 5.0**0.5) * i
+    r = np.sqrt(1.0 - z * z)
+    return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
+
+
+def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environment,
+                  ratio: float = SCAN_RATIO) -> float | None:
+    """The largest k such that every spring k' n n^T up to it keeps the loop stable; None
+    where every spring up to MARGIN_CAP does. 0.0 where even MARGIN_START destabilizes."""
+    def stable(k: float) -> bool:
+        return coupled.stable_with(_spring(base, direction, k, coupled.m))
+
+    if not stable(MARGIN_START):
+        return 0.0
+    return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3)
+
+
+def _spring(base: Environment, direction, k: float, m: int) -> Environment:
+    return Environment(spring_along(direction, k, m), np.zeros((m, m)), 0.0)
+
+
+@dataclass(frozen=True)
+class Margin:
+    """The softest destabilizing spring: ``stiffness`` [N/m] (None: none up to ``cap``) and
+    its ``direction`` (t,) in base axes; per scanned direction ``scan`` (k, t+1)."""
+
+    stiffness: float | None
+    direction: list | None
+    cap: float
+    scan: np.ndarray
+
+    def to_json_dict(self) -> dict:
+        return {"stiffness": self.stiffness, "direction": self.direction, "cap": self.cap,
+                "directions_scanned": int(self.scan.shape[0])}
+
+
+def environment_margin(coupled: CoupledLinear, count: int | None = None,
+                       ratio: float = SCAN_RATIO, only: np.ndarray | None = None) -> Margin:
+    """The environment stiffness margin over the directions (or along ``only``)."""
+    base = Environment(np.zeros((coupled.m, coupled.m)), np.zeros((coupled.m, coupled.m)))
+    dirs = directions(coupled.m, count) if only is None else np.atleast_2d(only)
+    rows = [[*d, _or_inf(spring_margin(coupled, d, base, ratio))] for d in dirs]
+    if only is None and dirs.shape[1] == 2:  # refine the worst angle on a finer fan
+        worst = dirs[int(np.argmin([r[-1] for r in rows]))]
+        angle, step = np.arctan2(worst[1], worst[0]), np.pi / dirs.shape[0]
+        for a in angle + step * np.linspace(-0.75, 0.75, 6):
+            d = np.array([np.cos(a), np.sin(a)])
+            rows.append([*d, _or_inf(spring_margin(coupled, d, base, ratio))])
+    scan = np.array(rows)
+    i = int(np.argmin(scan[:, -1]))
+    if not np.isfinite(scan[i, -1]):
+        return Margin(None, None, MARGIN_CAP, scan)
+    return Margin(float(scan[i, -1]), scan[i, :-1].tolist(), MARGIN_CAP, scan)
+
+
+def _or_inf(value: float | None) -> float:
+    return np.inf if value is None else value
+
+
+def coupled_eigenvalues(loop, environment: Environment, implementation=None) -> np.ndarray:
+    """Eigenvalues of the loop coupled to ``environment`` (sampled: of the one-period map)."""
+    return rigid_coupling(loop, implementation).eigenvalues_with(environment)
+
+
+def environment_report(loop, case, environment: Environment | None) -> tuple[tuple, dict]:
+    """``coupled_stable`` and ``environment_stiffness_margin`` with their numbers.
+
+    The margin is always computed for the load's point; the checks appear with an
+    [environment] (coupled stability; its stiffness below the margin) or with
+    ``requirements.min_environment_stiffness`` (the margin at least that).
+    """
+    from fts_analysis.analysis.ports import contact_label
+
+    implementation = case.implementation
+    minimum = (case.document.get("requirements") or {}).get("min_environment_stiffness")
+    margins = {"continuous": environment_margin(rigid_coupling(loop))}
+    if implementation is not None:
+        margins["sampled"] = environment_margin(rigid_coupling(loop, implementation))
+    binding = margins.get("sampled", margins["continuous"])
+    values = {"point": contact_label(loop.contact), "cap": MARGIN_CAP,
+              "margin": {k: v.to_json_dict() for k, v in margins.items()}}
+    checks = []
+    if environment is not None:
+        checks.append(_coupled_check(loop, environment, implementation, values))
+    if environment is not None or minimum is not None:
+        checks.append(_margin_check(binding, environment, minimum, values["point"]))
+    return tuple(checks), values
+
+
+def _coupled_check(loop, environment, implementation, values: dict):
+    from fts_analysis.analysis.checks import Check
+    from fts_analysis.analysis.result import complex_pairs
+
+    lam = coupled_eigenvalues(loop, environment)
+    stable = is_hurwitz(lam)
+    values["coupled_eigenvalues"] = complex_pairs(lam)
+    detail = f"with the {environment.kind}: largest real part {lam.real.max():.6g} 1/s"
+    if implementation is not None:
+        z = coupled_eigenvalues(loop, environment, implementation)
+        radius = float(np.abs(z).max())
+        values["sampled_coupled_eigenvalues"] = complex_pairs(z)
+        values["sampled_max_abs_eigenvalue"] = radius
+        stable = stable and radius < 1.0 - 1e-9
+        detail += f"; sampled, largest |z| = {radius:.6g}"
+    values["coupled_stable"] = bool(stable)
+    return Check("coupled_stable", bool(stable), detail,
+                 {"max_real_eig": float(lam.real.max()),
+                  "max_abs_z": values.get("sampled_max_abs_eigenvalue")})
+
+
+def _margin_check(margin: Margin, environment, minimum, point: str):
+    from fts_analysis.analysis.checks import Check
+
+    given = None
+    if environment is not None:
+        rows = translation_rows(environment.m)
+        k = environment.stiffness[np.ix_(rows, rows)]
+        given = float(np.linalg.eigvalsh((k + k.T) / 2).max())
+    found = ("no spring up to the cap " f"{margin.cap:g} N/m destabilizes" if margin.stiffness is None
+             else f"softest destabilizing spring {margin.stiffness:.4g} N/m along "
+                  f"{[round(v, 4) for v in margin.direction]}")
+    ok, against = True, []
+    if given is not None:
+        ok = margin.stiffness is None or given < margin.stiffness
+        against.append(f"the environment's stiffest direction {given:.4g} N/m")
+    if minimum is not None:
+        ok = ok and (margin.stiffness is None or margin.stiffness >= minimum)
+        against.append(f"the required minimum {minimum:g} N/m")
+    return Check("environment_stiffness_margin", bool(ok),
+                 f"at {point}: {found}; against " + " and ".join(against),
+                 {"margin": margin.stiffness, "direction": margin.direction,
+                  "environment_stiffness": given, "required": minimum, "cap": margin.cap})
