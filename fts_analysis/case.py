@@ -152,6 +152,7 @@ class CartesianCase:
     load: CartesianLoad
     document: dict = field(repr=False, compare=False)
     implementation: Implementation | None = None
+    nullspace_stiffness: np.ndarray | None = None  # K_n (n, n) of a redundant arm, or None
 
 
 @dataclass(frozen=True)
@@ -303,9 +304,10 @@ def _sized(doc: dict, section: str, key: str, size: int, what: str) -> np.ndarra
 def _planar_case(doc: dict) -> PlanarCase:
     robot = doc["robot"]
     n = len(robot["link_lengths"])
-    if n != len(PLANAR_TASK):
+    if n < len(PLANAR_TASK):
         raise CaseError(f"case key 'robot.link_lengths' has {n} entries; the planar task "
-                        "(x, y, phi) needs exactly 3 joints (the paper's non-redundant case)")
+                        "(x, y, phi) needs at least 3 joints (3: the paper's case; more: "
+                        "redundant, with the [nullspace] posture task)")
     masses = _sized(doc, "robot", "link_masses", n, "one per link")
     inertias = (_sized(doc, "robot", "link_inertias", n, "one per link")
                 if "link_inertias" in robot else np.zeros(n))
@@ -330,31 +332,43 @@ def _planar_case(doc: dict) -> PlanarCase:
         robot=PlanarRobot(tuple(robot["link_lengths"]), tuple(masses.tolist()),
                           tuple(inertias.tolist()),
                           robot["gravity"], q0, elbow),
-        load=CartesianLoad(_sized(doc, "load", "force", n, "f_x, f_y, m_z"), contact,
+        load=CartesianLoad(_sized(doc, "load", "force", 3, "f_x, f_y, m_z"), contact,
                            load["step_time"], load["duration"]),
-        **_cartesian_parts(doc, PLANAR_TASK),
+        **_cartesian_parts(doc, PLANAR_TASK, n),
     )
 
 
-def _cartesian_parts(doc: dict, axes: tuple[str, ...]) -> dict:
-    """The fields every Cartesian case shares: impedance, joint controller, admittance,
-    [implementation]; sizes are the task's (non-redundant arms: as many joints as axes)."""
+def _cartesian_parts(doc: dict, axes: tuple[str, ...], joints: int) -> dict:
+    """The fields every Cartesian case shares: impedance (task-sized), joint controller and
+    [nullspace] (joint-sized), admittance, [implementation]."""
     task = len(axes)
     pc = doc["position_controller"]
-    d = _sized(doc, "position_controller", "d", task, "joints") if "d" in pc else None
+    d = _sized(doc, "position_controller", "d", joints, "joints") if "d" in pc else None
     if d is None and "damping_ratio" not in pc:
         raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
     return {
         "name": doc["name"],
         "impedance": Impedance(*(_sized(doc, "impedance", k, task, f"task ({', '.join(axes)})")
                                  for k in ("inertia", "damping", "stiffness"))),
-        "controller": JointController(_sized(doc, "position_controller", "p", task, "joints"), d,
-                                      pc.get("damping_ratio")),
+        "controller": JointController(_sized(doc, "position_controller", "p", joints, "joints"),
+                                      d, pc.get("damping_ratio")),
+        "nullspace_stiffness": _nullspace_stiffness(doc, task, joints),
         "variant": doc["admittance"]["variant"],
         "solver": doc["admittance"]["solver"],
         "document": doc,
         "implementation": implementation_of(doc),
     }
+
+
+def _nullspace_stiffness(doc: dict, task: int, joints: int) -> np.ndarray | None:
+    """K_n of [nullspace] (n, n), None for M(q0); refused on an arm that is not redundant."""
+    section = doc.get("nullspace") or {}
+    if "stiffness" not in section:
+        return None
+    if joints <= task:
+        raise CaseError(f"case key 'nullspace.stiffness': the arm has {joints} joints for a "
+                        f"{task}-coordinate task, so it has no null space; remove [nullspace]")
+    return _sized(doc, "nullspace", "stiffness", joints, "joints")
 
 
 def _one_dof_case(doc: dict) -> OneDofCase:
@@ -401,8 +415,8 @@ def _urdf_case(doc: dict) -> UrdfCase:
     return UrdfCase(
         robot=UrdfRobot(robot["urdf"], robot["base_link"], robot["end_effector"],
                         robot.get("sensor_frame"),
-                        _sized(doc, "robot", "q0", task, "one angle per joint"),
-                        robot["task"], tuple(gravity.tolist())),
+                        np.array(robot["q0"], dtype=float), robot["task"],
+                        tuple(gravity.tolist())),
         load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
-        **_cartesian_parts(doc, axes),
+        **_cartesian_parts(doc, axes, len(robot["q0"])),
     )

@@ -263,6 +263,9 @@ SENSOR = {"stiffness": Vector(required=False, positive=True, unit="N/m | N m/rad
           "base_mass": nonnegative("kg", required=False),
           "base_inertia": nonnegative("kg m^2", required=False)}
 PLANAR["sensor"] = SENSOR
+# [nullspace]: the posture task of a redundant arm's set-point map (loops/setpoint.py)
+NULLSPACE = {"stiffness": Matrix(required=False, unit="N m/rad")}
+PLANAR["nullspace"] = NULLSPACE
 
 URDF = {
     "robot": {
@@ -292,6 +295,7 @@ URDF = {
     "plant": {"mass_scale": positive(required=False),
               "payload": nonnegative("kg", required=False)},
     "sensor": SENSOR,
+    "nullspace": NULLSPACE,
 }
 
 SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}

@@ -141,8 +141,17 @@ def check_names(doc: dict) -> tuple[str, ...]:
 
         return one_dof_checks(variant)
     bound = ("stiffness_bound",) if variant == "compensated" else ()
+    null = ("nullspace_stable",) if _redundant(doc) else ()
     return ("positive_gains", "inertia_condition", *bound, "jacobian_condition", "stable",
-            "lyapunov_equation", "passive")
+            *null, "lyapunov_equation", "passive")
+
+
+def _redundant(doc: dict) -> bool:
+    """More joints than task coordinates (the set-point map then has a null-space task)."""
+    robot = doc["robot"]
+    if doc["kind"] == "planar":
+        return len(robot["link_lengths"]) > 3
+    return len(robot["q0"]) > (6 if robot.get("task", "spatial") == "spatial" else 3)
 
 
 @single_threaded

@@ -247,7 +247,7 @@ def test_arm6_sweep_runs():
     (["robot.task=planar", "robot.q0=[0.0, -1.2, 1.5]", "impedance.inertia=[20.0, 20.0, 1.0]",
       "impedance.damping=[200.0, 200.0, 14.0]", "impedance.stiffness=[500.0, 500.0, 50.0]",
       "position_controller.p=[2e4, 2e4, 1e4]", "load.force=[1.0, 0.0, 0.0]"],
-     "the chain has 6 joints, the planar task needs 3"),
+     "'robot.q0' has 3 entries; expected 6, one per joint (shoulder_pan_joint"),
     (["impedance.inertia=[20.0, 20.0, 20.0]"], "expected 6x6"),
 ])
 def test_bad_urdf_cases_exit_2(overrides, message):

@@ -46,6 +46,7 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
         contact=case.load.contact,
         elbow=r.elbow,
         plant_model=plant_model(case),
+        nullspace_stiffness=case.nullspace_stiffness,
     )
 
 
@@ -69,7 +70,8 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
     return CartesianLoop(model=arm, impedance=case.impedance, p=case.controller.p,
                          d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
                          q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
-                         plant_model=plant_model(case))
+                         plant_model=plant_model(case),
+                         nullspace_stiffness=case.nullspace_stiffness)
 
 
 def cartesian_loop(case) -> CartesianLoop:
@@ -117,6 +119,10 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
     eigenvalues = np.linalg.eigvals(a)
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
+    if loop.redundant:
+        from fts_analysis.analysis.nullspace import nullspace_check
+
+        checks.append(nullspace_check(loop, a))
     checks.append(lyapunov_equation(a, stable))
     checks.append(port_passivity_check(a, b, port_rows(loop)[1], eigenvalues, loop.contact,
                                        refine))
@@ -212,7 +218,7 @@ def positive_gains(loop: CartesianLoop) -> Check:
 def inertia_condition(loop: CartesianLoop) -> Check:
     """Symmetric part of Lambda_d - J_b^-T Lambda_c positive definite at x_0 (analogue of M_d > M)."""
     kin, dyn = loop.model.terms(loop.q0, np.zeros(loop.n))
-    coupling = dyn.coupling @ np.linalg.inv(kin.jacobian)
+    coupling = dyn.coupling @ loop.setpoint_inverse(kin.jacobian)  # Lambda_c = M_c J^-1 (J^#)
     effective = loop.impedance.inertia - np.linalg.solve(kin.base_jacobian.T, coupling)
     smallest = min_symmetric_eig(effective)
     word = "positive definite" if smallest > 0 else "not positive definite"

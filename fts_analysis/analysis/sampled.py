@@ -149,7 +149,7 @@ def _sampled_pd_plant(loop: CartesianLoop, blocks, implementation, environment_r
         a[n:] -= mass_inv @ t_m @ environment_rows
     phi, gamma = zero_order_hold(a, b, implementation.pd_sample_time)
     damping = loop.joint_damping(dyn.mass)
-    j_inv = np.linalg.inv(kin.jacobian)
+    j_inv = loop.setpoint_inverse(kin.jacobian)  # J^-1, or J^# of a redundant arm
     accel_z = np.hstack([-mass_inv @ gravity, np.zeros((n, n))])
     wrench_f = t_b - dyn.coupling @ mass_inv @ t_m
     wrench_z = -dyn.coupling @ accel_z + np.hstack([-g_b, np.zeros((m, n))])

@@ -1,7 +1,8 @@
 """The Cartesian admittance loop of Fig. 4 for any robot model.
 
 Plant (4) under the joint PD with gravity compensation (25); set-points q_d = f^-1(x_d),
-q_d' = J^-1(q_d) x_d'; the base wrench F_b (5) measured on the plant; the admittance (24), or
+q_d' = J^-1(q_d) x_d' (a redundant arm, n > m: q_d(x_d) of loops/setpoint.py and its generalized
+inverse J^# wherever the paper writes J^-1); the base wrench F_b (5) measured on the plant; the admittance (24), or
 (28) with q^(q_d, x_0) from (27), evaluated at q_d as the paper writes it.
 
 State z = (q, q', x_d, x_d'), shape (2 n + 2 m,). With the 1-DOF model (M_c = M, J = J_b = 1,
@@ -17,6 +18,7 @@ import numpy as np
 from fts_analysis.case import Impedance
 from fts_analysis.errors import ConfigurationError
 from fts_analysis import small
+from fts_analysis.loops.setpoint import NullspaceSetpoint
 from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
 
 EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
@@ -99,11 +101,16 @@ class CartesianLoop:
     contact: Contact | None = None
     elbow: str = "up"
     plant_model: RobotModel | None = None
+    nullspace_stiffness: np.ndarray | None = None  # K_n (n, n) of a redundant arm; None: M(q0)
     x0: np.ndarray = field(init=False, repr=False, compare=False)
+    setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # virtual equilibrium x_0 = f(q0), shape (m,); read on every right-hand side
         object.__setattr__(self, "x0", self.model.kinematics(self.q0).x)
+        redundant = self.model.n_joints > self.model.task_dim
+        object.__setattr__(self, "setpoint_map", NullspaceSetpoint(
+            self.model, self.q0, self.nullspace_stiffness) if redundant else None)
 
     @property
     def n(self) -> int:
@@ -121,8 +128,24 @@ class CartesianLoop:
         n, m = self.n, self.m
         return z[:n], z[n:2 * n], z[2 * n:2 * n + m], z[2 * n + m:]
 
+    @property
+    def redundant(self) -> bool:
+        return self.setpoint_map is not None
+
+    def setpoint_inverse(self, jacobian: np.ndarray, square_inverse=np.linalg.inv) -> np.ndarray:
+        """The inverse the set-point map uses: J^-1 (n = m, by ``square_inverse``), else J^#."""
+        if self.setpoint_map is None:
+            return square_inverse(jacobian)
+        return self.setpoint_map.inverse(jacobian)
+
     def setpoints(self, x_d: np.ndarray, dx_d: np.ndarray):
-        """q_d = f^-1(x_d) and q_d' = J^-1(q_d) x_d', with the kinematics at q_d."""
+        """q_d = f^-1(x_d) and q_d' = J^-1(q_d) x_d', with the kinematics at q_d.
+
+        Redundant arms: q_d(x_d) with the posture task, q_d' = J^#(q_d) x_d' (loops/setpoint.py).
+        """
+        if self.setpoint_map is not None:
+            q_d = self.setpoint_map.solve(x_d)
+            return q_d, self.setpoint_map.inverse(self.model.kinematics(q_d).jacobian) @ dx_d
         q_d = self.model.inverse_kinematics(x_d, elbow=self.elbow)
         dq_d = small.solve(self.model.kinematics(q_d).jacobian, dx_d)
         return q_d, dq_d
@@ -218,7 +241,7 @@ class CartesianLoop:
         """x_d'' from (24) or (28), every term at (q_d, q_d') as the paper writes it."""
         kin, dyn = self.model.terms(q_d, dq_d)
         jb_inv_t = small.inv(kin.base_jacobian).T
-        coupling = dyn.coupling @ small.inv(kin.jacobian)  # Lambda_c = M_c J^-1
+        coupling = dyn.coupling @ self.setpoint_inverse(kin.jacobian, small.inv)  # M_c J^-1
         mu1_dx = dyn.base_bias - coupling @ kin.jdot_qdot  # mu_1 x_d' = C_1 q_d' - Lambda_c J' q_d'
         imp = self.impedance
         inertia = imp.inertia - jb_inv_t @ coupling
@@ -252,6 +275,9 @@ class CartesianLoop:
         k = self.impedance.stiffness
         if self.variant == "basic":
             return k
+        if self.redundant:  # the same slope, written without J^-1: K_d (I + J (P - J^T K_d J)^-1 J^T K_d)
+            jk = jacobian.T @ k
+            return k @ (np.eye(self.m) + jacobian @ np.linalg.solve(self.p - jk @ jacobian, jk))
         inner = np.linalg.solve(self.p - jacobian.T @ k @ jacobian, self.p)
         return k @ jacobian @ inner @ np.linalg.inv(jacobian)
 
@@ -262,7 +288,7 @@ class CartesianLoop:
         """
         n, m, q0 = self.n, self.m, self.q0
         kin, dyn = self.model.terms(q0, np.zeros(n))
-        j_inv = np.linalg.inv(kin.jacobian)
+        j_inv = self.setpoint_inverse(kin.jacobian)  # J^-1, or J^# of a redundant arm
         mass_inv = np.linalg.inv(dyn.mass)
         damping = self.joint_damping(dyn.mass)
         g_b = self.model.base_gravity_jacobian(q0)

@@ -295,6 +295,13 @@ def _base_jacobian(tip_x: float, tip_y: float) -> np.ndarray:
 
 def require_regular(model: PlanarArm, q: np.ndarray) -> None:
     """Raise ConfigurationError where the 3-link Jacobian is singular (det J = l1 l2 sin q_2)."""
+    if model.n_joints > 3:  # redundant: J (3, n) must have full rank
+        sigma = np.linalg.svd(model.kinematics(np.asarray(q, dtype=float)).jacobian,
+                              compute_uv=False)
+        if sigma[-1] < SINGULAR_SINE * sigma[0]:
+            raise ConfigurationError(f"q = {np.round(q, 6).tolist()}: the Jacobian J is "
+                                     f"singular (singular values {np.round(sigma, 9).tolist()})")
+        return
     if model.n_joints == 3 and abs(math.sin(q[1])) < SINGULAR_SINE:
         raise ConfigurationError(
             f"q = {np.round(q, 6).tolist()}: the Jacobian J is singular (sin q2 = "

@@ -50,7 +50,7 @@ class FrameContact:
 
 @dataclass(eq=False)
 class UrdfArm:
-    """A non-redundant arm from URDF on a base sensor; build it with ``load_urdf_arm``.
+    """An arm from URDF on a base sensor (n >= m joints); build it with ``load_urdf_arm``.
 
     Attributes
     ----------
@@ -391,13 +391,16 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
                         "not supported; use revolute or prismatic joints")
     joints = model.nv - 6
     task_dim = 6 if task == "spatial" else 3
-    if joints != task_dim:
-        raise CaseError(f"case key 'robot.urdf' = '{urdf}': the chain has {joints} joints, the "
-                        f"{task} task needs {task_dim} (the paper's non-redundant case)")
+    found = ", ".join(model.names[2:])
+    if joints < task_dim:
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': the chain has {joints} joints "
+                        f"({found}); the {task} task needs at least {task_dim} (choose another "
+                        "end effector, or task = \"planar\" for a planar arm)")
     q0 = np.asarray(q0, dtype=float)
     if q0.size != joints:
-        raise CaseError(f"case key 'robot.q0' has {q0.size} entries; expected {joints} (one "
-                        "per joint)")
+        raise CaseError(f"case key 'robot.q0' has {q0.size} entries; expected {joints}, one per "
+                        f"joint ({found}); or lock joints with robot.locked_joints = "
+                        "{ name = value, ... }")
     model.gravity = pin.Motion(np.asarray(gravity, dtype=float), np.zeros(3))
     if mass_scale != 1.0:
         for i in range(1, model.njoints):
@@ -411,5 +414,20 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
     root = base.placement.inverse()  # the root's placement that puts base_link at the origin
     root_placement = pin.SE3ToXYZQUAT(root)
     sensor_in_root = sensor.placement
-    return UrdfArm(model, model.getFrameId(end_effector), sensor_in_root.toActionMatrix(),
-                   np.asarray(root_placement, dtype=float), task, q0)
+    arm = UrdfArm(model, model.getFrameId(end_effector), sensor_in_root.toActionMatrix(),
+                  np.asarray(root_placement, dtype=float), task, q0)
+    _require_moving_joints(arm, end_effector)
+    return arm
+
+
+def _require_moving_joints(arm: UrdfArm, end_effector: str) -> None:
+    """CaseError naming the joints that do not move the end effector (fingers, grippers)."""
+    jac = arm.kinematics(arm.q_ref).jacobian
+    idle = [arm.model.names[2 + i] for i in range(arm.n_joints)
+            if np.abs(jac[:, i]).max() < 1e-12]
+    if idle:
+        locks = ", ".join(f"{name} = 0.0" for name in idle)
+        raise CaseError(f"case key 'robot.end_effector' = '{end_effector}': joint(s) "
+                        f"{', '.join(idle)} do not move it; lock them with "
+                        f"robot.locked_joints = {{ {locks} }}, or choose an end effector "
+                        "beyond them")
