@@ -132,8 +132,8 @@ def perceived_stiffness(loop, a: np.ndarray, b: np.ndarray) -> PerceivedStiffnes
 
 
 def desired_point_compliance(loop) -> np.ndarray:
-    """J_c J^-1 K_d^-1 J^-T J_c^T at q0, shape (m, m)."""
+    """J_c J^-1 K_d^-1 J^-T J_c^T at q0, shape (m, m); J^# for a redundant arm."""
     jac = loop.model.kinematics(loop.q0).jacobian
     jc = contact_jacobian(loop)
-    mapped = jc @ np.linalg.inv(jac)
+    mapped = jc @ loop.setpoint_inverse(jac)
     return mapped @ np.linalg.solve(loop.impedance.stiffness, mapped.T)
