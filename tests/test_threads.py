@@ -70,9 +70,9 @@ from fts_analysis.api import analyze
 from fts_analysis.case import load_case
 
 seen, original = {}, one_dof.analyze_one_dof
-def spy(case):
+def spy(*args, **kwargs):
     seen["inside"] = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
-    return original(case)
+    return original(*args, **kwargs)
 one_dof.analyze_one_dof = spy
 import scipy.linalg
 seen["before"] = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
