@@ -14,13 +14,14 @@ def analyze(case: Case, environment_margin: bool = True) -> AnalysisResult:
 
     ``environment_margin=False`` skips the environment stiffness margin where no check needs
     it (sweeps)."""
+    options = {} if environment_margin else {"environment_margin": False}
     if case.kind != "one-dof":
         from fts_analysis.analysis.cartesian import analyze_cartesian
 
-        return analyze_cartesian(case, environment_margin)
+        return analyze_cartesian(case, **options)
     from fts_analysis.analysis.one_dof import analyze_one_dof
 
-    return analyze_one_dof(case, environment_margin)
+    return analyze_one_dof(case, **options)
 
 
 def closed_loop(case: Case) -> CartesianLoop:
