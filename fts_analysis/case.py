@@ -174,6 +174,7 @@ class UrdfRobot:
     q0: np.ndarray
     task: str
     gravity: tuple
+    locked_joints: dict = field(default_factory=dict)  # {joint: value [rad, m]}, fixed
 
 
 @dataclass(frozen=True)
@@ -238,7 +239,7 @@ def _resolve_urdf(doc: dict, folder: Path) -> dict:
     """A relative ``robot.urdf`` is relative to the case file's folder; make it absolute."""
     robot = doc.get("robot")
     if doc.get("kind") == "urdf" and isinstance(robot, dict) and isinstance(robot.get("urdf"), str):
-        if not Path(robot["urdf"]).is_absolute():
+        if "://" not in robot["urdf"] and not Path(robot["urdf"]).is_absolute():
             robot["urdf"] = str(folder / robot["urdf"])
     return doc
 
@@ -416,7 +417,7 @@ def _urdf_case(doc: dict) -> UrdfCase:
         robot=UrdfRobot(robot["urdf"], robot["base_link"], robot["end_effector"],
                         robot.get("sensor_frame"),
                         np.array(robot["q0"], dtype=float), robot["task"],
-                        tuple(gravity.tolist())),
+                        tuple(gravity.tolist()), dict(robot.get("locked_joints", {}))),
         load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
         **_cartesian_parts(doc, axes, len(robot["q0"])),
     )

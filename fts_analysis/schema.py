@@ -188,6 +188,21 @@ def _require_spd(key: str, rows: list[list[float]]) -> None:
                         f"{smallest:.6g})")
 
 
+@dataclass(frozen=True)
+class NumberTable:
+    """A table of names to finite numbers, e.g. robot.locked_joints = { finger = 0.0 }."""
+
+    required: bool = False
+    default: dict | None = None
+    unit: str = ""
+
+    def validate(self, key: str, value: Any) -> dict:
+        if not isinstance(value, dict):
+            raise CaseError(f"case key '{key}' = {value!r}: expected a table of names to "
+                            "numbers, e.g. { joint_name = 0.0 }")
+        return {str(k): _finite_number(f"{key}.{k}", v) for k, v in value.items()}
+
+
 KINDS = ("one-dof", "planar", "urdf")
 TOP_LEVEL = {"kind": Choice(KINDS, required=True), "name": Text(default="")}
 
@@ -275,7 +290,8 @@ URDF = {
         "sensor_frame": Text(),
         "q0": Vector(unit="rad"),
         "task": Choice(("spatial", "planar"), default="spatial"),
-        "gravity": Vector(default=(0.0, 0.0, -9.81), unit="m/s^2"),
+        "gravity": Vector(required=False, default=(0.0, 0.0, -9.81), unit="m/s^2"),
+        "locked_joints": NumberTable(unit="rad | m"),
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),

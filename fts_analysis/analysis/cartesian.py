@@ -58,7 +58,7 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
 
     r = case.robot
     arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
-                        r.sensor_frame)
+                        r.sensor_frame, locked_joints=r.locked_joints)
     contact = case.load.contact
     if contact is not None and not arm.model.existFrame(contact.frame):
         raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "

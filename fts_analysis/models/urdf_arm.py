@@ -224,11 +224,11 @@ class UrdfArm:
         if isinstance(contact, Contact):  # a planar arm's contact, on the URDF planar_urdf writes
             contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
         pin, model, data = self._pin, self.model, self._data
-        frame_id = model.getFrameId(contact.frame)
+        contact_id = _frame_id(model, contact.frame)
         pin.computeJointJacobians(model, data, self._configuration(q))
-        pin.updateFramePlacement(model, data, frame_id)
-        offset = data.oMf[frame_id].rotation @ np.asarray(contact.point, dtype=float)
-        jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED).copy()
+        pin.updateFramePlacement(model, data, contact_id)
+        offset = data.oMf[contact_id].rotation @ np.asarray(contact.point, dtype=float)
+        jacobian = pin.getFrameJacobian(model, data, contact_id, pin.LOCAL_WORLD_ALIGNED).copy()
         jacobian[:3] -= _skew(offset) @ jacobian[3:]  # the point's velocity, not the origin's
         wrench = np.zeros(6)
         wrench[self._wrench_rows] = f_ext
@@ -242,7 +242,7 @@ class UrdfArm:
         else:
             if isinstance(contact, Contact):
                 contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
-            frame_id, point = self.model.getFrameId(contact.frame), np.asarray(contact.point)
+            frame_id, point = _frame_id(self.model, contact.frame), np.asarray(contact.point)
         self._pin.framesForwardKinematics(self.model, self._data, self._configuration(q))
         placement = self._data.oMf[frame_id]
         return placement.translation + placement.rotation @ point, placement.rotation.copy()
@@ -326,34 +326,51 @@ def _inverse_left_jacobian_rate(r: np.ndarray, omega: np.ndarray, a: np.ndarray)
                      -0.5 * dw[2] + rate * raw[2] + beta * (daw[2] + rdw[2])])
 
 
+def _frame_id(model, name: str) -> int:
+    from fts_analysis.models.urdf_source import frame_id
+
+    return frame_id(model, name)
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
 @lru_cache(maxsize=16)
-def _cached_model(path: str, mtime: float):
+def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
+    """The free-flyer model of a URDF file with ``locked`` ((name, value), ...) joints fixed."""
     import pinocchio as pin
 
+    from fts_analysis.models.urdf_source import prepared_xml, reduced_model, resolved_locks
+
+    xml, mimics = prepared_xml(Path(path), urdf)
     try:
-        return pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+        model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
     except (ValueError, RuntimeError) as err:
-        raise CaseError(f"case key 'robot.urdf' = '{path}': not a valid URDF ({err})") from None
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': not a valid URDF ({err})") from None
+    return reduced_model(model, resolved_locks(model, dict(locked), mimics))
 
 
 def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
                   task: str = "spatial", sensor_frame: str | None = None,
-                  payload: float = 0.0, mass_scale: float = 1.0) -> UrdfArm:
-    """Build the model; CaseError for a missing file, unknown frames or a redundant chain.
+                  payload: float = 0.0, mass_scale: float = 1.0,
+                  locked_joints: dict | None = None) -> UrdfArm:
+    """Build the model; CaseError for a missing file, unknown frames or too few joints.
 
-    ``payload`` [kg] adds a point mass at the end-effector frame's origin and ``mass_scale``
-    scales every body's mass and inertia (a plant that differs from the controller's model).
+    ``urdf`` is a path or a ``package://`` URI (models/urdf_source.py); ``locked_joints``
+    {name: value} are fixed (the reduced model). ``payload`` [kg] adds a point mass at the
+    end-effector frame's origin and ``mass_scale`` scales every body's mass and inertia (a
+    plant that differs from the controller's model).
     """
     import pinocchio as pin
 
-    path = Path(urdf)
+    from fts_analysis.models.urdf_source import resolve_uri
+
+    path = resolve_uri(urdf)
     if not path.is_file():
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': no such file")
-    model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime))
+    locked = tuple(sorted((locked_joints or {}).items()))
+    model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime, urdf, locked))
     return arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
                           payload, mass_scale)
 
@@ -373,6 +390,8 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
     """Check frames and joint count of a free-flyer Pinocchio model, then wrap it."""
     import pinocchio as pin
 
+    from fts_analysis.models.urdf_source import frame_id
+
     names = [f.name for f in model.frames]
     for key, name in (("base_link", base_link), ("end_effector", end_effector),
                       ("sensor_frame", sensor_frame or base_link)):
@@ -380,15 +399,16 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
             listed = ", ".join(n for n in names if n not in ("universe", "root_joint"))
             raise CaseError(f"case key 'robot.{key}' = '{name}': no such link or frame in "
                             f"the URDF (frames: {listed})")
-    base, sensor = model.frames[model.getFrameId(base_link)], model.frames[
-        model.getFrameId(sensor_frame or base_link)]
+    base = model.frames[frame_id(model, base_link)]
+    sensor = model.frames[frame_id(model, sensor_frame or base_link)]
     for key, frame in (("base_link", base), ("sensor_frame", sensor)):
         if frame.parentJoint != 1:
             raise CaseError(f"case key 'robot.{key}' = '{frame.name}': not rigidly attached to "
                             "the URDF's root link, so it cannot carry the base sensor")
     if model.nq != model.nv + 1:
-        raise CaseError(f"case key 'robot.urdf' = '{urdf}': continuous or multi-DOF joints are "
-                        "not supported; use revolute or prismatic joints")
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': multi-DOF joints (planar, "
+                        "floating) are not supported; use revolute, continuous or prismatic "
+                        "joints, or lock them with robot.locked_joints")
     joints = model.nv - 6
     task_dim = 6 if task == "spatial" else 3
     found = ", ".join(model.names[2:])
@@ -408,13 +428,13 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
             model.inertias[i] = pin.Inertia(body.mass * mass_scale, body.lever,
                                             body.inertia * mass_scale)
     if payload > 0.0:
-        tip = model.frames[model.getFrameId(end_effector)]
+        tip = model.frames[frame_id(model, end_effector)]
         model.appendBodyToJoint(tip.parentJoint, pin.Inertia(payload, tip.placement.translation,
                                                               np.zeros((3, 3))), pin.SE3.Identity())
     root = base.placement.inverse()  # the root's placement that puts base_link at the origin
     root_placement = pin.SE3ToXYZQUAT(root)
     sensor_in_root = sensor.placement
-    arm = UrdfArm(model, model.getFrameId(end_effector), sensor_in_root.toActionMatrix(),
+    arm = UrdfArm(model, frame_id(model, end_effector), sensor_in_root.toActionMatrix(),
                   np.asarray(root_placement, dtype=float), task, q0)
     _require_moving_joints(arm, end_effector)
     return arm

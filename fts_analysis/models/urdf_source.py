@@ -1,0 +1,144 @@
+"""URDF files as robot packages ship them: package:// URIs, continuous and mimic joints, joints
+locked for the analysis (fingers, grippers), names shared by a link and a joint.
+
+- ``package://PKG/rest`` resolves through ``ROS_PACKAGE_PATH`` (PKG as a folder in, or as, an
+  entry), ``AMENT_PREFIX_PATH`` (PREFIX/share/PKG) and the share folder of an installed
+  ``example-robot-data`` (share/PKG, and share/example-robot-data/robots/PKG). Nothing is
+  downloaded. Mesh references are never opened: the dynamics do not need them.
+- A continuous joint becomes a revolute joint (an angle, no limits) before Pinocchio reads the
+  file, so that q stays one angle per joint.
+- A mimic joint is not coupled: it is locked at multiplier * value + offset when its master is
+  locked, and otherwise refused with the lock that would make the file usable.
+- ``locked_joints`` = {name: value} builds the reduced model (Pinocchio's buildReducedModel): the
+  locked joints are fixed at their values, their bodies welded to their parents.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import os
+import xml.etree.ElementTree as ElementTree
+from pathlib import Path
+
+from fts_analysis.errors import CaseError
+
+EXAMPLE_ROBOT_DATA = "example-robot-data"
+INSTALL_HINT = f'pip install {EXAMPLE_ROBOT_DATA}  (or: pip install "fts-analyze[robots]")'
+NO_LIMIT = "1e9"  # [rad] limits given to a continuous joint turned revolute
+
+
+def example_robot_data_share() -> Path | None:
+    """The share folder of an installed example-robot-data (a cmeel wheel), or None."""
+    try:
+        dist = importlib.metadata.distribution(EXAMPLE_ROBOT_DATA)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    share = Path(str(dist.locate_file("cmeel.prefix/share")))
+    return share if (share / EXAMPLE_ROBOT_DATA).is_dir() else None
+
+
+def _package_candidates(package: str):
+    for entry in filter(None, os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)):
+        root = Path(entry)
+        yield root if root.name == package else root / package
+    for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
+        yield Path(prefix) / "share" / package
+    share = example_robot_data_share()
+    if share is not None:
+        yield share / package
+        yield share / EXAMPLE_ROBOT_DATA / "robots" / package
+
+
+def resolve_uri(text: str, key: str = "robot.urdf") -> Path:
+    """A path for a plain path, ``file://`` or ``package://`` URI; CaseError where no file is."""
+    if text.startswith("file://"):
+        return Path(text[len("file://"):])
+    if not text.startswith("package://"):
+        return Path(text)
+    package, _, rest = text[len("package://"):].partition("/")
+    tried = []
+    for root in _package_candidates(package):
+        tried.append(str(root))
+        if (root / rest).is_file():
+            return root / rest
+    hint = "" if example_robot_data_share() else f"; example-robot-data is not installed: {INSTALL_HINT}"
+    searched = ", ".join(tried) or "nothing (ROS_PACKAGE_PATH and AMENT_PREFIX_PATH are unset)"
+    raise CaseError(f"case key '{key}' = '{text}': package '{package}' with '{rest}' not found "
+                    f"(searched {searched}){hint}")
+
+
+def prepared_xml(path: Path, urdf: str) -> tuple[str, dict]:
+    """The URDF text with continuous joints made revolute, and its mimic joints
+    {name: (master, multiplier, offset)}."""
+    try:
+        root = ElementTree.parse(path).getroot()
+    except (ElementTree.ParseError, OSError) as err:
+        raise CaseError(f"case key 'robot.urdf' = '{urdf}': not a valid URDF ({err})") from None
+    mimics = {}
+    for joint in root.iter("joint"):
+        if joint.get("type") == "continuous":
+            joint.set("type", "revolute")
+            limit = joint.find("limit")
+            if limit is None:
+                limit = ElementTree.SubElement(joint, "limit", effort="0", velocity="0")
+            limit.set("lower", f"-{NO_LIMIT}")
+            limit.set("upper", NO_LIMIT)
+        mimic = joint.find("mimic")
+        if mimic is not None:
+            mimics[joint.get("name")] = (mimic.get("joint"),
+                                         float(mimic.get("multiplier", 1.0)),
+                                         float(mimic.get("offset", 0.0)))
+            joint.remove(mimic)
+    return ElementTree.tostring(root, encoding="unicode"), mimics
+
+
+def resolved_locks(model, locked: dict, mimics: dict) -> dict:
+    """{joint name: value} to lock: the given ones, plus mimic joints whose master is locked.
+
+    CaseError for an unknown joint, and for a mimic joint left free."""
+    movable = list(model.names[2:])  # after "universe" and the free-flyer "root_joint"
+    for name in locked:
+        if name not in movable:
+            raise CaseError(f"case key 'robot.locked_joints' names '{name}': no such movable "
+                            f"joint (joints: {', '.join(movable)})")
+    locks = dict(locked)
+    for name, (master, multiplier, offset) in mimics.items():
+        if name not in movable or name in locks:
+            continue
+        if master in locks:
+            locks[name] = multiplier * locks[master] + offset
+            continue
+        raise CaseError(f"joint '{name}' mimics '{master}' (multiplier {multiplier:g}, offset "
+                        f"{offset:g}); fts-analyze does not couple joints: lock the master, "
+                        f"robot.locked_joints = {{ {master} = 0.0 }}, and the mimic joint "
+                        "follows it")
+    return locks
+
+
+def reduced_model(model, locks: dict):
+    """Pinocchio's buildReducedModel with the joints of ``locks`` fixed at their values."""
+    import numpy as np
+    import pinocchio as pin
+
+    if not locks:
+        return model
+    reference = pin.neutral(model)
+    ids = []
+    for name, value in locks.items():
+        joint_id = model.getJointId(name)
+        joint = model.joints[joint_id]
+        if joint.nq != 1:
+            raise CaseError(f"case key 'robot.locked_joints' names '{name}': a joint of "
+                            f"{joint.nq} coordinates; only 1-coordinate joints can be locked")
+        reference[joint.idx_q] = value
+        ids.append(joint_id)
+    return pin.buildReducedModel(model, sorted(ids), np.asarray(reference))
+
+
+def frame_id(model, name: str) -> int:
+    """The frame called ``name``: the link (body frame) where a joint has the same name."""
+    import pinocchio as pin
+
+    if model.existFrame(name, pin.FrameType.BODY):
+        return model.getFrameId(name, pin.FrameType.BODY)
+    return model.getFrameId(name)
