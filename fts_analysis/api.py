@@ -42,10 +42,18 @@ def task_axes(case: Case) -> tuple[str, ...]:
 
 @single_threaded
 def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
-    """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult."""
+    """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult.
+
+    The loop is composed of its parts (loops/composed.py): the robot, the base (rigid or
+    [sensor]), the environment ([environment]) and the controller, continuous (integrated by
+    LSODA) or sampled ([implementation]: AdmittanceController on the continuous plant).
+    """
+    import dataclasses
+
     import numpy as np
 
     from fts_analysis import simulation as sim
+    from fts_analysis.loops.composed import compose, contact_summary
 
     loop = closed_loop(case)
     if case.kind == "one-dof":
@@ -57,18 +65,15 @@ def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
                             "nothing to simulate")
     force = np.atleast_1d(np.asarray(case.load.force, dtype=float))
     load = sim.LoadStep(force, case.load.step_time, case.load.duration)
-    if case.kind != "one-dof":
-        from fts_analysis.loops.compliant import compliant_loop
-
-        compliant = compliant_loop(case, loop)
-        if compliant is not None:
-            return sim.simulate(compliant, load, task_axes(case),
-                                rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
-                                atol=sim.DEFAULT_ATOL if atol is None else atol)
+    parts = compose(case, loop)
     if case.implementation is not None:
         from fts_analysis.sampled_simulation import simulate_sampled
 
-        return simulate_sampled(loop, case.implementation, load, task_axes(case))
-    return sim.simulate(loop, load, task_axes(case),
-                        rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
-                        atol=sim.DEFAULT_ATOL if atol is None else atol)
+        result = simulate_sampled(loop, case.implementation, load, task_axes(case), parts.base,
+                                  parts.force)
+    else:
+        result = sim.simulate(parts.continuous, load, task_axes(case),
+                              rtol=sim.DEFAULT_RTOL if rtol is None else rtol,
+                              atol=sim.DEFAULT_ATOL if atol is None else atol)
+    contact = contact_summary(parts, result, force)
+    return result if contact is None else dataclasses.replace(result, contact=contact)

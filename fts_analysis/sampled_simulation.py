@@ -29,27 +29,51 @@ RK4_REACH = 0.2  # |lambda| h of the fastest plant mode per Runge-Kutta substep
 
 
 class SampledPlant:
-    """The plant (q, q') between controller samples, with a continuous or a sampled PD."""
+    """A base part (loops/composed.py: rigid or compliant) between controller samples, with a
+    continuous or a sampled PD, and the environment's wrench added to the load."""
 
-    def __init__(self, loop: CartesianLoop, implementation) -> None:
-        n = loop.n
-        self.loop, self.n = loop, n
+    def __init__(self, loop: CartesianLoop, implementation, base=None, force=None) -> None:
+        from fts_analysis.loops.composed import RigidBase
+
+        self.loop, self.n = loop, loop.n
+        self.base = base or RigidBase(loop)
+        self.force = force
         self.period, self.pd_steps = implementation.sample_time, implementation.pd_steps
         self.sampled_pd = implementation.pd_sample_time is not None
-        jac = np.zeros((2 * n, 2 * n))
-        jac[:n, n:] = np.eye(n)
-        jac[n:] = loop.rest_blocks().ddq[:, :2 * n]
-        fastest = float(np.abs(np.linalg.eigvals(jac)).max())
+        fastest = self._fastest_rate()
         self.substeps = max(1, int(np.ceil(fastest * self.period / self.pd_steps / RK4_REACH)))
-        self.held = loop.joint_torque(loop.q0, np.zeros(n), loop.q0, np.zeros(n))
+        self.held = loop.joint_torque(loop.q0, np.zeros(loop.n), loop.q0, np.zeros(loop.n))
         self.count = 0
+
+    def _fastest_rate(self) -> float:
+        """|lambda| of the plant's fastest mode at rest, set-point held (environment on)."""
+        from fts_analysis.loops.composed import RigidBase
+
+        n, loop = self.n, self.loop
+        if isinstance(self.base, RigidBase) and self.force is None:
+            jac = np.zeros((2 * n, 2 * n))
+            jac[:n, n:] = np.eye(n)
+            jac[n:] = loop.rest_blocks().ddq[:, :2 * n]
+        else:
+            from fts_analysis.loops.cartesian import central_differences
+
+            rest = self.base.rest()
+            jac = central_differences(
+                lambda t, y, f: self.base.response(y, loop.q0, np.zeros(n), self._total(y, f))[0],
+                rest, np.zeros(loop.m), 1e-7)[0]
+        return float(np.abs(np.linalg.eigvals(jac)).max())
+
+    def _total(self, y, f):
+        return f if self.force is None else f + self.force(y)
+
+    def rest(self) -> np.ndarray:
+        return self.base.rest()
 
     def measure(self, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """F_b now, with the set-point (or the torque) held so far."""
-        q, dq = y[:self.n], y[self.n:]
         if self.sampled_pd:
-            return self.loop.plant_under_torque(q, dq, self.held, f)[1]
-        return self.loop.plant(q, dq, q_d, dq_d, f)[1]
+            return self.base.response_under_torque(y, self.held, self._total(y, f))[1]
+        return self.base.response(y, q_d, dq_d, self._total(y, f))[1]
 
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
@@ -57,17 +81,16 @@ class SampledPlant:
             return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
         step = self.period / self.pd_steps
         for j in range(self.pd_steps):
-            self.held = self.loop.joint_torque(y[:self.n], y[self.n:], q_d, dq_d)
+            q, dq = self.base.joints(y)
+            self.held = self.loop.joint_torque(q, dq, q_d, dq_d)
             y = self._runge_kutta(self._held_torque, t + j * step, y, step, (self.held, f))
         return y
 
     def _held_setpoint(self, t, y, q_d, dq_d, f):
-        q, dq = y[:self.n], y[self.n:]
-        return np.concatenate([dq, self.loop.plant(q, dq, q_d, dq_d, f)[0]])
+        return self.base.response(y, q_d, dq_d, self._total(y, f))[0]
 
     def _held_torque(self, t, y, tau, f):
-        q, dq = y[:self.n], y[self.n:]
-        return np.concatenate([dq, self.loop.plant_under_torque(q, dq, tau, f)[0]])
+        return self.base.response_under_torque(y, tau, self._total(y, f))[0]
 
     def _runge_kutta(self, rhs, t: float, y: np.ndarray, span: float, args) -> np.ndarray:
         """``substeps`` classical RK4 steps over ``span``."""
@@ -84,14 +107,16 @@ class SampledPlant:
 
 
 def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
-                     axes: tuple[str, ...]) -> SimulationResult:
-    """Run the sampled loop from rest under ``load`` (see the module docstring)."""
+                     axes: tuple[str, ...], base=None, force=None) -> SimulationResult:
+    """Run the sampled loop from rest under ``load`` (see the module docstring) on a base
+    part (default rigid) with an environment's wrench ``force(y)`` (default none)."""
     from fts_analysis.controller import AdmittanceController
 
     controller = AdmittanceController(loop, implementation)
-    plant = SampledPlant(loop, implementation)
+    plant = SampledPlant(loop, implementation, base, force)
     force = np.asarray(load.force, dtype=float)
-    y, rest = np.concatenate([loop.q0, np.zeros(loop.n)]), loop.rest_state()
+    y = plant.rest()
+    rest = np.concatenate([y, loop.x0, np.zeros(loop.m)])
     rows, diverged_at, message = [], None, "finished"
     started = time.perf_counter()
     steps = int(round(load.duration / implementation.sample_time))
@@ -104,11 +129,10 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
             break
         try:
             f_b = plant.measure(y, controller.q_d, controller.dq_d, f)
-            rows.append((t, state, loop.model.kinematics(y[:loop.n]).x, controller.x_d.copy(),
-                         f_b))
+            rows.append((t, state, plant.base.pose(y), controller.x_d.copy(), f_b))
             if k == steps:
                 break
-            controller.step(f_b, y[:loop.n])
+            controller.step(f_b, plant.base.joints(y)[0])
         except FtsError as err:
             diverged_at, message = t, f"diverged at t = {t:.6g} s: {err}"
             break

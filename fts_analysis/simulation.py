@@ -54,6 +54,7 @@ class SimulationResult:
     diverged_at: float | None
     n_rhs: int
     compute_seconds: float
+    contact: dict | None = None  # impact and settling at an [environment] (loops/composed.py)
 
     @property
     def final_offset(self) -> np.ndarray:
@@ -80,6 +81,7 @@ class SimulationResult:
             "n_rhs": int(self.n_rhs),
             "compute_seconds": float(self.compute_seconds),
             "samples": int(self.t.size),
+            **({"contact": self.contact} if self.contact is not None else {}),
         }
 
 

@@ -156,6 +156,14 @@ def _or_inf(value: float | None) -> float:
     return np.inf if value is None else value
 
 
+def rigid_coupling_matrix(loop, environment: Environment) -> np.ndarray:
+    """A of the rigid continuous loop coupled to ``environment`` at rest (closed form)."""
+    blocks = loop.rest_blocks()
+    c_p, c_v = port_rows(loop)
+    rows = feedback_rows(environment, blocks, c_p, c_v, contact_jacobian(loop))
+    return loop.state_matrices(couple_blocks(blocks, rows))[0]
+
+
 def coupled_eigenvalues(loop, environment: Environment, implementation=None) -> np.ndarray:
     """Eigenvalues of the loop coupled to ``environment`` (sampled: of the one-period map)."""
     return rigid_coupling(loop, implementation).eigenvalues_with(environment)

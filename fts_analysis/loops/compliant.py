@@ -81,17 +81,22 @@ class CompliantLoop:
     def sensor_force(self, base, dbase) -> np.ndarray:
         return self.stiffness @ base + self.damping @ dbase
 
+    def plant_response(self, base, q, dbase, dq, tau, f_ext):
+        """(the plate's and the joints' accelerations (m + n,), F_b (m,)) under the joint
+        torque ``tau`` and the wrench ``f_ext`` at the load's point."""
+        mass, nle, _ = self.arm.floating_terms(base, dbase, q, dq)
+        f_b = self.sensor_force(base, dbase)
+        tau_b, tau_m = self.arm.external_torques(q, f_ext, self.loop.contact) if np.any(
+            f_ext) else (np.zeros(self.m), np.zeros(self.n))
+        generalized = np.concatenate([tau_b - f_b, tau + tau_m]) - nle
+        return np.linalg.solve(mass + self._plate, generalized), f_b
+
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         loop = self.loop
         base, q, dbase, dq, x_d, dx_d = self.split(z)
         q_d, dq_d = loop.setpoints(x_d, dx_d)
         tau = loop.joint_torque(q, dq, q_d, dq_d)
-        mass, nle, _ = self.arm.floating_terms(base, dbase, q, dq)
-        f_b = self.sensor_force(base, dbase)
-        tau_b, tau_m = self.arm.external_torques(q, f_ext, loop.contact) if np.any(
-            f_ext) else (np.zeros(self.m), np.zeros(self.n))
-        generalized = np.concatenate([tau_b - f_b, tau + tau_m]) - nle
-        acceleration = np.linalg.solve(mass + self._plate, generalized)
+        acceleration, f_b = self.plant_response(base, q, dbase, dq, tau, f_ext)
         ddx_d = loop.admittance(x_d, dx_d, q_d, dq_d, f_b)
         return np.concatenate([dbase, dq, acceleration, dx_d, ddx_d])
 
@@ -139,9 +144,6 @@ def compliant_loop(case, loop: CartesianLoop) -> CompliantLoop | None:
         if value.size != m:
             raise CaseError(f"case key 'sensor.{key}' has {value.size} entries; expected {m}, "
                             "one per task wrench axis")
-    if case.implementation is not None:
-        raise CaseError("[sensor] together with [implementation] is not supported yet: analyse "
-                        "the compliant sensor with a continuous controller")
     return CompliantLoop(loop, plant_arm(case, loop), np.diag(stiffness), np.diag(damping),
                          section.get("base_mass", 0.0), section.get("base_inertia", 0.0))
 

@@ -97,7 +97,9 @@ def environment_of(case, m: int) -> Environment | None:
     if kind == "spring":
         return Environment(stiffness, damping, mass)
     t = len(translation_rows(m))
-    normal = np.asarray(section.get("normal", [1.0] + [0.0] * (t - 1)), dtype=float)
+    push = np.atleast_1d(np.asarray(case.load.force, dtype=float))[translation_rows(m)]
+    default = -push if np.any(push) else [1.0] + [0.0] * (t - 1)  # facing the load's push
+    normal = np.asarray(section.get("normal", default), dtype=float)
     if normal.size != t or not np.linalg.norm(normal) > 0:
         raise CaseError(f"case key 'environment.normal' = {normal.tolist()}: expected a nonzero "
                         f"vector of {t} entries (the wall's normal in base axes)")
@@ -165,16 +167,27 @@ class PointMotion:
         return np.column_stack(columns).T @ dq
 
 
-def environment_wrench(environment: Environment, motion: PointMotion, q, dq) -> np.ndarray:
-    """The wrench (m,) the environment exerts at the point (no mass term)."""
-    p, v = motion.displacement(q), motion.twist(q, dq)
+def wall_depth(environment: Environment, motion: PointMotion, q, extra_p=0.0) -> float:
+    """How far the point is inside the wall [m] (<= 0: apart); 0 for a spring."""
+    if environment.kind != "wall":
+        return 0.0
+    rows = translation_rows(environment.m)
+    p = motion.displacement(q) + extra_p
+    wall = np.zeros(len(rows)) if environment.position is None else (
+        environment.position - motion.rest[rows])
+    return float(environment.normal @ (wall - p[rows]))
+
+
+def environment_wrench(environment: Environment, motion: PointMotion, q, dq, extra_p=0.0,
+                       extra_v=0.0) -> np.ndarray:
+    """The wrench (m,) the environment exerts at the point (no mass term); ``extra_p``,
+    ``extra_v``: the point's motion with a compliant base's plate."""
+    p, v = motion.displacement(q) + extra_p, motion.twist(q, dq) + extra_v
     if environment.kind == "spring":
         return -environment.stiffness @ p - environment.damping @ v
     rows = translation_rows(environment.m)
     n = environment.normal
-    wall = np.zeros(len(rows)) if environment.position is None else (
-        environment.position - motion.rest[rows])
-    depth = n @ (wall - p[rows])
+    depth = wall_depth(environment, motion, q, extra_p)
     out = np.zeros(environment.m)
     if depth <= 0.0:
         return out
