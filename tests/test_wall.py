@@ -102,3 +102,16 @@ def test_sampled_growth_rate_matches_the_coupled_spectrum():
     steps = np.abs(np.diff(y))  # the mode is a complex pair near -1: compare envelopes
     slope = np.log(steps[340:390].max() / steps[50:100].max()) / 290
     assert slope == pytest.approx(np.log(abs(worst)), rel=2e-2)
+
+
+def test_sensor_with_implementation_simulates_the_composed_loop():
+    """[sensor] with [implementation]: the sampled controller on the compliant base. At
+    1 kHz it follows the continuous controller on the same base to a few percent."""
+    sensor = ["sensor.stiffness=[1e6, 1e6, 1e5]", "sensor.damping=[100.0, 100.0, 10.0]",
+              "sensor.base_mass=0.5", "sensor.base_inertia=0.01", "load.duration=0.1"]
+    sampled = api.simulate(load_case("paper-L", [*sensor, "implementation.sample_time=0.001"]))
+    continuous = api.simulate(load_case("paper-L", sensor))
+    assert sampled.success and continuous.success
+    assert sampled.states.shape[1] == continuous.states.shape[1]  # (xi, q, xi', q', x_d, x_d')
+    x_s, x_c = sampled.pose[-1] - sampled.x0, continuous.pose[-1] - continuous.x0
+    assert x_s[0] == pytest.approx(x_c[0], rel=5e-2)
