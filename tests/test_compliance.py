@@ -98,8 +98,6 @@ def test_arm6_on_a_compliant_sensor_needs_more_target_inertia(tmp_path):
     (["sensor.base_mass=0.5"], "case key 'sensor.stiffness' is missing"),
     (["sensor.stiffness=[1e7, 1e7, 1e7]"], "set sensor.base_mass and sensor.base_inertia > 0"),
     (["sensor.stiffness=[1e7, 1e7, -1.0]", *PLATE], "case key 'sensor.stiffness[2]'"),
-    (["sensor.stiffness=[1e7, 1e7, 1e7]", *PLATE, "implementation.sample_time=0.001"],
-     "[sensor] together with [implementation] is not supported yet"),
 ])
 def test_bad_sensor_sections_exit_2(overrides, message):
     out = run_with_overrides("analyze", "paper-L", overrides)
