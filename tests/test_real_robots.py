@@ -192,3 +192,18 @@ def test_presets_without_example_robot_data_say_what_to_install(monkeypatch):
     out = runner.invoke(app, ["check", "panda"])
     assert out.exit_code == 2 and "pip install example-robot-data" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_a_joint_named_like_a_link_can_be_locked():
+    """SO-100 names a revolute joint and a link 'gripper': locking the joint by its name
+    builds the reduced model (Pinocchio alone refuses the shared name), and the 5 joints
+    left are too few for the spatial task: the message names them, no traceback."""
+    with pytest.raises(CaseError, match=r"the chain has 5 joints \(shoulder_pan, shoulder_lift, "
+                                        r"elbow_flex, wrist_flex, wrist_roll\); the spatial "
+                                        r"task needs at least 6"):
+        load_urdf_arm(ERD + "so_arm_description/urdf/so100.urdf", "base", "gripper",
+                      np.zeros(5), (0.0, 0.0, -9.81), locked_joints={"gripper": 0.0})
+    arm = load_urdf_arm(ERD + "so_arm_description/urdf/so100.urdf", "base", "gripper",
+                        [0.0, 1.0, -1.0], (0.0, 0.0, -9.81), task="planar",
+                        locked_joints={"gripper": 0.0, "shoulder_pan": 0.0, "wrist_roll": 0.0})
+    assert arm.n_joints == 3

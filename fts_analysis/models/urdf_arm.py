@@ -343,12 +343,12 @@ def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
 
     from fts_analysis.models.urdf_source import prepared_xml, reduced_model, resolved_locks
 
-    xml, mimics = prepared_xml(Path(path), urdf)
+    xml, mimics, renamed = prepared_xml(Path(path), urdf)
     try:
         model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
     except (ValueError, RuntimeError) as err:
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': not a valid URDF ({err})") from None
-    return reduced_model(model, resolved_locks(model, dict(locked), mimics))
+    return reduced_model(model, resolved_locks(model, dict(locked), mimics, renamed))
 
 
 def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,

@@ -67,13 +67,14 @@ def resolve_uri(text: str, key: str = "robot.urdf") -> Path:
                     f"(searched {searched}){hint}")
 
 
-def prepared_xml(path: Path, urdf: str) -> tuple[str, dict]:
-    """The URDF text with continuous joints made revolute, and its mimic joints
-    {name: (master, multiplier, offset)}."""
+def prepared_xml(path: Path, urdf: str) -> tuple[str, dict, dict]:
+    """The URDF text with continuous joints made revolute and joints that share a link's name
+    renamed; its mimic joints {name: (master, multiplier, offset)}; the renames {old: new}."""
     try:
         root = ElementTree.parse(path).getroot()
     except (ElementTree.ParseError, OSError) as err:
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': not a valid URDF ({err})") from None
+    renamed = _rename_shadowed_joints(root)
     mimics = {}
     for joint in root.iter("joint"):
         if joint.get("type") == "continuous":
@@ -85,17 +86,37 @@ def prepared_xml(path: Path, urdf: str) -> tuple[str, dict]:
             limit.set("upper", NO_LIMIT)
         mimic = joint.find("mimic")
         if mimic is not None:
-            mimics[joint.get("name")] = (mimic.get("joint"),
+            mimics[joint.get("name")] = (renamed.get(mimic.get("joint"), mimic.get("joint")),
                                          float(mimic.get("multiplier", 1.0)),
                                          float(mimic.get("offset", 0.0)))
             joint.remove(mimic)
-    return ElementTree.tostring(root, encoding="unicode"), mimics
+    return ElementTree.tostring(root, encoding="unicode"), mimics, renamed
 
 
-def resolved_locks(model, locked: dict, mimics: dict) -> dict:
+def _rename_shadowed_joints(root) -> dict:
+    """Joints named like a link get a "_joint" suffix (Pinocchio's buildReducedModel refuses
+    a name shared by two frames); links keep their names, so end effectors resolve to links."""
+    links = {link.get("name") for link in root.iter("link")}
+    names = {joint.get("name") for joint in root.iter("joint")}
+    renamed = {}
+    for joint in root.iter("joint"):
+        name = joint.get("name")
+        if name in links:
+            new = name + "_joint"
+            while new in links or new in names:
+                new += "_"
+            joint.set("name", new)
+            renamed[name] = new
+    return renamed
+
+
+def resolved_locks(model, locked: dict, mimics: dict, renamed: dict | None = None) -> dict:
     """{joint name: value} to lock: the given ones, plus mimic joints whose master is locked.
 
-    CaseError for an unknown joint, and for a mimic joint left free."""
+    A locked name that a rename moved (``renamed``) is taken under its new name. CaseError for
+    an unknown joint, and for a mimic joint left free."""
+    renamed = renamed or {}
+    locked = {renamed.get(name, name): value for name, value in locked.items()}
     movable = list(model.names[2:])  # after "universe" and the free-flyer "root_joint"
     for name in locked:
         if name not in movable:
