@@ -366,14 +366,15 @@ def presets() -> None:
 @guarded
 def show(case: CaseArg, set_: SetOpt = None) -> None:
     """Print the resolved case (preset or file, overrides and defaults applied) as TOML."""
-    import tomli_w
+    from fts_analysis.case_text import case_toml
 
     loaded = _load(case, set_)
-    typer.echo(tomli_w.dumps(loaded.document), nl=False)
+    typer.echo(case_toml(loaded.document), nl=False)
     if "d" in loaded.document["position_controller"]:
         return
     if loaded.kind == "one-dof":
-        typer.echo(f"# derived: position_controller.d = {loaded.controller.d!r} (from damping_ratio)")
+        typer.echo(f"# derived: position_controller.d = {loaded.controller.d:.6g} N s/m "
+                   "(from damping_ratio)")
     else:
         typer.echo("# derived: position_controller.d by double diagonalization against M(q), "
                    "configuration dependent")

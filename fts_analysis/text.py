@@ -6,6 +6,73 @@ import numpy as np
 
 from fts_analysis.analysis.result import AnalysisResult
 
+AXES = {1: ("x",), 3: ("x", "y", "phi"), 6: ("x", "y", "z", "rx", "ry", "rz")}
+LENGTH_UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
+FORCE_UNITS = {"m": "N", "rad": "N m"}
+STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}
+
+
+def duration(seconds: float) -> str:
+    """A time in s or ms as fits: 0.349 s -> '349 ms', 24.5 s -> '24.5 s'."""
+    if abs(seconds) < 1.0:
+        return f"{seconds * 1e3:.3g} ms"
+    return f"{seconds:.3g} s"
+
+
+def _axes_of(result: AnalysisResult, size: int) -> tuple[str, ...]:
+    response = result.frequency_response
+    if response is not None and len(response.axes) == size:
+        return tuple(response.axes)
+    return AXES.get(size, tuple(f"x{i + 1}" for i in range(size)))
+
+
+def _with_units(values, units) -> str:
+    """A vector on one line, each entry with its unit: [0.01 m, 6e-05 m, 2.8e-05 rad]."""
+    values = np.atleast_1d(np.asarray(values, dtype=float))
+    parts = [f"{v:.6g} {u}" for v, u in zip(values, units)]
+    return parts[0] if len(parts) == 1 else "[" + ", ".join(parts) + "]"
+
+
+def matrix_lines(matrix, row_names, indent: str = "  ") -> list[str]:
+    """A matrix as aligned rows, each named (x, y, ...)."""
+    cells = [[f"{v:.6g}" for v in row] for row in np.atleast_2d(matrix)]
+    width = max(len(c) for row in cells for c in row)
+    name_width = max(len(n) for n in row_names)
+    return [f"{indent}{name.ljust(name_width)}  " + "  ".join(c.rjust(width) for c in row)
+            for name, row in zip(row_names, cells)]
+
+
+def _equilibrium_lines(result: AnalysisResult, force) -> list[str]:
+    force = np.atleast_1d(np.asarray(force, dtype=float))
+    axes = _axes_of(result, force.size)
+    units = [LENGTH_UNITS.get(a, "m") for a in axes]
+    parts = []
+    for key, value in result.equilibrium.items():
+        if value is None:
+            parts.append(f"{key} undefined")
+        elif key == "q":
+            parts.append(f"q = {_with_units(value, ['rad'] * len(np.atleast_1d(value)))}")
+        else:
+            parts.append(f"{key} - x0 = {_with_units(value, units)}")
+    loads = _with_units(force, [FORCE_UNITS[u] for u in units])
+    return [f"equilibrium under F_ext = {loads}: " + ", ".join(parts)]
+
+
+def _stiffness_lines(result: AnalysisResult) -> list[str]:
+    effective, desired = result.effective_stiffness, result.desired_stiffness
+    if effective is None:
+        return ["effective stiffness: undefined (the loop is not stable or not defined)"]
+    matrix = np.atleast_2d(np.asarray(effective, dtype=float))
+    axes = _axes_of(result, matrix.shape[0])
+    units = [STIFFNESS_UNITS[LENGTH_UNITS.get(a, "m")] for a in axes]
+    if matrix.size == 1:
+        return [f"effective stiffness: {matrix[0, 0]:.6g} {units[0]} (desired K_d = "
+                f"{float(np.atleast_2d(desired)[0, 0]):.6g} {units[0]})"]
+    diagonal = np.diag(np.atleast_2d(np.asarray(desired, dtype=float)))
+    return ([f"effective stiffness (dx/dF_ext)^-1, rows {', '.join(axes)} "
+             f"[{', '.join(dict.fromkeys(units))}]:"] + matrix_lines(matrix, axes)
+            + [f"  desired K_d = diag{_with_units(diagonal, units)}"])
+
 
 def _eigenvalue_lines(eigenvalues: np.ndarray) -> list[str]:
     lines = []
@@ -33,11 +100,8 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines = [f"case: {result.name or '(unnamed)'} ({result.kind}, variant {result.variant})",
              f"verdict: {verdict}", "eigenvalues [1/s]:"]
     lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
-    eq = ", ".join(f"{k} = {_number(v)}" if k == "q" else f"{k} - x0 = {_number(v)}"
-                   for k, v in result.equilibrium.items())
-    lines.append(f"equilibrium under F_ext = {_number(np.asarray(force).tolist())}: {eq}")
-    lines.append(f"effective stiffness: {_number(result.effective_stiffness)} "
-                 f"(desired K_d = {_number(result.desired_stiffness)})")
+    lines += _equilibrium_lines(result, force)
+    lines += _stiffness_lines(result)
     lines += _port_lines((result.extra or {}).get("contact_port"))
     lines += _environment_lines((result.extra or {}).get("environment"))
     lines.append("checks:")
@@ -74,11 +138,13 @@ def _environment_lines(environment: dict | None) -> list[str]:
 
 def simulation_text(result) -> str:
     """A readable summary of a simulation: status, final and peak offsets, cost."""
-    lines = [f"simulation: {result.message} ({result.t[-1]:.6g} s simulated, {result.n_rhs} rhs "
-             f"evaluations, {result.compute_seconds * 1e3:.3g} ms)"]
+    lines = [f"simulation: {result.message} ({duration(result.t[-1])} simulated, {result.n_rhs} "
+             f"rhs evaluations, {duration(result.compute_seconds)})"]
     for i, axis in enumerate(result.axes):
-        lines.append(f"  {axis}: final offset {result.final_offset[i]:.6g}, peak "
-                     f"{result.max_offset[i]:.6g}, desired final {result.desired_final_offset[i]:.6g}")
+        unit = LENGTH_UNITS.get(axis, "m")
+        lines.append(f"  {axis}: final offset {result.final_offset[i]:.6g} {unit}, peak "
+                     f"{result.max_offset[i]:.6g} {unit}, desired final "
+                     f"{result.desired_final_offset[i]:.6g} {unit}")
     return "\n".join(lines)
 
 
@@ -108,6 +174,6 @@ def sweep_text(result) -> str:
         where = ", ".join(f"{k} = {v:.6g}" for k, v in design["nearest_failure"].items())
         lines.append(f"nearest failing point to the case's own design: {where} (distance "
                      f"{design['distance']:.3g} of the swept range)")
-    lines.append(f"computed in {result.compute_seconds:.3g} s "
+    lines.append(f"computed in {duration(result.compute_seconds)} "
                  f"({points / max(result.compute_seconds, 1e-12):.3g} points/s)")
     return "\n".join(lines)

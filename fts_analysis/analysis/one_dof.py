@@ -106,6 +106,7 @@ def stiffness_bound(case: OneDofCase) -> Check:
 
 def proof_checks(case: OneDofCase) -> list[Check]:
     """Symbolic V' identities of Section III, and definiteness of V and S at the case's numbers."""
+    from fts_analysis.formulas import unicode_formula
     from fts_analysis.symbolic.section3 import evaluate_forms, lyapunov_proof, storage_proof
 
     values = {"M": case.mass, "M_d": case.impedance.inertia, "D_d": case.impedance.damping,
@@ -114,8 +115,9 @@ def proof_checks(case: OneDofCase) -> list[Check]:
     for proof, label in ((lyapunov_proof(case.variant), "Lyapunov function V"),
                          (storage_proof(case.variant), "storage function S")):
         checks.append(Check(f"{proof.name}_derivative", proof.holds,
-                            f"{label}: derived d/dt = {proof.derivative}; "
-                            f"{'equals' if proof.holds else 'differs from'} {proof.expected}"))
+                            f"{label}: derived d/dt = {unicode_formula(proof.derivative)}; "
+                            f"{'equals' if proof.holds else 'differs from'} "
+                            f"{unicode_formula(proof.expected)}"))
         mins = [float(np.linalg.eigvalsh(np.array(f))[0]) for f in evaluate_forms(proof, values)]
         ok = min(mins) > 0
         what = "positive_definite" if proof.name == "lyapunov" else "bounded_below"
