@@ -31,6 +31,7 @@ def _wrench_panels(axes_row, result: SimulationResult, rest: np.ndarray) -> None
     groups = [[j for j in range(size) if not names[j].startswith("m_")],
               [j for j in range(size) if names[j].startswith("m_")]]
     used = 0
+    rest = np.where(np.abs(rest) < 1e-9 * max(float(np.abs(rest).max()), 1.0), 0.0, rest)
     for group, unit in zip(groups, ("N", "N m")):
         if not group:
             continue
@@ -62,7 +63,7 @@ def response_figure(result: SimulationResult, title: str = "", rest: np.ndarray 
     cols = columns_for(count)
     blocks = -(-count // cols)
     panel = (2.55, 1.8) if cols == 3 else (5.5, 1.8)
-    fig, grid = grid_figure(2 * blocks + 1, cols, panel, top=0.6)
+    fig, grid = grid_figure(2 * blocks + 1, cols, panel, top=0.75)
     for i, axis in enumerate(result.axes):
         row, col = divmod(i, cols)
         unit = UNITS.get(axis, "m")
@@ -102,7 +103,7 @@ def overlay_figure(runs: dict, title: str):
     count = len(first.axes)
     cols = columns_for(count)
     blocks = -(-count // cols)
-    fig, grid = grid_figure(2 * blocks, cols, (2.55, 1.8) if cols == 3 else (5.5, 1.8), top=0.6)
+    fig, grid = grid_figure(2 * blocks, cols, (2.55, 1.8) if cols == 3 else (5.5, 1.8), top=0.75)
     styles = ("-", "--", "-.", (0, (5, 1, 1, 1)))
     for i, axis in enumerate(first.axes):
         row, col = divmod(i, cols)
