@@ -217,3 +217,22 @@ def pdf_headings(pdf: bytes) -> list[dict]:
             headings.append({"title": found.group(1).decode("latin-1").replace("\\", ""),
                              "page": order[int(found.group(2))], "y": float(found.group(4))})
     return sorted(headings, key=lambda h: (h["page"], -h["y"]))
+
+OVERLAPPING_TEXTS = """Array.from(document.querySelectorAll('div.figure svg')).flatMap((svg, k) => {
+  const boxes = Array.from(svg.querySelectorAll('text')).map(t => [t.textContent.trim(),
+    t.getBoundingClientRect()]).filter(([s, b]) => s && b.width > 0 && b.height > 0);
+  const hits = [];
+  for (let i = 0; i < boxes.length; i++) for (let j = i + 1; j < boxes.length; j++) {
+    const a = boxes[i][1], b = boxes[j][1];
+    const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+    const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+    if (w > %(slack)s && h > %(slack)s) hits.push([svg.closest('div.figure').id || k,
+                                                   boxes[i][0], boxes[j][0]]);
+  }
+  return hits;
+})"""
+
+
+def overlapping_texts(page: Page, slack_px: float = 2.0) -> list[list]:
+    """Pairs of texts in one figure whose rendered boxes overlap by more than ``slack_px``."""
+    return page.evaluate(OVERLAPPING_TEXTS % {"slack": slack_px})

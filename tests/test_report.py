@@ -9,8 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from fts_analyze.cli import app
-from tests.browser import (BROKEN_LINKS, chromium, open_page, page_problems, pdf_headings,
-                           print_pdf, svg_text_sizes)
+from tests.browser import (BROKEN_LINKS, chromium, open_page, overlapping_texts, page_problems,
+                           pdf_headings, print_pdf, svg_text_sizes)
 
 runner = CliRunner()
 GOLD = Path(__file__).parent / "gold" / "one-dof-report.html"
@@ -92,16 +92,30 @@ def test_paper_report_first_screen_figures_and_print_layout_in_chromium(paper_ht
         broken = page.evaluate(BROKEN_LINKS + "('#contents')") + \
             page.evaluate(BROKEN_LINKS + "('#summary')")
         sizes = svg_text_sizes(page)
+        overlaps = overlapping_texts(page)
         pdf = print_pdf(page)
     assert summary_rows == 5 and contents >= 8 and broken == []
     assert summary_top < 900  # on the first screen
     assert len(sizes) > 500
     small = [(text, round(size, 2)) for text, size in sizes if size < MIN_TEXT_PX]
     assert small == [], small[:10]
+    assert overlaps == [], overlaps[:10]
     headings = pdf_headings(pdf)
     assert len(headings) >= 30  # h1, h2 and h3 of every section, in the PDF's outline
     stranded = [h for h in headings if h["y"] - 36.0 < MIN_ROOM_BELOW_HEADING]
     assert stranded == []
+
+
+@NEEDS_CHROMIUM
+def test_the_overlap_check_sees_labels_on_top_of_each_other(tmp_path):
+    page_file = tmp_path / "overlap.html"
+    page_file.write_text(
+        "<!DOCTYPE html><html><head><title>x</title></head><body><div class='figure' id='f'>"
+        "<svg width='300' height='100'><text x='10' y='50'>frequency [rad/s]</text>"
+        "<text x='40' y='55'>x / F_x: phase</text><text x='10' y='90'>apart</text></svg>"
+        "</div></body></html>")
+    with open_page(str(page_file)) as page:
+        assert overlapping_texts(page) == [["f", "frequency [rad/s]", "x / F_x: phase"]]
 
 
 @NEEDS_CHROMIUM
