@@ -329,12 +329,11 @@ def report(
     if case == "paper":
         if set_:
             fail("--set: the paper report takes no overrides (it is the paper's own designs)")
-        from fts_analysis.paper_report import paper_claims
+        from fts_analysis.paper_report import compute_paper, paper_claims
 
         title = "fts-analyze: reproduction of Ott & Nakamura"
-        sections = reporting.paper_sections(progress=progress)
-        progress(0, 0, "the paper's claims and the overlays")
-        claims = paper_claims(sections)
+        sections, overlays = compute_paper(progress=progress)
+        claims = paper_claims(sections, overlays)
     else:
         loaded = _load(case, set_)
         title = f"fts-analyze report: {loaded.name or case}"

@@ -15,34 +15,80 @@ def _paper_section(index: int) -> ReportSection:
     return case_section(load_case(preset, overrides), title, f"section-{index + 1}", preset)
 
 
+OVERLAYS = (("overlay-24-28", "Figs. 6 and 7: admittance (24) against (28), gains L",
+             ((2, "(24), L (Fig. 6)"), (3, "(28), L (Fig. 7)"))),
+            ("overlay-L-H", "Figs. 7 and 8: gains L against H, admittance (28)",
+             ((3, "(28), L (Fig. 7)"), (4, "(28), H (Fig. 8)"))))
+LONGEST_FIRST = (4, 3, 2, 0, 1)  # the order the pool starts them: H's run is the longest
+
+
+def overlay(index: int, runs: dict) -> dict:
+    """One overlay figure: ``runs`` maps a label to a SimulationResult."""
+    from fts_analysis.report import _svg
+
+    anchor, title, _ = OVERLAYS[index]
+    return {"anchor": anchor, "title": title, "figure": _svg("overlay", runs, title)}
+
+
+def _overlay_runs(index: int, done: dict) -> dict | None:
+    """The runs an overlay needs, once every one of its sections is done and has a run."""
+    members = OVERLAYS[index][2]
+    if any(i not in done or done[i].run is None for i, _ in members):
+        return None
+    return {label: done[i].run for i, label in members}
+
+
 def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
-    """The paper reproduction: Section III, then Figs. 6-8, computed over ``jobs`` processes
-    (0: one per core, at most one per section; 1: in this process). ``progress(done, total,
-    title)`` is called as each section is ready."""
+    """The paper reproduction: Section III, then Figs. 6-8 (see compute_paper)."""
+    return compute_paper(jobs, progress, overlays=False)[0]
+
+
+def compute_paper(jobs: int = 0, progress=None, overlays: bool = True):
+    """The five sections and the overlays, over ``jobs`` processes (0: one per core, at most
+    one per section; 1: in this process). Each overlay starts as soon as its two sections
+    are done. ``progress(done, total, title)`` is called as each section is ready.
+
+    Returns
+    -------
+    (list of ReportSection in paper order, list of overlay dicts)
+    """
     total = len(PAPER_SECTIONS)
     workers = min(total, jobs or os.cpu_count() or 1)
     if progress:
         progress(0, total, f"{total} sections in {workers} process(es)")
     if workers <= 1:
-        sections = []
+        done = {}
         for i in range(total):
-            sections.append(_paper_section(i))
+            done[i] = _paper_section(i)
             if progress:
                 progress(i + 1, total, PAPER_SECTIONS[i][0])
-        return sections
+        figures = [overlay(k, runs) for k in range(len(OVERLAYS))
+                   if overlays and (runs := _overlay_runs(k, done)) is not None]
+        return [done[i] for i in range(total)], figures
+    return _compute_in_pool(workers, progress, overlays)
+
+
+def _compute_in_pool(workers: int, progress, overlays: bool):
     import concurrent.futures
 
     import matplotlib.figure  # noqa: F401  (loaded once here, shared by forked workers)
     import scipy.integrate  # noqa: F401
 
+    total, done, figures = len(PAPER_SECTIONS), {}, {}
     with concurrent.futures.ProcessPoolExecutor(workers) as pool:
-        futures = {pool.submit(_paper_section, i): i for i in range(total)}
-        for done, future in enumerate(concurrent.futures.as_completed(futures), 1):
-            if progress:
-                progress(done, total, PAPER_SECTIONS[futures[future]][0])
-        return [f.result() for f in sorted(futures, key=futures.get)]
-
-
+        pending = {pool.submit(_paper_section, i): i for i in LONGEST_FIRST}
+        while pending:
+            ready, _ = concurrent.futures.wait(pending, return_when="FIRST_COMPLETED")
+            for future in ready:
+                i = pending.pop(future)
+                done[i] = future.result()
+                if progress:
+                    progress(len(done), total, PAPER_SECTIONS[i][0])
+            for k in range(len(OVERLAYS) if overlays else 0):
+                if k not in figures and (runs := _overlay_runs(k, done)) is not None:
+                    figures[k] = pool.submit(overlay, k, runs)
+        overlays_done = [figures[k].result() for k in sorted(figures)]
+    return [done[i] for i in range(total)], overlays_done
 
 
 def _rest_eigenvalues(preset: str, overrides: list[str]):
@@ -152,22 +198,13 @@ def section_five_claims(fig6: dict, fig7: dict, fig8: dict) -> list[dict]:
     ]
 
 
-def paper_claims(sections: list[ReportSection]) -> dict:
-    """The claims table and the overlays of the paper report."""
+def paper_claims(sections: list[ReportSection], figures: list[dict] | None = None) -> dict:
+    """The claims table of the paper report, with its overlays (drawn here when not given)."""
     measured = [s.measured for s in sections]
     rows = section_three_claims(measured[0], measured[1]) + \
         section_five_claims(measured[2], measured[3], measured[4])
-    return {"rows": rows, "passed": sum(r["passed"] for r in rows), "overlays": overlays(sections)}
-
-
-def overlays(sections: list[ReportSection]) -> list[dict]:
-    """(24) against (28) with gains L, and L against H with (28), on one axis each."""
-    from fts_analysis.report import _svg
-
-    runs = [s.run for s in sections]
-    pairs = [("overlay-24-28", "Figs. 6 and 7: admittance (24) against (28), gains L",
-              {"(24), L (Fig. 6)": runs[2], "(28), L (Fig. 7)": runs[3]}),
-             ("overlay-L-H", "Figs. 7 and 8: gains L against H, admittance (28)",
-              {"(28), L (Fig. 7)": runs[3], "(28), H (Fig. 8)": runs[4]})]
-    return [{"anchor": anchor, "title": title, "figure": _svg("overlay", chosen, title)}
-            for anchor, title, chosen in pairs if all(r is not None for r in chosen.values())]
+    if figures is None:
+        done = dict(enumerate(sections))
+        figures = [overlay(k, runs) for k in range(len(OVERLAYS))
+                   if (runs := _overlay_runs(k, done)) is not None]
+    return {"rows": rows, "passed": sum(r["passed"] for r in rows), "overlays": figures}
