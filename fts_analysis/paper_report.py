@@ -27,7 +27,7 @@ def overlay(index: int, runs: dict) -> dict:
     from fts_analysis.report import _svg
 
     anchor, title, _ = OVERLAYS[index]
-    return {"anchor": anchor, "title": title, "figure": _svg("overlay", runs, title)}
+    return {"anchor": anchor, "title": title, "figure": _svg("overlay", runs, "")}
 
 
 def _overlay_runs(index: int, done: dict) -> dict | None:
@@ -129,17 +129,17 @@ def section_three_claims(basic: dict, compensated: dict) -> list[dict]:
                f"{k18:.6g} N/m (relative gap {abs(k18 - k_d) / k_d:.1e})",
                abs(k18 - k_d) <= 1e-6 * k_d),
         _claim(f"For M_d > M ({m_d:g} kg > {m:g} kg) the loop is asymptotically stable: "
-               "V' = -D_d x_d'^2 - D (x' - x_d')^2", "(14)-(15), Lyapunov V",
-               "largest Re λ < 0 1/s; V' as stated",
-               f"largest Re λ {basic['max_real_eig']:.4g} 1/s ((13)), "
-               f"{compensated['max_real_eig']:.4g} 1/s ((18)); V' re-derived by sympy: "
+               "V̇ = −D_d ẋ_d² − D (ẋ − ẋ_d)²", "(14)-(15), Lyapunov V",
+               "largest Re λ < 0 1/s; V̇ as stated",
+               f"largest Re λ {basic['max_real_eig']:.4g} 1/s with (13), "
+               f"{compensated['max_real_eig']:.4g} 1/s with (18); V̇ re-derived by sympy: "
                f"{'equal' if proofs else 'differs'}",
                proofs and basic["max_real_eig"] < 0 and compensated["max_real_eig"] < 0),
         _claim("The target inertia must exceed M, otherwise (12) is unstable", "(12)",
                "largest Re λ > 0 1/s at M_d = 0.5 kg < M = 1 kg",
                f"largest Re λ {light:.4g} 1/s at M_d = 0.5 kg", light > 0),
-        _claim("The loop is passive from F_ext to x'", "Section III, storage S",
-               "S' = -D_d x_d'^2 - D (x' - x_d')^2 + x' F_ext; Re G(jω) >= 0",
+        _claim("The loop is passive from F_ext to ẋ", "Section III, storage S",
+               "Ṡ = −D_d ẋ_d² − D (ẋ − ẋ_d)² + ẋ F_ext; Re G(jω) ≥ 0",
                "storage derivatives re-derived by sympy: "
                + ("equal" if passive else "differ") + f"; (13): {basic['details']['passive']}",
                passive),
@@ -181,7 +181,10 @@ def section_five_claims(fig6: dict, fig7: dict, fig8: dict) -> list[dict]:
                abs(drift[1]) > 1e-7 and abs(drift[2]) > 1e-7),
         _claim("Admittance (28) removes the steady-state error in x", "Fig. 7",
                "|x̂ - x_des| < 1 % of (24)'s",
-               f"x̂ - x_des = {_um(error28)} ({abs(error28 / error24):.2g} of (24)'s)",
+               f"x̂ - x_des = {_um(error28)} ({abs(error28 / error24):.2g} of (24)'s); "
+               f"remaining at the equilibrium: y {_um(fig7['equilibrium']['x'][1])}, φ "
+               f"{fig7['equilibrium']['x'][2] * 1e6:.3g} µrad (J_b and g_b are evaluated at "
+               "q_d, not at q̂)",
                abs(error28) < 0.01 * abs(error24)),
         _claim("(28) brings the effective stiffness to K_d (first-order q̂ of (27))",
                "(27)-(28), Fig. 7", "relative gap < 1 %",

@@ -46,8 +46,8 @@ def summary_row(section, analysis, desired_decay: float | None = None) -> dict:
         margin = f"{section.failures[0]['name']} fails"
     elif analysis.eigenvalues.size and desired_decay:
         decay = -float(np.max(analysis.eigenvalues.real))
-        margin = (f"slowest mode decays at {decay:.4g} 1/s, {decay / desired_decay:.3g} x the "
-                  f"desired impedance's {desired_decay:.4g} 1/s")
+        margin = (f"slowest decay {decay:.4g} 1/s (desired impedance: {desired_decay:.4g} 1/s); "
+                  "no [requirements]")
     else:
         margin = "no requirement limits this design"
     if sampled is not None:

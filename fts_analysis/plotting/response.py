@@ -91,7 +91,7 @@ def response_figure(result: SimulationResult, title: str = "", rest: np.ndarray 
 
 
 @styled
-def overlay_figure(runs: dict, title: str):
+def overlay_figure(runs: dict, title: str = ""):
     """Several runs of the same task on one axis each: pose offsets (top row) and their errors
     against the desired impedance (19) (bottom row); ``runs`` maps a label to a result.
 
@@ -103,7 +103,8 @@ def overlay_figure(runs: dict, title: str):
     count = len(first.axes)
     cols = columns_for(count)
     blocks = -(-count // cols)
-    fig, grid = grid_figure(2 * blocks, cols, (2.55, 1.8) if cols == 3 else (5.5, 1.8), top=0.75)
+    fig, grid = grid_figure(2 * blocks, cols, (2.55, 1.8) if cols == 3 else (5.5, 1.8),
+                            top=0.75 if title else 0.35)
     styles = ("-", "--", "-.", (0, (5, 1, 1, 1)))
     for i, axis in enumerate(first.axes):
         row, col = divmod(i, cols)
@@ -120,5 +121,6 @@ def overlay_figure(runs: dict, title: str):
         grid[blocks + row, col].set_xlabel("time [s]")
         if i == 0:
             grid[row, col].legend(loc="best")
-    fig.suptitle(title)
+    if title:
+        fig.suptitle(title)
     return fig
