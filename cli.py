@@ -351,6 +351,52 @@ def report(
 
 
 @app.command()
+@guarded
+def contacts(
+    case: CaseArg,
+    set_: SetOpt = None,
+    points: Annotated[int, typer.Option("--points", help="Points per link or segment.")] = 5,
+    json_: JsonOpt = False,
+    plot: Annotated[Optional[Path], typer.Option("--plot", help="Map: .svg or .png.")] = None,
+    csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the points as CSV.")] = None,
+) -> None:
+    """Map the arm's body: port passivity, perceived stiffness and environment margin at
+    points along every link (or joint segment) and the tip; exit 1 if any is not passive."""
+    from fts_analysis.api import contact_map
+
+    plot_format = _figure_path("--plot", plot) if plot else None
+    if not 1 <= points <= 50:
+        fail(f"--points = {points}: expected a whole number from 1 to 50")
+    loaded = _load(case, set_)
+    result = contact_map(loaded, points)
+    if plot:
+        from fts_analysis.plotting.contacts import contact_map_figure
+
+        figure = contact_map_figure(result, title=loaded.name)
+        write_atomic(plot, lambda tmp: figure.savefig(tmp, format=plot_format))
+    if csv:
+        import csv as csv_module
+
+        from fts_analysis.analysis.contacts import CSV_COLUMNS, csv_rows
+
+        def write(tmp: Path) -> None:
+            with open(tmp, "w", newline="") as handle:
+                writer = csv_module.writer(handle)
+                writer.writerow(CSV_COLUMNS)
+                writer.writerows(csv_rows(result))
+
+        write_atomic(csv, write)
+    if json_:
+        typer.echo(json.dumps(result.to_json_dict()))
+    else:
+        from fts_analysis.analysis.contacts import contact_text
+
+        typer.echo(contact_text(result))
+    if any(p.verdict == "not-passive" for p in result.points):
+        raise typer.Exit(code=1)
+
+
+@app.command()
 def presets() -> None:
     """List the built-in presets."""
     from fts_analysis.case import preset_description, preset_names

@@ -77,3 +77,14 @@ def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
                               atol=sim.DEFAULT_ATOL if atol is None else atol)
     contact = contact_summary(parts, result, force)
     return result if contact is None else dataclasses.replace(result, contact=contact)
+
+
+@single_threaded
+def contact_map(case: Case, points: int = 5):
+    """The map of the arm's body (analysis/contacts.py); planar and URDF cases."""
+    from fts_analysis.analysis.contacts import contact_map as build
+    from fts_analysis.errors import CaseError
+
+    if case.kind == "one-dof":
+        raise CaseError("contacts: a 1-DOF case has one point only (the mass); use analyze")
+    return build(case, closed_loop(case), points)

@@ -235,6 +235,24 @@ class UrdfArm:
         generalized = jacobian.T @ wrench
         return self._to_sensor(generalized[:6]), generalized[6:]
 
+    def joint_segments(self, q: np.ndarray) -> list:
+        """Per arm joint: (its link's frame name, the joint's origin, the next joint's origin
+        (the end effector's after the last), the link frame's rotation and origin), in base
+        axes at q; the segments along which ``contacts`` places its points."""
+        pin, model, data = self._pin, self.model, self._data
+        pin.framesForwardKinematics(model, data, self._configuration(q))
+        joints = [j for j in range(1, model.njoints) if model.joints[j].nq == 1]
+        tip = data.oMf[self.end_effector].translation
+        out = []
+        for k, j in enumerate(joints):
+            frame = next(f for f in model.frames
+                         if f.parentJoint == j and f.type == pin.FrameType.BODY)
+            placement = data.oMf[model.getFrameId(frame.name)]
+            end = data.oMi[joints[k + 1]].translation if k + 1 < len(joints) else tip
+            out.append((frame.name, data.oMi[j].translation.copy(), end.copy(),
+                        placement.rotation.copy(), placement.translation.copy()))
+        return out
+
     def contact_placement(self, q: np.ndarray, contact=None) -> tuple[np.ndarray, np.ndarray]:
         """(position (3,), rotation (3, 3)) in base axes of a contact point (None: the tip)."""
         if contact is None:

@@ -1,0 +1,194 @@
+"""The map of the arm's body: the contact port, the perceived stiffness and the environment
+margin at points along every link (planar) or every segment between consecutive joint frames
+(URDF), plus the tip.
+
+Each point's verdict: ``passive`` (passive, and no one-directional spring up to the cap
+destabilizes the loop), ``soft-only`` (passive, but a spring stiffer than the margin does),
+``not-passive`` (the port F -> twist at the point is not positive real). The worst point is
+the not-passive one with the most negative Re G over its peak, else the smallest margin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from fts_analysis.analysis.environment import environment_margin, rigid_coupling
+from fts_analysis.analysis.ports import contact_label, perceived_stiffness, port_passivity_check
+
+MAP_DIRECTIONS = 12  # spring directions per point (half circle; 24 on the half sphere)
+MAP_RATIO = 2.0  # stiffness scan step of the map (then bisected to 0.1%)
+VERDICTS = ("passive", "soft-only", "not-passive")
+
+
+@dataclass(frozen=True)
+class ContactPoint:
+    """One point of the map; ``position`` (2,) or (3,) in base axes at q0 [m]."""
+
+    label: str
+    position: list
+    passive: bool
+    relative_min_eig: float | None
+    min_hermitian_eig: float
+    at_omega: float
+    compliance_min_eig: float
+    rank: int
+    stiffness_sym_eigs: list | None
+    margin: float | None
+    margin_direction: list | None
+    verdict: str
+
+    def to_json_dict(self) -> dict:
+        return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class ContactMap:
+    """Every point, the arm's joint positions at q0 (k, 2|3) and the worst point's index."""
+
+    name: str
+    points: tuple
+    arm: list
+    cap: float
+    sampled: bool
+    worst: int
+
+    @property
+    def worst_point(self) -> ContactPoint:
+        return self.points[self.worst]
+
+    def to_json_dict(self) -> dict:
+        return {"name": self.name, "cap": self.cap, "sampled": self.sampled,
+                "arm": self.arm, "worst": self.worst_point.label,
+                "counts": {v: sum(p.verdict == v for p in self.points) for v in VERDICTS},
+                "points": [p.to_json_dict() for p in self.points]}
+
+
+def _planar_points(model, count: int) -> list:
+    from fts_analysis.models.base import Contact
+
+    points = []
+    for link, length in enumerate(model.link_lengths, start=1):
+        for i in range(count):
+            points.append(Contact(link, float(length) * (i + 0.5) / count))
+    return points
+
+
+def contact_points(loop, count: int) -> list:
+    """The contacts of the map (None: the tip), in order from the base."""
+    model = loop.model
+    if hasattr(model, "link_lengths"):
+        return [*_planar_points(model, count), None]
+    if hasattr(model, "joint_segments"):
+        from fts_analysis.models.urdf_arm import FrameContact
+
+        points = []
+        for frame, start, end, rotation, origin in model.joint_segments(loop.q0):
+            for i in range(count):
+                world = start + (end - start) * (i + 0.5) / count
+                local = np.round(rotation.T @ (world - origin), 9) + 0.0  # no -0.0 in labels
+                points.append(FrameContact(frame, tuple(local.tolist())))
+        return [*points, None]
+    return [None]
+
+
+def _position(loop, contact) -> list:
+    from fts_analysis.loops.environment import PointMotion
+
+    model = loop.model
+    if hasattr(model, "contact_placement"):
+        position = model.contact_placement(loop.q0, contact)[0]
+        return (position[:2] if model.task_dim == 3 else position).tolist()
+    return PointMotion(model, contact, loop.q0).rest[:2].tolist()
+
+
+def map_point(loop, contact, implementation=None) -> ContactPoint:
+    """The port, the perceived stiffness and the margin at one contact."""
+    at = replace(loop, contact=contact)
+    a, b = at.linearize_at_rest()
+    from fts_analysis.analysis.ports import port_rows
+
+    eigenvalues = np.linalg.eigvals(a)
+    check = port_passivity_check(a, b, port_rows(at)[1], eigenvalues, contact, refine=False)
+    perceived = perceived_stiffness(at, a, b).to_json_dict()
+    margin = environment_margin(rigid_coupling(at, implementation), MAP_DIRECTIONS
+                                if at.m == 3 else 2 * MAP_DIRECTIONS, MAP_RATIO)
+    verdict = ("not-passive" if not check.passed else
+               "soft-only" if margin.stiffness is not None else "passive")
+    return ContactPoint(
+        label="tip" if contact is None else contact_label(contact),
+        position=_position(at, contact), passive=bool(check.passed),
+        relative_min_eig=check.values["relative"],
+        min_hermitian_eig=check.values["min_hermitian_eig"], at_omega=check.values["at_omega"],
+        compliance_min_eig=perceived["compliance_sym_eigs"][0], rank=perceived["rank"],
+        stiffness_sym_eigs=perceived["stiffness_sym_eigs"], margin=margin.stiffness,
+        margin_direction=margin.direction, verdict=verdict)
+
+
+def _worst(points) -> int:
+    def badness(p: ContactPoint):
+        if p.verdict == "not-passive":
+            return (2, -(p.relative_min_eig or 0.0))
+        if p.verdict == "soft-only":
+            return (1, -p.margin)
+        return (0, 0.0)
+
+    return max(range(len(points)), key=lambda i: badness(points[i]))
+
+
+def contact_map(case, loop, count: int = 5) -> ContactMap:
+    """The map of a planar or URDF case (``count`` points per link or segment, plus the tip)."""
+    from fts_analysis.analysis.environment import MARGIN_CAP
+
+    points = tuple(map_point(loop, c, case.implementation) for c in contact_points(loop, count))
+    return ContactMap(case.name, points, arm_polyline(loop), MARGIN_CAP,
+                      case.implementation is not None, _worst(points))
+
+
+def arm_polyline(loop) -> list:
+    """The joint origins and the tip at q0, in base axes, shape (k, 2|3)."""
+    model = loop.model
+    if hasattr(model, "link_lengths"):
+        angles = np.cumsum(loop.q0)
+        steps = np.asarray(model.link_lengths)[:, None] * np.column_stack(
+            [np.cos(angles), np.sin(angles)])
+        return np.vstack([np.zeros(2), np.cumsum(steps, axis=0)]).tolist()
+    segments = model.joint_segments(loop.q0)
+    tip = model.contact_placement(loop.q0, None)[0]
+    rows = [s[1] for s in segments] + [segments[-1][2], tip]
+    out = np.array(rows)
+    return (out[:, :2] if model.task_dim == 3 else out).tolist()
+
+
+CSV_COLUMNS = ("point", "x", "y", "z", "verdict", "passive", "relative_min_eig",
+               "min_hermitian_eig", "at_omega", "compliance_min_eig", "rank",
+               "environment_margin", "margin_direction")
+
+
+def csv_rows(result: ContactMap) -> list[list]:
+    """One row per point in CSV_COLUMNS order (z empty for planar maps)."""
+    rows = []
+    for p in result.points:
+        xyz = list(p.position) + [""] * (3 - len(p.position))
+        direction = "" if p.margin_direction is None else " ".join(
+            f"{v:.6g}" for v in p.margin_direction)
+        rows.append([p.label, *xyz, p.verdict, int(p.passive), p.relative_min_eig,
+                     p.min_hermitian_eig, p.at_omega, p.compliance_min_eig, p.rank,
+                     "" if p.margin is None else p.margin, direction])
+    return rows
+
+
+def contact_text(result: ContactMap) -> str:
+    """The map as a table for people, with the worst point first."""
+    worst = result.worst_point
+    lines = [f"contact map: {result.name or '(unnamed)'}; {len(result.points)} points "
+             f"({'sampled' if result.sampled else 'continuous'} margins, cap {result.cap:g} N/m)",
+             f"worst: {worst.label}: {worst.verdict}",
+             f"  {'point':<44} {'verdict':<12} {'min Re G/peak':>13} {'min eig C':>11} "
+             f"{'margin [N/m]':>12}"]
+    for p in result.points:
+        margin = "none" if p.margin is None else f"{p.margin:.4g}"
+        lines.append(f"  {p.label:<44} {p.verdict:<12} {p.relative_min_eig:>13.3g} "
+                     f"{p.compliance_min_eig:>11.3g} {margin:>12}")
+    return "\n".join(lines)
