@@ -7,18 +7,18 @@ diverged; 2 bad input. Library errors (FtsError) become one-line messages, never
 from __future__ import annotations
 
 import json
-import os
 import sys
-import tempfile
 from functools import wraps
 from pathlib import Path
-from typing import Annotated, Callable, Optional
+from typing import Annotated, Callable, NoReturn, Optional
 
 import typer
 
 from fts_analysis import FtsError, __version__
+from fts_analyze.cli_errors import GuardedGroup
 
 app = typer.Typer(
+    cls=GuardedGroup,  # every failure: exit 2 and one `error:` line (cli_errors.py)
     help="Check admittance controllers that use a base force/torque sensor (Ott & Nakamura).",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -33,38 +33,54 @@ SetOpt = Annotated[
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object instead of text.")]
 
 
-def fail(message: str, code: int = 2) -> None:
-    typer.echo(f"error: {message}", err=True)
-    raise typer.Exit(code=code)
+@app.callback()
+def _options(debug: Annotated[bool, typer.Option(
+        "--debug", help="On an error, print its traceback too (accepted anywhere on the line).")]
+        = False) -> None:
+    """Check admittance controllers that use a base force/torque sensor (Ott & Nakamura)."""
+
+
+class CliFailure(FtsError):
+    """A command's own refusal: its message, the key it names and the exit code."""
+
+    def __init__(self, message: str, key: str | None = None, code: int = 2) -> None:
+        super().__init__(message, key)
+        self.code = code
+
+
+def fail(message: str, code: int = 2, key: str | None = None) -> NoReturn:
+    """Stop the command with one ``error:`` line and ``code`` (2: bad input)."""
+    raise CliFailure(message, key, code)
 
 
 def guarded(command: Callable) -> Callable:
-    """Turn the library's errors into a one-line message and exit code 2."""
-
-    @wraps(command)
-    def wrapper(*args, **kwargs):
-        try:
-            return command(*args, **kwargs)
-        except FtsError as err:
-            fail(str(err))
-
-    return wrapper
+    """Kept for the commands that use it: errors are now turned into messages by the
+    command group (``GuardedGroup``), for every command and for Typer's usage errors."""
+    return command
 
 
-def write_atomic(path: Path, write: Callable[[Path], None]) -> None:
-    """Let ``write`` fill a temporary file beside ``path``, then rename it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(Path(tmp))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp creates 0600; give the file normal permissions
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+def write_atomic(path: Path, write: Callable[[Path], None], option: str = "--output") -> None:
+    """Write ``path`` by ``write(file path)`` safely (fts_analysis/output.py): a temporary file
+    and a rename for regular files, in place for devices and pipes, symlinks followed."""
+    from fts_analysis.output import output_target, write_output
+
+    write_output(output_target(option, path), write, by_path=True)
+
+
+def _output(option: str, path: Optional[Path]):
+    """The checked OutputTarget of an output option (None when not given), before any work."""
+    if path is None:
+        return None
+    from fts_analysis.output import output_target
+
+    return output_target(option, path)
+
+
+def _write(target, write: Callable) -> None:
+    """Fill ``target`` through ``write(binary file object)``."""
+    from fts_analysis.output import write_output
+
+    write_output(target, write)
 
 
 def _load(case: str, overrides: Optional[list[str]]):
@@ -116,13 +132,14 @@ def bode(
 ) -> None:
     """Draw the Bode plot of the achieved admittance next to the desired one."""
     figure_format = _figure_path("--output", output)
+    target = _output("--output", output)
     loaded, result = _analysis(case, set_)
     if result.frequency_response is None:
         fail("the loop is not defined, so it has no frequency response", code=1)
     from fts_analysis.plotting.bode import bode_figure
 
     figure = bode_figure(result.frequency_response, title=loaded.name)
-    write_atomic(output, lambda tmp: figure.savefig(tmp, format=figure_format))
+    _write(target, lambda handle: figure.savefig(handle, format=figure_format))
     typer.echo(f"wrote {output}")
 
 
@@ -156,12 +173,12 @@ def _simulation_table(case, result):
     return np.column_stack([result.t, joints, result.pose, result.setpoint, result.base_wrench])
 
 
-def _write_csv(path: Path, case, result) -> None:
+def _write_csv(target, case, result) -> None:
     import numpy as np
 
     table = _simulation_table(case, result)
-    write_atomic(path, lambda tmp: np.savetxt(tmp, table, delimiter=",", fmt="%.17g",
-                                              header=",".join(csv_columns(case)), comments=""))
+    _write(target, lambda handle: np.savetxt(handle, table, delimiter=",", fmt="%.17g",
+                                             header=",".join(csv_columns(case)), comments=""))
 
 
 def _figure_path(option: str, path: Path) -> str:
@@ -189,15 +206,16 @@ def simulate(
     for name, value in (("--rtol", rtol), ("--atol", atol)):
         if value is not None and not 0 < value < 1:
             fail(f"{name} = {value:g}: expected a number between 0 and 1")
+    csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
     loaded = _load(case, set_)
     result = run_simulation(loaded, rtol=rtol, atol=atol)
     if csv:
-        _write_csv(csv, loaded, result)
+        _write_csv(csv_target, loaded, result)
     if plot:
         from fts_analysis.plotting.response import response_figure
 
         figure = response_figure(result, title=loaded.name)
-        write_atomic(plot, lambda tmp: figure.savefig(tmp, format=plot_format))
+        _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
@@ -232,11 +250,11 @@ class Progress:
         sys.stderr.flush()
 
 
-def _write_sweep_csv(path: Path, result) -> None:
+def _write_sweep_csv(target, result) -> None:
     import numpy as np
 
-    write_atomic(path, lambda tmp: np.savetxt(tmp, result.table, delimiter=",", fmt="%.17g",
-                                              header=",".join(result.columns), comments=""))
+    _write(target, lambda handle: np.savetxt(handle, result.table, delimiter=",", fmt="%.17g",
+                                             header=",".join(result.columns), comments=""))
 
 
 @app.command()
@@ -266,18 +284,19 @@ def sweep(
         fail(f"--executor '{executor}': expected local or dask")
     if jobs < 0:
         fail(f"--jobs = {jobs}: expected a whole number >= 0 (0: every core)")
+    csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
     loaded = _load(case, set_)
-    axes = sweeping.parse_grids(grid, loaded.document, log or [])
+    axes = sweeping.parse_grids(grid, loaded.document, log or [], as_json=json_)
     result = sweeping.run_sweep(loaded.document, axes, executor, scheduler,
                                 Progress(not quiet), jobs)
     if csv:
-        _write_sweep_csv(csv, result)
+        _write_sweep_csv(csv_target, result)
     if plot:
         from fts_analysis.plotting.sweep import sweep_figure
 
         figure = sweep_figure(result, sweeping.analytic_boundaries(result, loaded.document),
                               title=loaded.name)
-        write_atomic(plot, lambda tmp: figure.savefig(tmp, format=plot_format))
+        _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
@@ -321,6 +340,7 @@ def report(
 
     if output.suffix.lower() not in (".html", ".htm"):
         fail(f"--output '{output}': expected a file ending in .html")
+    target = _output("--output", output)
     command = ["fts-analyze", "report", case, "-o", str(output)]
     for override in set_ or []:
         command += ["--set", override]
@@ -345,7 +365,7 @@ def report(
     html = reporting.render_report(
         title, sections, shlex.join(command), __version__,
         datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"), claims)
-    write_atomic(output, lambda tmp: tmp.write_text(html, encoding="utf-8"))
+    _write(target, lambda handle: handle.write(html.encode("utf-8")))
     verdict = "PASS" if all(s.passed for s in sections) else "FAIL"
     typer.echo(f"wrote {output} ({verdict})")
 

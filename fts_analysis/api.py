@@ -8,12 +8,43 @@ from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.threads import single_threaded
 
 
+def finite_numerics(run):
+    """``run()``, with a numerical breakdown (a singular or non-finite matrix) as a
+    ConfigurationError (exit 2 in the CLI; a sweep point where nothing passes):
+    the schema keeps every number within 1e-12 to 1e12, but their combinations can still
+    overflow the loop's matrices."""
+    import numpy as np
+
+    from fts_analysis.errors import ConfigurationError, FtsError
+
+    try:
+        return run()
+    except FtsError:
+        raise
+    except (np.linalg.LinAlgError, FloatingPointError, OverflowError, ZeroDivisionError,
+            ValueError) as err:
+        if isinstance(err, ValueError) and not _non_finite(str(err)):
+            raise
+        raise ConfigurationError(
+            f"the case's closed loop cannot be computed: a matrix is singular or not finite "
+            f"({type(err).__name__}: {err}); expected gains, masses and lengths of magnitudes "
+            "that work together (see README, Limits)") from None
+
+
+def _non_finite(message: str) -> bool:
+    return "inf" in message.lower() or "nan" in message.lower()
+
+
 @single_threaded
 def analyze(case: Case, environment_margin: bool = True) -> AnalysisResult:
     """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data.
 
     ``environment_margin=False`` skips the environment stiffness margin where no check needs
     it (sweeps)."""
+    return finite_numerics(lambda: _analyze(case, environment_margin))
+
+
+def _analyze(case: Case, environment_margin: bool) -> AnalysisResult:
     options = {} if environment_margin else {"environment_margin": False}
     if case.kind != "one-dof":
         from fts_analysis.analysis.cartesian import analyze_cartesian
@@ -48,6 +79,13 @@ def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
     [sensor]), the environment ([environment]) and the controller, continuous (integrated by
     LSODA) or sampled ([implementation]: AdmittanceController on the continuous plant).
     """
+    from fts_analysis.case import simulation_samples
+
+    simulation_samples(case)  # ResourceError before any work where the run would not fit
+    return finite_numerics(lambda: _simulate(case, rtol, atol))
+
+
+def _simulate(case: Case, rtol: float | None, atol: float | None):
     import dataclasses
 
     import numpy as np

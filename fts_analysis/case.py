@@ -14,7 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fts_analysis.errors import CaseError
+from fts_analysis.errors import CaseError, clip
+from fts_analysis.limits import MAX_PD_STEPS, MAX_SAMPLE_TIME, check_samples, count
 from fts_analysis.models.base import Contact
 from fts_analysis.schema import validate_document
 
@@ -80,9 +81,17 @@ def implementation_of(doc: dict) -> Implementation | None:
     order = section.get("filter_order", 1)
     if order not in (1, 2):
         raise CaseError(f"case key 'implementation.filter_order' = {order}: expected 1 or 2")
+    if section["sample_time"] > MAX_SAMPLE_TIME:
+        raise CaseError(f"case key 'implementation.sample_time' = {section['sample_time']:g} s:"
+                        f" expected at most {MAX_SAMPLE_TIME:g} s (a controller period; the "
+                        "sampled analysis searches its margin up to there)")
     pd_period = section.get("pd_sample_time")
     if pd_period is not None:
         ratio = section["sample_time"] / pd_period
+        if ratio > MAX_PD_STEPS * (1 + 1e-9):
+            raise CaseError(f"case key 'implementation.pd_sample_time' = {pd_period:g} s gives "
+                            f"{count(ratio)} PD steps per admittance period (sample_time "
+                            f"{section['sample_time']:g} s); the limit is {MAX_PD_STEPS}")
         if pd_period > section["sample_time"] or abs(ratio - round(ratio)) > 1e-9 * ratio:
             raise CaseError(f"case key 'implementation.pd_sample_time' = {pd_period:g}: "
                             f"expected sample_time ({section['sample_time']:g} s) divided by a "
@@ -218,21 +227,73 @@ def _read_preset(name: str) -> dict:
     return tomllib.loads(text)
 
 
+MAX_CASE_BYTES = 1_000_000  # a case file is a few kB; more is not a case (e.g. a disk image)
+MAX_NESTING = 8  # tables and arrays inside each other; a matrix is 2, [[sweeps]] 3
+
+
 def read_document(source: str) -> dict:
     """The raw TOML document of a case file path or a preset name."""
     path = Path(source)
-    if path.is_file():
-        try:
-            doc = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-            raise CaseError(f"case file '{source}': not valid TOML ({err})") from None
-        return _resolve_urdf(doc, path.resolve().parent)
+    try:
+        is_file, is_dir = path.is_file(), path.is_dir()
+    except (OSError, ValueError) as err:  # a name too long, an embedded NUL, no permission
+        raise CaseError(f"case '{clip(source)}': cannot be used as a path "
+                        f"({getattr(err, 'strerror', None) or err})", key="case") from None
+    if is_dir:
+        raise CaseError(f"case '{source}' is a directory; expected a TOML case file or a "
+                        f"preset ({', '.join(preset_names())})", key="case")
+    if is_file:
+        return _resolve_urdf(_parse_case_file(path, source), path.resolve().parent)
     if source in preset_names():
         return _resolve_urdf(_read_preset(source),
                              Path(str(resources.files("fts_analysis.presets"))))
     raise CaseError(
-        f"case '{source}': no such file, and not a preset (presets: {', '.join(preset_names())})"
-    )
+        f"case '{clip(source)}': no such file, and not a preset (presets: "
+        f"{', '.join(preset_names())})", key="case")
+
+
+def _parse_case_file(path: Path, source: str) -> dict:
+    where = f"case file '{source}'"
+    try:
+        size = path.stat().st_size
+        if size > MAX_CASE_BYTES:
+            raise CaseError(f"{where}: {size} bytes; a case file may have at most "
+                            f"{MAX_CASE_BYTES} bytes", key=source)
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise CaseError(f"{where}: not UTF-8 text ({err.reason} at byte {err.start}); expected "
+                        "a TOML case file", key=source) from None
+    except OSError as err:
+        raise CaseError(f"{where}: cannot be read ({err.strerror or err})", key=source) from None
+    doc = _parse_toml(text, where)
+    _check_nesting(doc, where)
+    return doc
+
+
+def _parse_toml(text: str, where: str) -> dict:
+    """tomllib.loads with its failures as CaseError (deep nesting, integers past the limit)."""
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CaseError(f"{where}: not valid TOML ({err})") from None
+    except RecursionError:
+        raise CaseError(f"{where}: values nested too deeply; at most {MAX_NESTING} levels "
+                        "of arrays and tables") from None
+    except ValueError as err:  # e.g. an integer of more than 4300 digits
+        raise CaseError(f"{where}: a value cannot be read ({err})") from None
+
+
+def _check_nesting(value, where: str) -> None:
+    """CaseError where arrays and tables nest deeper than MAX_NESTING (iterative: no recursion)."""
+    stack = [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        if depth > MAX_NESTING:
+            raise CaseError(f"{where}: values nested more than {MAX_NESTING} levels deep "
+                            "(arrays and tables); a case needs at most 3")
+        children = item.values() if isinstance(item, dict) else item if isinstance(
+            item, list) else ()
+        stack.extend((child, depth + 1) for child in children)
 
 
 def _resolve_urdf(doc: dict, folder: Path) -> dict:
@@ -247,15 +308,25 @@ def _resolve_urdf(doc: dict, folder: Path) -> dict:
 def parse_override(text: str) -> tuple[list[str], object]:
     """Split ``section.key=value``; the value is read as TOML, else kept as a plain string."""
     if "=" not in text:
-        raise CaseError(f"--set '{text}': expected section.key=value")
+        raise CaseError(f"--set '{clip(text)}': expected section.key=value", key="--set")
     dotted, raw = (part.strip() for part in text.split("=", 1))
     path = dotted.split(".")
     if not dotted or any(not part for part in path) or len(path) > 2:
-        raise CaseError(f"--set '{text}': expected a key of the form section.key or key")
+        raise CaseError(f"--set '{clip(text)}': expected a key of the form section.key "
+                        "or key", key="--set")
+    where = f"--set '{clip(text)}'"
+    if "\n" in raw or "\r" in raw:
+        raise CaseError(f"{where}: the value must be on one line", key=dotted)
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+        value = _parse_toml(f"v = {raw}", where)["v"]
+    except CaseError as err:
+        if "not valid TOML" not in str(err):
+            raise CaseError(str(err), key=dotted) from None
         value = raw
+    try:
+        _check_nesting(value, where)
+    except CaseError as err:
+        raise CaseError(str(err), key=dotted) from None
     return path, value
 
 
@@ -282,11 +353,29 @@ def load_case(source: str, overrides: list[str] | tuple[str, ...] = ()) -> Case:
 
 def build_case(doc: dict) -> Case:
     """The typed case of a validated document."""
+    _check_load_window(doc)
     if doc["kind"] == "planar":
-        return _planar_case(doc)
-    if doc["kind"] == "urdf":
-        return _urdf_case(doc)
-    return _one_dof_case(doc)
+        case = _planar_case(doc)
+    elif doc["kind"] == "urdf":
+        case = _urdf_case(doc)
+    else:
+        case = _one_dof_case(doc)
+    joints = 1 if case.kind == "one-dof" else len(case.robot.q0)
+    period = case.implementation.sample_time if case.implementation else SIMULATION_PERIOD
+    check_samples(case.load.duration, period, joints, len(case.axes))
+    return case
+
+
+SIMULATION_PERIOD = 1e-3  # [s] the output period of the continuous simulation
+
+
+def _check_load_window(doc: dict) -> None:
+    """The load step must act: ``step_time`` before the end of the run."""
+    load = doc["load"]
+    if load["step_time"] >= load["duration"]:
+        raise CaseError(f"case key 'load.step_time' = {load['step_time']:g} s: expected less "
+                        f"than load.duration = {load['duration']:g} s (the load would never "
+                        "act)", key="load.step_time")
 
 
 PLANAR_TASK = ("x", "y", "phi")

@@ -15,11 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.case import build_case
-from fts_analysis.errors import CaseError, FtsError
-from fts_analysis.schema import SCHEMAS, Integer, Matrix, Number, Stiffness, Vector, validate_document
+from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
+from fts_analysis.limits import MAX_SWEEP_POINTS, check_sweep, human_bytes
+from fts_analysis.limits import count as show_count
+from fts_analysis.schema import SCHEMAS, Integer, Matrix, Number, Stiffness, Vector,
+                                 validate_document
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
-MAX_POINTS = 50_000_000
+MAX_POINTS = MAX_SWEEP_POINTS
 
 
 @dataclass(frozen=True)
@@ -100,12 +103,7 @@ def _grid_values(where: str, spec: str, log: bool) -> np.ndarray:
                         f"'{parts[1]}'") from None
     if not (math.isfinite(start) and math.isfinite(stop)):
         raise CaseError(f"{where}: start and stop must be finite")
-    try:
-        count = int(parts[2])
-    except ValueError:
-        raise CaseError(f"{where}: count must be a whole number >= 1, got '{parts[2]}'") from None
-    if count < 1:
-        raise CaseError(f"{where}: count = {count}; expected a whole number >= 1")
+    count = _grid_count(where, parts[2])
     if not log:
         return np.linspace(start, stop, count)
     if start <= 0 or stop <= 0:
@@ -115,8 +113,33 @@ def _grid_values(where: str, spec: str, log: bool) -> np.ndarray:
     return np.geomspace(start, stop, count)
 
 
-def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = ()) -> tuple:
-    """Every ``--grid`` of a sweep, checked together: 1 or 2 axes, distinct keys, --log keys."""
+def _grid_count(where: str, text: str) -> int:
+    """The count of an axis, checked before anything is allocated (1e12 is refused here)."""
+    text = text.strip()
+    try:
+        count = int(text) if len(text) <= 20 else None
+    except ValueError:
+        try:  # 1e6 is a whole number too
+            value = float(text)
+            count = int(value) if math.isfinite(value) and value == int(value) else None
+        except ValueError:
+            count = None
+    if count is None:
+        raise CaseError(f"{where}: count must be a whole number >= 1, got '{clip(text, 40)}'",
+                        key="--grid")
+    if count < 1:
+        raise CaseError(f"{where}: count = {count}; expected a whole number >= 1", key="--grid")
+    if count > MAX_POINTS:
+        raise ResourceError(f"{where}: count = {show_count(count)} points would need about "
+                            f"{human_bytes(count * 8)} for the axis alone; the limit is "
+                            f"{show_count(MAX_POINTS)} points in one sweep", key="--grid")
+    return count
+
+
+def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = (),
+                as_json: bool = False) -> tuple:
+    """Every ``--grid`` of a sweep, checked together: 1 or 2 axes, distinct keys, --log keys,
+    the points and memory within the limits (``as_json``: the rows are printed as JSON)."""
     if not texts:
         raise CaseError("--grid: give one or two grid axes, e.g. impedance.inertia=0.5:5:40")
     if len(texts) > 2:
@@ -128,12 +151,17 @@ def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = ()) -
     for key in log_keys:
         if key not in labels:
             raise CaseError(f"--log '{key}': not a grid key (grid keys: {', '.join(labels)})")
-    points = math.prod(a.values.size for a in axes)
-    if points > MAX_POINTS:
-        raise CaseError(f"--grid: {points} points; at most {MAX_POINTS} in one sweep")
+    check_points(math.prod(a.values.size for a in axes), doc, axes, as_json)
     for corner in itertools.product(*[(a.values.min(), a.values.max()) for a in axes]):
         _validate_point(doc, axes, corner)
     return axes
+
+
+def check_points(points: int, doc: dict, axes: tuple, as_json: bool = False) -> None:
+    """The sweep's points and memory within the limits (fts_analysis/limits.py)."""
+    from fts_analysis.sweep import sweep_columns
+
+    check_sweep(points, len(sweep_columns(doc, axes)[0]), len(axes), as_json)
 
 
 def _validate_point(doc: dict, axes: tuple, point) -> None:

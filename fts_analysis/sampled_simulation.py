@@ -15,7 +15,8 @@ import time
 
 import numpy as np
 
-from fts_analysis.errors import FtsError
+from fts_analysis.errors import FtsError, ResourceError
+from fts_analysis.limits import MAX_SIMULATION_SECONDS
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.simulation import (
     DIVERGENCE_NORM,
@@ -106,6 +107,19 @@ class SampledPlant:
         return y
 
 
+def _check_budget(plant: SampledPlant, periods: int) -> None:
+    """ResourceError before the run where the plant's Runge-Kutta substeps over every period
+    would pass MAX_RHS evaluations (a fast plant under a long period)."""
+    per_period = 4 * plant.substeps * plant.pd_steps
+    if per_period * max(periods, 1) > MAX_RHS:
+        raise ResourceError(
+            f"case key 'implementation.sample_time' = {plant.period:g} s: the sampled "
+            f"simulation would need {per_period * periods:.3g} plant evaluations ({periods} "
+            f"periods of {per_period} each: the fastest plant mode takes {plant.substeps} "
+            f"Runge-Kutta substeps per PD step); the limit is {MAX_RHS}. Shorten "
+            "load.duration or the sample time", key="implementation.sample_time")
+
+
 def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
                      axes: tuple[str, ...], base=None, force=None) -> SimulationResult:
     """Run the sampled loop from rest under ``load`` (see the module docstring) on a base
@@ -114,12 +128,13 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
 
     controller = AdmittanceController(loop, implementation)
     plant = SampledPlant(loop, implementation, base, force)
+    steps = int(round(load.duration / implementation.sample_time))
+    _check_budget(plant, steps)
     force = np.asarray(load.force, dtype=float)
     y = plant.rest()
     rest = np.concatenate([y, loop.x0, np.zeros(loop.m)])
     rows, diverged_at, message = [], None, "finished"
     started = time.perf_counter()
-    steps = int(round(load.duration / implementation.sample_time))
     for k in range(steps + 1):
         t = k * implementation.sample_time
         f = force if t >= load.step_time else np.zeros_like(force)
@@ -138,7 +153,12 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
             break
         y = plant.advance(t, y, controller.q_d, controller.dq_d, f)
         if plant.count > MAX_RHS:
-            diverged_at, message = t, f"no result within {MAX_RHS} right-hand-side evaluations"
+            diverged_at, message = t, (f"stopped at t = {t:.6g} s: no result within {MAX_RHS} "
+                                       "right-hand-side evaluations")
+            break
+        if time.perf_counter() - started > MAX_SIMULATION_SECONDS:
+            diverged_at, message = t, (f"stopped at t = {t:.6g} s: no result within "
+                                       f"{MAX_SIMULATION_SECONDS:g} s of wall clock")
             break
     elapsed = time.perf_counter() - started
     t_out = np.array([r[0] for r in rows])

@@ -9,7 +9,16 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from fts_analysis.errors import CaseError
+from fts_analysis.errors import CaseError, shown
+from fts_analysis.limits import MAX_DELAY
+
+
+# Every number of a case is at most MAGNITUDE in size, and every positive one at least TINY:
+# beyond these the closed loop's matrices overflow (1e-308 kg gives 1/M = inf) or lose every
+# digit, and no robot is designed there (see README, "Limits").
+MAGNITUDE = 1e12
+TINY = 1e-12
+MAX_ANGLE = 100.0  # [rad] a joint angle of q0 (16 turns); beyond, sin and cos lose digits
 
 
 @dataclass(frozen=True)
@@ -21,13 +30,21 @@ class Number:
     minimum: float | None = None
     strict: bool = True
     unit: str = ""
+    maximum: float = MAGNITUDE  # |value|
 
     def validate(self, key: str, value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise CaseError(f"case key '{key}' = {value!r}: expected a number")
-        value = float(value)
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a number")
+        try:
+            value = float(value)
+        except OverflowError:  # a whole number beyond every float
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a finite number of "
+                            f"magnitude at most {MAGNITUDE:g}") from None
         if not math.isfinite(value):
             raise CaseError(f"case key '{key}' = {value}: expected a finite number")
+        if abs(value) > self.maximum:
+            raise CaseError(f"case key '{key}' = {value:g}: expected a magnitude of at most "
+                            f"{self.maximum:g}{' ' + self.unit if self.unit else ''}")
         if self.minimum is not None:
             below = value <= self.minimum if self.strict else value < self.minimum
             if below:
@@ -35,6 +52,10 @@ class Number:
                 raise CaseError(
                     f"case key '{key}' = {value:g}: must be {relation} {self.minimum:g}"
                 )
+            if self.strict and self.minimum == 0.0 and value < TINY:
+                raise CaseError(f"case key '{key}' = {value:g}: expected a positive number of "
+                                f"at least {TINY:g}{' ' + self.unit if self.unit else ''} "
+                                "(smaller values overflow the loop's matrices)")
         return value
 
 
@@ -59,7 +80,7 @@ class Choice:
     def validate(self, key: str, value: Any) -> str:
         if value not in self.choices:
             allowed = ", ".join(f'"{c}"' for c in self.choices)
-            raise CaseError(f"case key '{key}' = {value!r}: expected one of {allowed}")
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected one of {allowed}")
         return value
 
 
@@ -72,7 +93,7 @@ class Text:
 
     def validate(self, key: str, value: Any) -> str:
         if not isinstance(value, str):
-            raise CaseError(f"case key '{key}' = {value!r}: expected a string")
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a string")
         return value
 
 
@@ -83,12 +104,17 @@ class Integer:
     required: bool = False
     default: int | None = None
     minimum: int = 1
+    maximum: int | None = None
+    why: str = ""  # why the maximum, for its message
 
     def validate(self, key: str, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise CaseError(f"case key '{key}' = {value!r}: expected a whole number")
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a whole number")
         if value < self.minimum:
-            raise CaseError(f"case key '{key}' = {value}: must be >= {self.minimum}")
+            raise CaseError(f"case key '{key}' = {shown(value)}: must be >= {self.minimum}")
+        if self.maximum is not None and value > self.maximum:
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected {self.minimum} to "
+                            f"{self.maximum}{self.why}")
         return value
 
 
@@ -105,14 +131,20 @@ class Vector:
     positive: bool = False
     nonnegative: bool = False
     unit: str = ""
+    maximum: float = MAGNITUDE  # |entry|
 
     def validate(self, key: str, value: Any) -> list[float]:
         if not isinstance(value, list) or not value:
-            raise CaseError(f"case key '{key}' = {value!r}: expected a list of numbers")
-        entries = [_finite_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a list of numbers")
+        entries = [Number(minimum=None, maximum=self.maximum, unit=self.unit).validate(
+            f"{key}[{i}]", v) for i, v in enumerate(value)]
         for i, v in enumerate(entries):
             if self.positive and v <= 0:
                 raise CaseError(f"case key '{key}[{i}]' = {v:g}: must be > 0")
+            if self.positive and v < TINY:
+                raise CaseError(f"case key '{key}[{i}]' = {v:g}: expected at least {TINY:g}"
+                                f"{' ' + self.unit if self.unit else ''} (smaller values "
+                                "overflow the loop's matrices)")
             if self.nonnegative and v < 0:
                 raise CaseError(f"case key '{key}[{i}]' = {v:g}: must be >= 0")
         return entries
@@ -148,7 +180,7 @@ class Matrix:
             diag = [_finite_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
             rows = [[d if i == j else 0.0 for j in range(len(diag))] for i, d in enumerate(diag)]
         else:
-            raise CaseError(f"case key '{key}' = {value!r}: expected a list of diagonal entries "
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a list of diagonal entries "
                             "or a list of rows")
         return rows
 
@@ -186,6 +218,9 @@ def _require_spd(key: str, rows: list[list[float]]) -> None:
     if smallest <= 0:
         raise CaseError(f"case key '{key}': must be positive definite (smallest eigenvalue "
                         f"{smallest:.6g})")
+    if smallest < TINY:
+        raise CaseError(f"case key '{key}': smallest eigenvalue {smallest:.6g}; expected at "
+                        f"least {TINY:g} (smaller values overflow the loop's matrices)")
 
 
 @dataclass(frozen=True)
@@ -232,7 +267,7 @@ PLANAR = {
         "link_masses": Vector(positive=True, unit="kg"),
         "link_inertias": Vector(required=False, nonnegative=True, unit="kg m^2"),
         "gravity": nonnegative("m/s^2", default=9.81),
-        "q0": Vector(unit="rad"),
+        "q0": Vector(unit="rad", maximum=MAX_ANGLE),
         "elbow": Choice(("up", "down")),
     },
     "impedance": {
@@ -263,7 +298,9 @@ IMPLEMENTATION = {
     "pd_sample_time": positive("s", required=False),
     "filter_cutoff": positive("Hz", required=False),
     "filter_order": Integer(),
-    "delay": Integer(minimum=0),
+    "delay": Integer(minimum=0, maximum=MAX_DELAY,
+                     why=" samples (the delay line adds m states per sample to the analysed "
+                         "matrices)"),
 }
 ONE_DOF["implementation"] = IMPLEMENTATION
 PLANAR["implementation"] = IMPLEMENTATION
@@ -288,7 +325,7 @@ URDF = {
         "base_link": Text(required=True),
         "end_effector": Text(required=True),
         "sensor_frame": Text(),
-        "q0": Vector(unit="rad"),
+        "q0": Vector(unit="rad", maximum=MAX_ANGLE),
         "task": Choice(("spatial", "planar"), default="spatial"),
         "gravity": Vector(required=False, default=(0.0, 0.0, -9.81), unit="m/s^2"),
         "locked_joints": NumberTable(unit="rad | m"),
@@ -386,7 +423,7 @@ SWEEP_KEYS = {"grid": "a list of one or two 'section.key=start:stop:count' strin
 def _validate_sweeps(sweeps) -> list:
     """[[sweeps]]: feasibility maps for the report; the grids are parsed when they run."""
     if not isinstance(sweeps, list) or not all(isinstance(s, dict) for s in sweeps):
-        raise CaseError(f"case key 'sweeps' = {sweeps!r}: expected an array of tables "
+        raise CaseError(f"case key 'sweeps' = {shown(sweeps)}: expected an array of tables "
                         "([[sweeps]] with grid = [...])")
     resolved = []
     for i, sweep in enumerate(sweeps):
@@ -394,12 +431,12 @@ def _validate_sweeps(sweeps) -> list:
         grid, log, title = sweep.get("grid"), sweep.get("log", []), sweep.get("title", "")
         if (not isinstance(grid, list) or not 1 <= len(grid) <= 2
                 or not all(isinstance(g, str) for g in grid)):
-            raise CaseError(f"case key 'sweeps[{i}].grid' = {grid!r}: expected "
+            raise CaseError(f"case key 'sweeps[{i}].grid' = {shown(grid)}: expected "
                             f"{SWEEP_KEYS['grid']}")
         if not isinstance(log, list) or not all(isinstance(k, str) for k in log):
-            raise CaseError(f"case key 'sweeps[{i}].log' = {log!r}: expected {SWEEP_KEYS['log']}")
+            raise CaseError(f"case key 'sweeps[{i}].log' = {shown(log)}: expected {SWEEP_KEYS['log']}")
         if not isinstance(title, str):
-            raise CaseError(f"case key 'sweeps[{i}].title' = {title!r}: expected a string")
+            raise CaseError(f"case key 'sweeps[{i}].title' = {shown(title)}: expected a string")
         resolved.append({"grid": list(grid), "log": list(log), "title": title})
     return resolved
 
@@ -407,13 +444,13 @@ def _validate_sweeps(sweeps) -> list:
 def _validate_sources(sources, schema: dict) -> dict:
     """[sources]: where a value comes from ("paper, Table III", "assumption"), per dotted key."""
     if not isinstance(sources, dict):
-        raise CaseError(f"case section [sources] = {sources!r}: expected a table of strings")
+        raise CaseError(f"case section [sources] = {shown(sources)}: expected a table of strings")
     known = {f"{section}.{key}" for section, fields in schema.items() for key in fields}
     for key, text in sources.items():
         if key not in known:
             raise CaseError(f"unknown key '{key}' in [sources]; allowed: {', '.join(sorted(known))}")
         if not isinstance(text, str):
-            raise CaseError(f"case key 'sources.{key}' = {text!r}: expected a string")
+            raise CaseError(f"case key 'sources.{key}' = {shown(text)}: expected a string")
     return dict(sources)
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.errors import FtsError
+from fts_analysis.limits import MAX_SIMULATION_SECONDS
 from fts_analysis.loops.cartesian import CartesianLoop
 
 DEFAULT_RTOL = 1e-7  # with DEFAULT_ATOL, positions are accurate to about 3e-9 on paper-L
@@ -93,13 +94,19 @@ class _CountedRhs:
     so far intact.
     """
 
-    def __init__(self, loop: CartesianLoop):
+    def __init__(self, loop: CartesianLoop, seconds: float | None = None):
         self.loop, self.count, self.failure = loop, 0, None
+        self.seconds = MAX_SIMULATION_SECONDS if seconds is None else seconds
+        self.deadline = time.perf_counter() + self.seconds
 
     def __call__(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         self.count += 1
         if self.count > MAX_RHS:
-            return self._fail(t, z, f"no result within {MAX_RHS} right-hand-side evaluations")
+            return self._fail(t, z, f"stopped: no result within {MAX_RHS} right-hand-side "
+                                    "evaluations (the integration makes no progress)")
+        if self.count % 64 == 0 and time.perf_counter() > self.deadline:
+            return self._fail(t, z, f"stopped: no result within {self.seconds:g} s of wall "
+                                    "clock (the integration makes no progress)")
         if not np.all(np.isfinite(z)):
             return self._fail(t, z, "the state is no longer finite")
         try:
@@ -190,13 +197,17 @@ def _leaves_bounds(rest: np.ndarray):
 
 def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-             sample_time: float = 1e-3) -> SimulationResult:
-    """Run the nonlinear loop from rest under ``load``; sample every ``sample_time`` seconds."""
+             sample_time: float = 1e-3, seconds: float | None = None) -> SimulationResult:
+    """Run the nonlinear loop from rest under ``load``; sample every ``sample_time`` seconds.
+
+    The run stops, reported on the result, after MAX_RHS right-hand sides or ``seconds`` of
+    wall clock (default MAX_SIMULATION_SECONDS).
+    """
     from scipy.integrate import solve_ivp
 
     rest = loop.rest_state()
     jac, _ = loop.linearize_at_rest()
-    rhs = _CountedRhs(loop)
+    rhs = _CountedRhs(loop, seconds)
     count = int(round(load.duration / sample_time))
     times = np.linspace(0.0, count * sample_time, count + 1)
     force = np.asarray(load.force, dtype=float)
@@ -213,14 +224,15 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
         good = np.all(np.isfinite(sol.y), axis=0)
         stamps.extend(sol.t[good])
         states.extend(sol.y.T[good])
-        if sol.status != 0:
+        if sol.status != 0 or rhs.failure is not None:  # NaN from a guard may pass LSODA
             if sol.status == 1:
                 diverged_at, why = float(sol.t_events[0][0]), "the state left every bound"
             elif rhs.failure is not None:
                 diverged_at, why = rhs.failure
             else:
                 diverged_at, why = float(stamps[-1]), sol.message
-            message = f"diverged at t = {diverged_at:.6g} s: {why}"
+            verb = "stopped" if why.startswith("stopped") else "diverged"
+            message = f"{verb} at t = {diverged_at:.6g} s: {why.removeprefix('stopped: ')}"
             break
         z = sol.y[:, -1]
     elapsed = time.perf_counter() - started

@@ -134,6 +134,19 @@ def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.n
     return np.linalg.inv(output_rows(loop)[0] @ -np.linalg.solve(a, b))
 
 
+def _loaded_equilibrium(loop: CartesianLoop, force: np.ndarray) -> np.ndarray:
+    """The equilibrium under the case's load; a load that pushes the set-point out of the
+    workspace (or lets Newton's method diverge) is a CaseError naming load.force."""
+    from fts_analysis.errors import CaseError, ConfigurationError, shown
+
+    try:
+        return loop.equilibrium(force)
+    except (ConfigurationError, np.linalg.LinAlgError) as err:
+        raise CaseError(f"case key 'load.force' = {shown(np.asarray(force).tolist())}: no "
+                        f"static equilibrium under this load ({err}); expected a load the "
+                        "arm can hold inside its workspace", key="load.force") from None
+
+
 def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> AnalysisResult:
     """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
     loop = cartesian_loop(case)
@@ -144,7 +157,7 @@ def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = Tr
                               {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
                               verdict.checks, None)
     checks, extra = hardware_checks(loop, case, verdict.checks, environment_margin)
-    z_eq = loop.equilibrium(case.load.force)
+    z_eq = _loaded_equilibrium(loop, case.load.force)
     q_eq, _, xd_eq, _ = loop.split(z_eq)
     effective = effective_stiffness(loop, z_eq, case.load.force)
     return AnalysisResult(

@@ -359,8 +359,10 @@ def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
     """The free-flyer model of a URDF file with ``locked`` ((name, value), ...) joints fixed."""
     import pinocchio as pin
 
+    from fts_analysis.models.urdf_check import check_urdf_file
     from fts_analysis.models.urdf_source import prepared_xml, reduced_model, resolved_locks
 
+    check_urdf_file(path, urdf)  # before Pinocchio: a kinematic loop would crash it
     xml, mimics, renamed = prepared_xml(Path(path), urdf)
     try:
         model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
@@ -389,8 +391,14 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': no such file")
     locked = tuple(sorted((locked_joints or {}).items()))
     model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime, urdf, locked))
-    return arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
-                          payload, mass_scale)
+    arm = arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
+                         payload, mass_scale)
+    from fts_analysis.models.urdf_check import check_mass_matrix, massless_links
+
+    mass = arm.dynamics(arm.q_ref, np.zeros(arm.n_joints)).mass
+    check_mass_matrix(mass, f"case key 'robot.urdf' = '{urdf}'",
+                      lambda: massless_links(str(path)))
+    return arm
 
 
 def planar_arm_from_xml(xml: str, q0, gravity: float) -> UrdfArm:

@@ -63,5 +63,5 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
         if i == 0:
             mag.legend(loc="lower left")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, parse_math=False)
     return fig

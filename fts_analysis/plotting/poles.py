@@ -27,5 +27,5 @@ def pole_map_figure(eigenvalues: np.ndarray, desired: np.ndarray, title: str = "
     ax.set_xlabel("real part [1/s]")
     ax.set_ylabel("imaginary part [rad/s]")
     ax.legend(loc="best")
-    ax.set_title(title or "pole map")
+    ax.set_title(title or "pole map", parse_math=False)
     return fig

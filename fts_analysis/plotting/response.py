@@ -84,7 +84,7 @@ def response_figure(result: SimulationResult, title: str = "", rest: np.ndarray 
         grid[row, col].set_visible(False)
         grid[blocks + row, col].set_visible(False)
     _wrench_panels(grid[-1], result, rest_reading(result) if rest is None else rest)
-    fig.suptitle(title or "step response (nonlinear simulation)")
+    fig.suptitle(title or "step response (nonlinear simulation)", parse_math=False)
     if not result.success:
         fig.text(0.5, 0.01, result.message, ha="center", color="red")
     return fig
@@ -122,5 +122,5 @@ def overlay_figure(runs: dict, title: str = ""):
         if i == 0:
             grid[row, col].legend(loc="best")
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, parse_math=False)
     return fig

@@ -42,7 +42,8 @@ def sweep_figure(result, boundaries: dict | None = None, title: str = ""):
         _line_panels(result, verdict, margin, boundaries or {}, verdict_ax, margin_ax, label)
     else:
         _map_panels(result, verdict, margin, boundaries or {}, fig, verdict_ax, margin_ax, label)
-    fig.suptitle(title or f"feasibility map ({result.kind}, variant {result.variant})")
+    fig.suptitle(title or f"feasibility map ({result.kind}, variant {result.variant})",
+                 parse_math=False)
     return fig
 
 

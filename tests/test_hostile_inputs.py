@@ -1,0 +1,259 @@
+"""Hostile input and failing disks: no traceback, no hang, no runaway memory, no clobbered file.
+
+Every case runs the command line in a subprocess under a time and an address-space limit
+(tests/hostile.py) and asserts its exit code, exactly one ``error:`` line (none on success),
+no traceback, and no temporary file left behind. The runs go through a pool of parallel
+subprocesses once per session; each case is then its own test.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import stat
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+from tests.hostile import ARM6, Hostile, Run, leftover_temporary_files
+
+
+
+def _write(name: str, text: str):
+    def prepare(tmp: Path) -> None:
+        (tmp / name).write_text(text)
+    return prepare
+
+
+def _arm6(edit) -> str:
+    return edit(ARM6.read_text())
+
+
+def _urdf_case(name: str, text: str, command: str = "check") -> Hostile:
+    return Hostile(f"urdf-{name}", [command, "arm6", "--set", "robot.urdf={tmp}/robot.urdf"],
+                   says=("robot.urdf",), prepare=_write("robot.urdf", text))
+
+
+NO_INERTIALS = _arm6(lambda t: re.sub(r"<inertial>.*?</inertial>", "", t, flags=re.S))
+NEGATIVE_MASS = _arm6(lambda t: t.replace('mass value="3.7"', 'mass value="-3.7"'))
+NAN_MASS = _arm6(lambda t: t.replace('mass value="3.7"', 'mass value="nan"'))
+TRIANGLE = _arm6(lambda t: t.replace('izz="0.00666"', 'izz="0.5"'))
+LOOP = _arm6(lambda t: t.replace("</robot>", '<joint name="closing" type="revolute">'
+                                 '<parent link="tool0"/><child link="ft_sensor"/>'
+                                 '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" '
+                                 'velocity="1"/></joint></robot>'))
+TWO_PARENTS = _arm6(lambda t: t.replace("</robot>", '<joint name="second" type="fixed">'
+                                        '<parent link="tool0"/><child link="forearm_link"/>'
+                                        '</joint></robot>'))
+TWO_JOINTS = """<robot name="two"><link name="base_link"><inertial><mass value="1"/>
+<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<link name="a"><inertial><mass value="1"/><inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0"
+iyz="0"/></inertial></link><link name="tool0"><inertial><mass value="1"/><inertia ixx="0.1"
+iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<joint name="j1" type="revolute"><parent link="base_link"/><child link="a"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="a"/><child link="tool0"/><origin xyz="0.5 0 0"/>
+<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>"""
+
+
+def _nested(depth: int) -> str:
+    return "[" * depth + "1" + "]" * depth
+
+
+def _unchanged(name: str, text: str):
+    """A check: the file ``name`` still holds ``text``."""
+    def check(tmp: Path, run: Run) -> None:
+        assert (tmp / name).read_text() == text
+    return check
+
+
+def _is_char_device(path: str):
+    def check(tmp: Path, run: Run) -> None:
+        assert stat.S_ISCHR(os.stat(path).st_mode), f"{path} was replaced"
+    return check
+
+
+def _readonly_file(tmp: Path) -> None:
+    (tmp / "old.html").write_text("old report")
+    (tmp / "old.html").chmod(0o444)
+
+
+def _readonly_folder(tmp: Path) -> None:
+    (tmp / "locked").mkdir()
+    (tmp / "locked").chmod(0o555)
+
+
+def _symlinks(tmp: Path) -> None:
+    (tmp / "null-link.csv").symlink_to("/dev/null")
+    (tmp / "real.csv").write_text("old")
+    (tmp / "file-link.csv").symlink_to(tmp / "real.csv")
+
+
+def _links_kept(tmp: Path, run: Run) -> None:
+    assert (tmp / "null-link.csv").is_symlink() and (tmp / "file-link.csv").is_symlink()
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    assert (tmp / "real.csv").read_text().startswith("t,x,x_d,fb")
+
+
+def _unreadable(tmp: Path) -> None:
+    (tmp / "secret.toml").write_text('kind = "one-dof"\n')
+    (tmp / "secret.toml").chmod(0o000)
+
+
+def _old_csv(tmp: Path) -> None:
+    (tmp / "big.csv").write_text("old table")
+
+
+SHORT = ["--set", "load.duration=0.3"]  # 300 samples: a simulation that writes quickly
+CORPUS = [
+    # -- numbers the loop cannot compute with ---------------------------------------------------
+    Hostile("tiny-mass", ["analyze", "one-dof", "--set", "robot.mass=1e-308"],
+            says=("robot.mass", "1e-12")),
+    Hostile("huge-gravity", ["analyze", "paper-L", "--set", "robot.gravity=1e308"],
+            says=("robot.gravity", "1e+12")),
+    Hostile("tiny-link", ["check", "paper-L", "--set", "robot.link_lengths=[1e-300, 0.5, 0.5]"],
+            says=("robot.link_lengths",)),
+    Hostile("huge-angles", ["analyze", "paper-L", "--set", "robot.q0=[1e10, -1e10, 1e10]"],
+            says=("robot.q0",)),
+    Hostile("huge-int", ["analyze", "one-dof", "--set", "robot.mass=" + "9" * 100_000],
+            says=("robot.mass",)),
+    Hostile("huge-int-4000", ["analyze", "one-dof", "--set", "robot.mass=" + "9" * 4000],
+            says=("robot.mass",)),
+    Hostile("nested-set", ["analyze", "one-dof", "--set", "robot.mass=" + _nested(50_000)],
+            says=("nested",)),
+    Hostile("nested-file", ["analyze", "{tmp}/deep.toml"], says=("nested",),
+            prepare=_write("deep.toml", 'kind = "one-dof"\nx = ' + _nested(30_000) + "\n")),
+    Hostile("force-out-of-workspace", ["analyze", "paper-L", "--set", "load.force=[1e6, 0, 0]"],
+            says=("load.force",)),
+    Hostile("force-out-of-workspace-urdf",
+            ["analyze", "arm6", "--set", "load.force=[1e6, 0, 0, 0, 0, 0]"], says=("load.force",)),
+    Hostile("mathtext-name", ["bode", "one-dof", "--set", r"name=$\foo$ \bar", "-o",
+                              "{tmp}/bode.svg"], code=0,
+            check=lambda tmp, run: (tmp / "bode.svg").stat().st_size > 0),
+    Hostile("unreadable-case", ["analyze", "{tmp}/secret.toml"], says=("cannot be read",),
+            prepare=_unreadable, unprivileged=True),
+    Hostile("case-is-directory", ["analyze", "{tmp}"], says=("directory",)),
+    Hostile("case-not-utf8", ["analyze", "{tmp}/bin.toml"], says=("UTF-8",),
+            prepare=lambda tmp: (tmp / "bin.toml").write_bytes(b"\xff\xfe\x00kind")),
+    # -- output paths ---------------------------------------------------------------------------
+    Hostile("output-directory", ["report", "one-dof", "-o", "{tmp}/dir.html"],
+            says=("directory",), prepare=lambda tmp: (tmp / "dir.html").mkdir()),
+    Hostile("output-readonly-folder", ["bode", "one-dof", "-o", "{tmp}/locked/b.svg"],
+            says=("read-only",), prepare=_readonly_folder),
+    Hostile("output-readonly-mount", ["simulate", "one-dof", "--csv", "/sys/fts-out.csv"],
+            says=("/sys",)),
+    Hostile("output-proc", ["report", "one-dof", "-o", "/proc/fts-report.html"],
+            says=("/proc",)),
+    Hostile("output-readonly-file", ["report", "one-dof", "-o", "{tmp}/old.html"],
+            says=("read-only",), prepare=_readonly_file,
+            check=_unchanged("old.html", "old report")),
+    Hostile("output-readonly-file-unprivileged", ["report", "one-dof", "-o", "{tmp}/old.html"],
+            says=("read-only",), prepare=_readonly_file, unprivileged=True,
+            check=_unchanged("old.html", "old report")),
+    Hostile("output-file-size-limit", ["simulate", "one-dof", *SHORT, "--csv", "{tmp}/big.csv"],
+            says=("File too large",), prepare=_old_csv, file_size=4_000,
+            check=_unchanged("big.csv", "old table")),
+    Hostile("csv-dev-null", ["simulate", "one-dof", *SHORT, "--csv", "/dev/null"], code=0,
+            check=_is_char_device("/dev/null")),
+    Hostile("csv-dev-full", ["simulate", "one-dof", *SHORT, "--csv", "/dev/full"],
+            says=("/dev/full", "No space left"), check=_is_char_device("/dev/full")),
+    Hostile("csv-dev-stdout", ["simulate", "one-dof", *SHORT, "--csv", "/dev/stdout"], code=0,
+            check=lambda tmp, run: run.stdout.startswith("t,x,x_d,fb\n0,0,0,0\n")),
+    Hostile("csv-symlinks", ["simulate", "one-dof", *SHORT, "--csv", "{tmp}/null-link.csv", "--plot",
+                             "{tmp}/plot.svg"], code=0, prepare=_symlinks),
+    Hostile("csv-symlink-to-file", ["simulate", "one-dof", *SHORT, "--csv", "{tmp}/file-link.csv"],
+            code=0, prepare=_symlinks, check=_links_kept),
+    # -- memory and time ------------------------------------------------------------------------
+    Hostile("duration-1e9", ["simulate", "one-dof", "--set", "load.duration=1e9"],
+            says=("load.duration", "TB", "1e6 samples")),
+    Hostile("duration-1e9-report", ["report", "paper-L", "--set", "load.duration=1e9", "-o",
+                                    "{tmp}/r.html"], says=("load.duration",)),
+    Hostile("duration-1e5", ["simulate", "paper-L", "--set", "load.duration=1e5"],
+            says=("load.duration", "GB")),
+    Hostile("delay-1e5", ["analyze", "one-dof", "--set", "implementation.sample_time=0.001",
+                          "--set", "implementation.delay=100000"],
+            says=("implementation.delay", "200")),
+    Hostile("grid-1e12", ["sweep", "one-dof", "--grid", "impedance.inertia=2:5:1000000000000"],
+            says=("--grid", "TB", "5e7")),
+    Hostile("grid-1e9", ["sweep", "one-dof", "--grid", "impedance.inertia=2:5:40000", "--grid",
+                         "impedance.stiffness=10:100:25000"], says=("1e9 points", "GB", "5e7")),
+    Hostile("grid-49M-json", ["sweep", "one-dof", "--json", "--grid", "impedance.inertia=2:5:7000",
+                              "--grid", "impedance.stiffness=10:100:7000"],
+            says=("4.9e7 points", "GB")),
+    Hostile("force-1e308", ["simulate", "paper-L", "--set", "load.force=[1e308, 0, 0]"],
+            says=("load.force[0]",)),
+    Hostile("pd-steps-1e9", ["analyze", "paper-L", "--set", "implementation.sample_time=0.001",
+                             "--set", "implementation.pd_sample_time=1e-12"],
+            says=("implementation.pd_sample_time", "1000")),
+    Hostile("sample-time-1e6", ["simulate", "paper-L", "--set", "implementation.sample_time=1e6"],
+            says=("implementation.sample_time",)),
+    Hostile("sample-time-1e-12", ["simulate", "one-dof", "--set",
+                                  "implementation.sample_time=1e-12"], says=("load.duration",)),
+    # -- wrong codes and messages ---------------------------------------------------------------
+    Hostile("step-after-duration", ["simulate", "one-dof", "--set", "load.step_time=5"],
+            says=("load.step_time", "load.duration")),
+    _urdf_case("no-inertials", NO_INERTIALS),
+    _urdf_case("negative-mass", NEGATIVE_MASS),
+    _urdf_case("nan-mass", NAN_MASS),
+    _urdf_case("triangle-inequality", TRIANGLE),
+    _urdf_case("kinematic-loop", LOOP),
+    _urdf_case("two-parents", TWO_PARENTS),
+    _urdf_case("malformed-xml", ARM6.read_text()[:2000]),
+    _urdf_case("empty", ""),
+    _urdf_case("plain-text", "this is not a robot\n"),
+    Hostile("urdf-etc-passwd", ["check", "arm6", "--set", "robot.urdf=/etc/passwd"],
+            says=("robot.urdf",)),
+    Hostile("urdf-two-joints", ["check", "arm6", "--set", "robot.urdf={tmp}/robot.urdf",
+                                "--set", "robot.sensor_frame=base_link"],
+            says=("robot.", "2 joints"), prepare=_write("robot.urdf", TWO_JOINTS)),
+    Hostile("unknown-command", ["frobnicate"], says=("frobnicate", "analyze")),
+    Hostile("unknown-option", ["analyze", "one-dof", "--frobnicate"],
+            says=("--frobnicate", "--set")),
+    Hostile("sweep-without-grid", ["sweep", "one-dof"], says=("--grid",)),
+    Hostile("bad-option-value", ["sweep", "one-dof", "--grid", "impedance.inertia=2:5:3",
+                                 "--jobs", "many"], says=("--jobs",)),
+    Hostile("missing-case", ["analyze"], says=("case",)),
+    Hostile("json-error", ["analyze", "one-dof", "--json", "--set", "robot.mass=-1"],
+            says=("robot.mass",),
+            check=lambda tmp, run: json.loads(run.stdout) == {
+                "error": "case key 'robot.mass' = -1: must be > 0", "key": "robot.mass"}),
+    Hostile("json-usage-error", ["check", "one-dof", "--json", "--bogus"], says=("--bogus",),
+            check=lambda tmp, run: json.loads(run.stdout)["key"] == "--bogus"),
+]
+
+
+@pytest.fixture(scope="module")
+def outcomes() -> dict:
+    """Every corpus case run once, four at a time; name -> (folder, Run)."""
+    root = Path(tempfile.mkdtemp(prefix="fts-hostile-"))
+
+    def one(case: Hostile):
+        folder = root / case.name
+        folder.mkdir()
+        return case.name, (folder, case.run(folder))
+
+    with ThreadPoolExecutor(max_workers=4) as pool:
+        yield dict(pool.map(one, CORPUS))
+    for folder in root.rglob("*"):
+        if folder.is_dir() and not folder.is_symlink():
+            folder.chmod(0o755)
+    shutil.rmtree(root)
+
+
+@pytest.mark.parametrize("case", CORPUS, ids=[c.name for c in CORPUS])
+def test_hostile_input(case: Hostile, outcomes) -> None:
+    folder, run = outcomes[case.name]
+    context = f"exit {run.code}\nstdout: {run.stdout[-2000:]}\nstderr: {run.stderr[-2000:]}"
+    assert run.code == case.code, context
+    assert "Traceback" not in run.stderr, context
+    assert len(run.error_lines) == (0 if case.code == 0 else 1), context
+    for text in case.says:
+        assert text in run.error_lines[0], context
+    assert not leftover_temporary_files(folder, *(p for p in folder.iterdir() if p.is_dir())), \
+        context
+    if case.check:
+        case.check(folder, run)

@@ -1,0 +1,73 @@
+"""Resource bounds and the error plumbing: refused before any work, with what was needed."""
+
+import numpy as np
+import pytest
+
+from fts_analysis.case import load_case, parse_override
+from fts_analysis.errors import CaseError, ResourceError, error_key
+from fts_analysis.limits import MAX_SAMPLES, check_sweep, simulation_bytes_per_sample
+
+
+def test_the_sample_cap_is_the_boundary():
+    # 1e6 samples at 1 ms: duration 999.999 s passes, 1000.001 s does not
+    load_case("one-dof", ["load.duration=999.999"])
+    with pytest.raises(ResourceError, match=r"the limit is 1e6 samples \(1000 s"):
+        load_case("one-dof", ["load.duration=1000.002"])
+
+
+def test_the_memory_estimate_of_a_simulation_counts_every_stored_column():
+    # arm6: 6 joints, 6 task axes -> t, 24 states, 4 x 6 outputs, plus row objects
+    assert simulation_bytes_per_sample(6, 6) == 8 * (1 + 12 + 36) + 300
+    with pytest.raises(ResourceError, match="1e7 samples .* would need about 6.92 GB"):
+        load_case("arm6", [f"load.duration={(MAX_SAMPLES * 10 - 1) * 1e-3}"])
+
+
+def test_the_sweep_estimate_names_points_memory_and_limits():
+    check_sweep(1_000_000, 11, 2)  # 1e6 points of 13 floats, twice: 208 MB
+    with pytest.raises(ResourceError, match=r"1e9 points would need about 208 GB; the limit "
+                                            r"is 5e7 points and 2 GB"):
+        check_sweep(1e9, 11, 2)
+    with pytest.raises(ResourceError, match="with --json"):
+        check_sweep(4e6, 11, 2, as_json=True)
+
+
+def test_a_delay_and_pd_steps_past_their_caps_are_refused():
+    base = ["implementation.sample_time=0.001"]
+    load_case("one-dof", [*base, "implementation.delay=200"])
+    with pytest.raises(CaseError, match=r"'implementation.delay' = 201: expected 0 to 200"):
+        load_case("one-dof", [*base, "implementation.delay=201"])
+    load_case("paper-L", [*base, "implementation.pd_sample_time=1e-6"])  # 1000 steps
+    with pytest.raises(CaseError, match="2000 PD steps per admittance period"):
+        load_case("paper-L", [*base, "implementation.pd_sample_time=5e-7"])
+
+
+@pytest.mark.parametrize(("text", "message"), [
+    ("robot.mass=" + "[" * 100 + "1" + "]" * 100, "nested more than 8 levels"),
+    ("robot.mass=" + "[" * 5000 + "1" + "]" * 5000, "nested too deeply"),
+    ("robot.mass=" + "1" * 5000, "cannot be read"),
+])
+def test_hostile_override_values_are_case_errors(text, message):
+    with pytest.raises(CaseError, match=message) as caught:
+        parse_override(text)
+    assert error_key(caught.value) == "robot.mass"
+    assert len(str(caught.value)) < 400  # the value is not echoed whole
+
+
+def test_error_key_reads_the_key_from_the_message():
+    assert error_key(CaseError("case key 'robot.mass' = -1: must be > 0")) == "robot.mass"
+    assert error_key(CaseError("--grid 'x=1:2:3': unknown numeric key")) == "--grid"
+    assert error_key(CaseError("nothing to name")) is None
+    assert error_key(CaseError("anything", key="load.force")) == "load.force"
+
+
+def test_a_stalled_integration_stops_at_its_wall_clock_budget():
+    from fts_analysis.api import closed_loop
+    from fts_analysis.simulation import LoadStep, simulate
+
+    case = load_case("one-dof")
+    result = simulate(closed_loop(case), LoadStep(np.array([1.0]), 0.0, 3.0), case.axes,
+                      seconds=0.0)
+    assert not result.success
+    assert result.message.startswith("stopped at t = ")
+    assert "s of wall clock" in result.message
+    assert result.t[-1] < 3.0
