@@ -355,7 +355,10 @@ def report(
         sections, overlays = compute_paper(progress=progress)
         claims = paper_claims(sections, overlays)
     else:
+        from fts_analysis.case import simulation_samples
+
         loaded = _load(case, set_)
+        simulation_samples(loaded)  # the report simulates: refuse a run too long, first
         title = f"fts-analyze report: {loaded.name or case}"
         progress(0, 1, loaded.name or case)
         sections = [reporting.case_section(loaded, source=case)]

@@ -360,13 +360,18 @@ def build_case(doc: dict) -> Case:
         case = _urdf_case(doc)
     else:
         case = _one_dof_case(doc)
-    joints = 1 if case.kind == "one-dof" else len(case.robot.q0)
-    period = case.implementation.sample_time if case.implementation else SIMULATION_PERIOD
-    check_samples(case.load.duration, period, joints, len(case.axes))
     return case
 
 
 SIMULATION_PERIOD = 1e-3  # [s] the output period of the continuous simulation
+
+
+def simulation_samples(case: Case) -> int:
+    """Samples a simulation of ``case`` stores; ResourceError past the limits (limits.py).
+    Checked before a simulation starts (``simulate``, ``report``), not for an analysis."""
+    joints = 1 if case.kind == "one-dof" else len(case.robot.q0)
+    period = case.implementation.sample_time if case.implementation else SIMULATION_PERIOD
+    return check_samples(case.load.duration, period, joints, len(case.axes))
 
 
 def _check_load_window(doc: dict) -> None:

@@ -3,23 +3,29 @@
 import numpy as np
 import pytest
 
-from fts_analysis.case import load_case, parse_override
+from fts_analysis.case import load_case, parse_override, simulation_samples
 from fts_analysis.errors import CaseError, ResourceError, error_key
 from fts_analysis.limits import MAX_SAMPLES, check_sweep, simulation_bytes_per_sample
 
 
 def test_the_sample_cap_is_the_boundary():
     # 1e6 samples at 1 ms: duration 999.999 s passes, 1000.001 s does not
-    load_case("one-dof", ["load.duration=999.999"])
+    assert simulation_samples(load_case("one-dof", ["load.duration=999.999"])) == 1_000_000
     with pytest.raises(ResourceError, match=r"the limit is 1e6 samples \(1000 s"):
-        load_case("one-dof", ["load.duration=1000.002"])
+        simulation_samples(load_case("one-dof", ["load.duration=1000.002"]))
+    # a sampled controller stores one sample per period
+    sampled = load_case("one-dof", ["implementation.sample_time=1e-5"])
+    with pytest.raises(ResourceError, match=r"3e6 samples .* the limit is 1e6 samples \(1 s at this period"):
+        simulation_samples(load_case("one-dof", ["implementation.sample_time=1e-6"]))
+    assert simulation_samples(sampled) == 300_001
 
 
 def test_the_memory_estimate_of_a_simulation_counts_every_stored_column():
     # arm6: 6 joints, 6 task axes -> t, 24 states, 4 x 6 outputs, plus row objects
     assert simulation_bytes_per_sample(6, 6) == 8 * (1 + 12 + 36) + 300
     with pytest.raises(ResourceError, match="1e7 samples .* would need about 6.92 GB"):
-        load_case("arm6", [f"load.duration={(MAX_SAMPLES * 10 - 1) * 1e-3}"])
+        simulation_samples(load_case("arm6", [f"load.duration={(MAX_SAMPLES * 10 - 1) * 1e-3}"
+                                              ]))
 
 
 def test_the_sweep_estimate_names_points_memory_and_limits():
