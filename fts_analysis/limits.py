@@ -36,8 +36,10 @@ def count(value: float) -> str:
 
 def simulation_bytes_per_sample(joints: int, task: int) -> int:
     """Bytes a simulation keeps per sample: t, the state (2n + 2m), pose, set-point, base
-    wrench and desired pose (m each), and Python's row objects (measured about 300 B)."""
-    return 8 * (1 + 2 * joints + 6 * task) + 300
+    wrench and desired pose (m each), and Python's row objects (700 B). Measured peak
+    resident memory per sample: 620 B (1-DOF, 1e5 samples), 800 B (paper-L, 3e4), 1000 B
+    (paper-L sampled at 1 ms, 3e4); this gives 772, 900 and 900 B."""
+    return 8 * (1 + 2 * joints + 6 * task) + 700
 
 
 def check_samples(duration: float, period: float, joints: int, task: int) -> int:
@@ -56,9 +58,11 @@ def check_samples(duration: float, period: float, joints: int, task: int) -> int
 def sweep_bytes_per_point(columns: int, axes: int, as_json: bool = False) -> int:
     """Peak bytes per grid point of a sweep that keeps its table: the grid points and the
     table of float64 (each twice while chunks are joined) and, for --json, the rows as
-    Python floats (32 B) and JSON text (about 24 B) per cell."""
+    Python floats (32 B) and JSON text (about 32 B) per cell. Measured peak resident memory
+    per point (1-DOF, 13 columns, 2 axes): 205 B for 2e6 points to CSV (estimate 240 B),
+    1040 B for 2e5 points with --json (estimate 1072 B)."""
     held = 8 * 2 * (columns + axes)
-    return held + (56 * columns if as_json else 0)
+    return held + (64 * columns if as_json else 0)
 
 
 def check_sweep(points: float, columns: int, axes: int, as_json: bool = False) -> None:

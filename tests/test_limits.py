@@ -22,8 +22,8 @@ def test_the_sample_cap_is_the_boundary():
 
 def test_the_memory_estimate_of_a_simulation_counts_every_stored_column():
     # arm6: 6 joints, 6 task axes -> t, 24 states, 4 x 6 outputs, plus row objects
-    assert simulation_bytes_per_sample(6, 6) == 8 * (1 + 12 + 36) + 300
-    with pytest.raises(ResourceError, match="1e7 samples .* would need about 6.92 GB"):
+    assert simulation_bytes_per_sample(6, 6) == 8 * (1 + 12 + 36) + 700
+    with pytest.raises(ResourceError, match="1e7 samples .* would need about 10.9 GB"):
         simulation_samples(load_case("arm6", [f"load.duration={(MAX_SAMPLES * 10 - 1) * 1e-3}"
                                               ]))
 

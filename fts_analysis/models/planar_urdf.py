@@ -1,5 +1,6 @@
 """The planar n-link arm of PlanarArm written as a URDF: joints about z, links along x, point
-masses at the link centres (inertia about z as given), frames ``link1..n`` at the joints and
+masses at the link centres (inertia about z as given; a rod along x, so I_yy = I_zz and the
+tensor is a rigid body's), frames ``link1..n`` at the joints and
 ``tip`` at the end. Used for plants that differ from the controller's model (a payload at the
 tip) and to check the URDF path against PlanarArm.
 """
@@ -13,7 +14,8 @@ def planar_urdf(lengths, masses, inertias=None, payload: float = 0.0) -> str:
     links, joints, parent, offset = ['<link name="base_link"/>'], [], "base_link", 0.0
     for i, (length, mass, izz) in enumerate(zip(lengths, masses, inertias), start=1):
         links.append(f'<link name="link{i}"><inertial><origin xyz="{length / 2!r} 0 0"/>'
-                     f'<mass value="{mass!r}"/><inertia ixx="1e-9" iyy="1e-9" izz="{izz!r}" '
+                     f'<mass value="{mass!r}"/><inertia ixx="1e-9" iyy="{max(izz, 1e-9)!r}" '
+                     f'izz="{izz!r}" '
                      'ixy="0" ixz="0" iyz="0"/></inertial></link>')
         joints.append(f'<joint name="joint{i}" type="revolute"><parent link="{parent}"/>'
                       f'<child link="link{i}"/><origin xyz="{offset!r} 0 0"/><axis xyz="0 0 1"/>'
