@@ -60,6 +60,20 @@ def usage_message(err: usage.ClickException) -> tuple[str, str | None]:
     return message, key
 
 
+NUMERICAL = ("LinAlgError", "FloatingPointError", "OverflowError", "ZeroDivisionError")
+
+
+def unexpected_message(err: Exception) -> str:
+    """The line for an exception nobody raised on purpose; numerical breakdowns say so."""
+    name = type(err).__name__
+    if name in NUMERICAL:
+        return (f"the case's closed loop cannot be computed: a matrix is singular or not finite "
+                f"({name}: {err}); expected gains, masses and lengths of magnitudes that work "
+                "together (see README, Limits)")
+    return (f"unexpected {name}: {err or 'no message'} (a bug, or an input the checks missed; "
+            "--debug shows the traceback)")
+
+
 def report(message: str, key: str | None, code: int, as_json: bool) -> int:
     """Print the one ``error:`` line (and, for ``--json``, the error object); return ``code``."""
     line = one_line(message)
@@ -110,8 +124,7 @@ def run_guarded(group_main, args, standalone_mode: bool, **extra) -> int:
     except Exception as err:  # noqa: BLE001  (the one place unexpected errors become a line)
         if debug:
             traceback.print_exc()
-        code = report(f"unexpected {type(err).__name__}: {err or 'no message'} (a bug, or an "
-                      "input the checks missed; --debug shows the traceback)", None, 2, as_json)
+        code = report(unexpected_message(err), None, 2, as_json)
     if standalone_mode:
         sys.exit(code)
     return code

@@ -18,8 +18,8 @@ from fts_analysis.case import build_case
 from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
 from fts_analysis.limits import MAX_SWEEP_POINTS, check_sweep, human_bytes
 from fts_analysis.limits import count as show_count
-from fts_analysis.schema import SCHEMAS, Integer, Matrix, Number, Stiffness, Vector,
-                                 validate_document
+from fts_analysis.schema import (SCHEMAS, Integer, Matrix, Number, Stiffness, Vector,
+                                 validate_document)
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
 MAX_POINTS = MAX_SWEEP_POINTS

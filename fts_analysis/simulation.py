@@ -221,9 +221,12 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
         inside = times[(times > t0) & (times <= t1)]
         sol = solve_ivp(rhs, (t0, t1), z, method="LSODA", t_eval=inside, args=(f,),
                         rtol=rtol, atol=atol, jac=lambda t, y, f: jac, events=event)
-        good = np.all(np.isfinite(sol.y), axis=0)
-        stamps.extend(sol.t[good])
-        states.extend(sol.y.T[good])
+        # with t_eval and no sample reached, SciPy returns t and y as empty lists
+        sol_t = np.asarray(sol.t, dtype=float)
+        sol_y = np.asarray(sol.y, dtype=float).reshape(z.size, sol_t.size)
+        good = np.all(np.isfinite(sol_y), axis=0)
+        stamps.extend(sol_t[good])
+        states.extend(sol_y.T[good])
         if sol.status != 0 or rhs.failure is not None:  # NaN from a guard may pass LSODA
             if sol.status == 1:
                 diverged_at, why = float(sol.t_events[0][0]), "the state left every bound"
@@ -234,7 +237,7 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
             verb = "stopped" if why.startswith("stopped") else "diverged"
             message = f"{verb} at t = {diverged_at:.6g} s: {why.removeprefix('stopped: ')}"
             break
-        z = sol.y[:, -1]
+        z = sol_y[:, -1]
     elapsed = time.perf_counter() - started
     t_out, z_out = np.array(stamps), np.array(states)
     forces = np.array([force if t >= load.step_time else np.zeros_like(force) for t in t_out])

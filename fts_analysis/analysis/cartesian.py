@@ -144,7 +144,8 @@ def _loaded_equilibrium(loop: CartesianLoop, force: np.ndarray) -> np.ndarray:
     except (ConfigurationError, np.linalg.LinAlgError) as err:
         raise CaseError(f"case key 'load.force' = {shown(np.asarray(force).tolist())}: no "
                         f"static equilibrium under this load ({err}); expected a load the "
-                        "arm can hold inside its workspace", key="load.force") from None
+                        "arm can hold inside its workspace with the case's gravity and gains",
+                        key="load.force") from None
 
 
 def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> AnalysisResult:
