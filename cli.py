@@ -390,13 +390,14 @@ def contacts(
     plot_format = _figure_path("--plot", plot) if plot else None
     if not 1 <= points <= 50:
         fail(f"--points = {points}: expected a whole number from 1 to 50")
+    plot_target, csv_target = _output("--plot", plot), _output("--csv", csv)
     loaded = _load(case, set_)
     result = contact_map(loaded, points)
     if plot:
         from fts_analysis.plotting.contacts import contact_map_figure
 
         figure = contact_map_figure(result, title=loaded.name)
-        write_atomic(plot, lambda tmp: figure.savefig(tmp, format=plot_format))
+        _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if csv:
         import csv as csv_module
 
@@ -408,7 +409,9 @@ def contacts(
                 writer.writerow(CSV_COLUMNS)
                 writer.writerows(csv_rows(result))
 
-        write_atomic(csv, write)
+        from fts_analysis.output import write_output
+
+        write_output(csv_target, write, by_path=True)
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:

@@ -150,6 +150,8 @@ CORPUS = [
             says=("read-only",), prepare=_readonly_folder),
     Hostile("output-readonly-mount", ["simulate", "one-dof", "--csv", "/sys/fts-out.csv"],
             says=("/sys",)),
+    Hostile("contacts-csv-directory", ["contacts", "paper-L", "--csv", "{tmp}"],
+            says=("--csv", "directory")),
     Hostile("output-proc", ["report", "one-dof", "-o", "/proc/fts-report.html"],
             says=("/proc",)),
     Hostile("output-readonly-file", ["report", "one-dof", "-o", "{tmp}/old.html"],

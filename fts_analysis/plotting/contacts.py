@@ -39,5 +39,5 @@ def contact_map_figure(result, title: str = ""):
         ax.set_xlabel(f"{names[i]} [m]")
         ax.set_ylabel(f"{names[j]} [m]")
     axes[0, 0].legend(loc="best", fontsize=8)
-    fig.suptitle(title or f"contact map: worst at {result.worst_point.label}")
+    fig.suptitle(title or f"contact map: worst at {result.worst_point.label}", parse_math=False)
     return fig
