@@ -15,11 +15,17 @@ def _paper_section(index: int) -> ReportSection:
     return case_section(load_case(preset, overrides), title, f"section-{index + 1}", preset)
 
 
+def _paper_task(indices: tuple[int, ...]) -> list[ReportSection]:
+    return [_paper_section(i) for i in indices]
+
+
 OVERLAYS = (("overlay-24-28", "Figs. 6 and 7: admittance (24) against (28), gains L",
              ((2, "(24), L (Fig. 6)"), (3, "(28), L (Fig. 7)"))),
             ("overlay-L-H", "Figs. 7 and 8: gains L against H, admittance (28)",
              ((3, "(28), L (Fig. 7)"), (4, "(28), H (Fig. 8)"))))
-LONGEST_FIRST = (4, 3, 2, 0, 1)  # the order the pool starts them: H's run is the longest
+# The pool's tasks, longest first: the two 1-DOF sections share one process (their symbolic
+# work and imports are paid once), then H's run (the longest), then the two L runs.
+TASKS = ((0, 1), (4,), (3,), (2,))
 
 
 def overlay(index: int, runs: dict) -> dict:
@@ -53,7 +59,7 @@ def compute_paper(jobs: int = 0, progress=None, overlays: bool = True):
     (list of ReportSection in paper order, list of overlay dicts)
     """
     total = len(PAPER_SECTIONS)
-    workers = min(total, jobs or os.cpu_count() or 1)
+    workers = min(len(TASKS), jobs or os.cpu_count() or 1)
     if progress:
         progress(0, total, f"{total} sections in {workers} process(es)")
     if workers <= 1:
@@ -76,14 +82,14 @@ def _compute_in_pool(workers: int, progress, overlays: bool):
 
     total, done, figures = len(PAPER_SECTIONS), {}, {}
     with concurrent.futures.ProcessPoolExecutor(workers) as pool:
-        pending = {pool.submit(_paper_section, i): i for i in LONGEST_FIRST}
+        pending = {pool.submit(_paper_task, task): task for task in TASKS}
         while pending:
             ready, _ = concurrent.futures.wait(pending, return_when="FIRST_COMPLETED")
             for future in ready:
-                i = pending.pop(future)
-                done[i] = future.result()
+                task = pending.pop(future)
+                done.update(zip(task, future.result()))
                 if progress:
-                    progress(len(done), total, PAPER_SECTIONS[i][0])
+                    progress(len(done), total, PAPER_SECTIONS[task[-1]][0])
             for k in range(len(OVERLAYS) if overlays else 0):
                 if k not in figures and (runs := _overlay_runs(k, done)) is not None:
                     figures[k] = pool.submit(overlay, k, runs)
