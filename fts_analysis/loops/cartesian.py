@@ -144,8 +144,7 @@ class CartesianLoop:
         Redundant arms: q_d(x_d) with the posture task, q_d' = J^#(q_d) x_d' (loops/setpoint.py).
         """
         if self.setpoint_map is not None:
-            q_d = self.setpoint_map.solve(x_d)
-            return q_d, self.setpoint_map.inverse(self.model.kinematics(q_d).jacobian) @ dx_d
+            return self.setpoint_map.setpoints(x_d, dx_d)
         q_d = self.model.inverse_kinematics(x_d, elbow=self.elbow)
         dq_d = small.solve(self.model.kinematics(q_d).jacobian, dx_d)
         return q_d, dq_d

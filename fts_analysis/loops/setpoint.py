@@ -78,6 +78,11 @@ class NullspaceSetpoint:
             error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
         return np.concatenate([error, self.posture_rows @ (q - self.q0)])
 
+    def setpoints(self, x_d: np.ndarray, dx_d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(q_d (n,), q_d' = J^#(q_d) x_d' (n,)), J^# from the solution itself."""
+        q_d = self.solve(x_d)
+        return q_d, self._last[2] @ dx_d
+
     def solve(self, x_d: np.ndarray) -> np.ndarray:
         """q_d (n,) for x_d (m,): Newton steps on J_e from the last root moved by J^# dx.
 
