@@ -108,7 +108,8 @@ def _print_analysis(loaded, result, as_json: bool) -> None:
 @app.command()
 @guarded
 def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
-    """Analyse a design: eigenvalues, equilibrium, effective stiffness, checks, Bode data."""
+    """Analyse a design: eigenvalues, equilibrium, effective stiffness, checks, Bode data.
+    Prints the verdict and exits 0 when it ran (`check` is the gate)."""
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
 
@@ -136,6 +137,8 @@ def bode(
     loaded, result = _analysis(case, set_)
     if result.frequency_response is None:
         fail("the loop is not defined, so it has no frequency response", code=1)
+    if result.frequency_response.achieved is None:
+        fail(f"{result.frequency_response.achieved_reason}; no Bode plot drawn", code=1)
     from fts_analysis.plotting.bode import bode_figure
 
     figure = bode_figure(result.frequency_response, title=loaded.name)
@@ -289,6 +292,7 @@ def sweep(
     axes = sweeping.parse_grids(grid, loaded.document, log or [], as_json=json_)
     result = sweeping.run_sweep(loaded.document, axes, executor, scheduler,
                                 Progress(not quiet), jobs)
+    result = sweeping.with_design_verdict(result, loaded.document)
     if csv:
         _write_sweep_csv(csv_target, result)
     if plot:
@@ -369,8 +373,10 @@ def report(
         title, sections, shlex.join(command), __version__,
         datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"), claims)
     _write(target, lambda handle: handle.write(html.encode("utf-8")))
-    verdict = "PASS" if all(s.passed for s in sections) else "FAIL"
-    typer.echo(f"wrote {output} ({verdict})")
+    passed = all(s.passed for s in sections)
+    typer.echo(f"wrote {output} ({'PASS' if passed else 'FAIL'})")
+    if not passed:
+        raise typer.Exit(code=1)  # the file is written either way: CI keeps it as an artifact
 
 
 @app.command()

@@ -62,6 +62,8 @@ class ReportSection:
     measured: dict | None = None
     case_toml: str = ""
     run: object = None  # the SimulationResult, for overlays of several sections' runs
+    not_meaningful: str | None = None  # why equilibrium and stiffness are not shown
+    sampled: dict | None = None  # the sampled loop: z-plane map, frequency and step response
 
 
 def _format(value) -> str:
@@ -172,6 +174,7 @@ def case_section(case: Case, title: str | None = None, anchor: str = "section-1"
         measured=measurements(case, analysis, run),
         case_toml=case_toml(shown),
         run=run,
+        not_meaningful=analysis.not_meaningful,
     )
     from fts_analysis.report_summary import summary_row
 

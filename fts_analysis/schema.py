@@ -351,6 +351,18 @@ URDF = {
     "nullspace": NULLSPACE,
 }
 
+# [requirements]: what PASS means (analysis/requirements.py); every kind, with defaults
+REQUIREMENTS = {
+    "max_response_error": positive(default=0.25),
+    "min_decay_ratio": positive(default=0.5),
+    "max_stiffness_error": positive(required=False),
+    "max_drift": positive("m | rad", required=False),
+    "min_sample_time_margin": nonnegative(required=False),
+    "min_delay_margin": Integer(minimum=0),
+}
+for _schema in (ONE_DOF, PLANAR, URDF):
+    _schema["requirements"] = REQUIREMENTS
+
 SCHEMAS = {"one-dof": ONE_DOF, "planar": PLANAR, "urdf": URDF}
 
 # [environment]: a spring-damper(-mass) or a unilateral wall at the load's point (issue 13);

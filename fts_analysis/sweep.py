@@ -46,6 +46,9 @@ class SweepResult:
     check_names: tuple
     compute_seconds: float
     design: tuple = ()
+    # the case's own verdict from the full analysis (design_verdict): passed, failing checks
+    design_passed: bool | None = None
+    design_failures: tuple = ()
 
     def column(self, name: str) -> np.ndarray:
         """One column reshaped to the grid."""
@@ -76,12 +79,17 @@ class SweepResult:
 
         ``distance`` is Euclidean in grid coordinates scaled to [0, 1] per axis (log10 for
         --log axes): 0.1 means a failure within a tenth of the swept range. None: nothing fails.
+        ``passed`` is the design's own verdict (every check of ``analyze``, the requirements
+        included); a design that fails is its own nearest failure, at distance 0.
         """
         columns = [self.columns.index(c) for c in self.check_names]
         failing = ~np.all(self.table[:, columns] > 0, axis=1)
         point = {a.label: _finite_or_none(v) for a, v in zip(self.axes, self.design)}
+        own = {"passed": self.design_passed, "failed_checks": list(self.design_failures)}
+        if self.design_passed is False:
+            return {"point": point, "nearest_failure": dict(point), "distance": 0.0, **own}
         if not failing.any() or None in point.values():
-            return {"point": point, "nearest_failure": None, "distance": None}
+            return {"point": point, "nearest_failure": None, "distance": None, **own}
         scaled = np.column_stack([_unit_scale(a, self.table[failing, i])
                                   for i, a in enumerate(self.axes)])
         origin = np.array([_unit_scale(a, np.array([v]))[0] for a, v in zip(self.axes,
@@ -91,7 +99,21 @@ class SweepResult:
         row = self.table[failing][nearest]
         return {"point": point,
                 "nearest_failure": {a.label: float(row[i]) for i, a in enumerate(self.axes)},
-                "distance": float(distances[nearest])}
+                "distance": float(distances[nearest]), **own}
+
+
+def with_design_verdict(result: SweepResult, doc: dict) -> SweepResult:
+    """The sweep with the case's own verdict: the full ``analyze`` of its document."""
+    from dataclasses import replace
+
+    from fts_analysis.api import analyze
+
+    try:
+        analysis = analyze(build_case(doc))
+    except (ConfigurationError, np.linalg.LinAlgError) as err:
+        return replace(result, design_passed=False, design_failures=(f"analysis: {err}",))
+    return replace(result, design_passed=analysis.passed,
+                   design_failures=tuple(c.name for c in analysis.checks if not c.passed))
 
 
 def _unit_scale(axis: GridAxis, values: np.ndarray) -> np.ndarray:

@@ -97,11 +97,21 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     bad = [c.name for c in result.checks if not c.passed]
     verdict = (f"PASS: stable, all {len(result.checks)} checks passed" if result.passed
                else f"FAIL: {', '.join(bad)}")
+    sampled = result.sampled_eigenvalues is not None
     lines = [f"case: {result.name or '(unnamed)'} ({result.kind}, variant {result.variant})",
-             f"verdict: {verdict}", "eigenvalues [1/s]:"]
+             f"verdict: {verdict}",
+             "eigenvalues [1/s]" + (" of the ideal continuous loop:" if sampled else ":")]
     lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
-    lines += _equilibrium_lines(result, force)
-    lines += _stiffness_lines(result)
+    if sampled:
+        lines += _sampled_lines(result)
+    load = _number(np.asarray(force).tolist())
+    if result.not_meaningful:
+        lines.append(f"equilibrium under F_ext = {load}: not meaningful ({result.not_meaningful})")
+        lines.append(f"effective stiffness: not meaningful (desired K_d = "
+                     f"{_number(result.desired_stiffness)})")
+    else:
+        lines += _equilibrium_lines(result, force)
+        lines += _stiffness_lines(result)
     lines += _port_lines((result.extra or {}).get("contact_port"))
     lines += _environment_lines((result.extra or {}).get("environment"))
     lines.append("checks:")
@@ -136,6 +146,31 @@ def _environment_lines(environment: dict | None) -> list[str]:
             f"spring that destabilizes): " + "; ".join(parts)]
 
 
+def _sampled_lines(result: AnalysisResult) -> list[str]:
+    """The sampled loop: discrete eigenvalues z (with |z| and ln|z|/T) and its step response."""
+    period = (result.extra or {}).get("sampled", {}).get("sample_time")
+    lines = [f"eigenvalues z of the sampled loop (T = {period:g} s; |z| < 1 is stable):"]
+    values = result.sampled_eigenvalues
+    for z in sorted(values, key=lambda z: -abs(z))[:12]:
+        if z.imag < 0 and np.conj(z) in values:
+            continue
+        pair = f" ± {abs(z.imag):.6g}j" if z.imag != 0 else ""
+        rate = -np.log(abs(z)) / period if abs(z) > 0 else np.inf
+        lines.append(f"  {z.real:.6g}{pair}  |z| = {abs(z):.6g}, decay {rate:.4g} 1/s")
+    if values.size > 12:
+        lines.append(f"  ... ({values.size} in all; the 12 largest |z| shown)")
+    response = result.step_response
+    if response is not None:
+        peak = np.abs(response.achieved).max(axis=0)
+        wanted = np.abs(response.desired).max(axis=0)
+        axes = (result.frequency_response.axes if result.frequency_response is not None
+                else tuple(str(i) for i in range(peak.size)))
+        lines.append("discrete step response (exact at the samples): peak |x - x0| per axis "
+                     + ", ".join(f"{a} {p:.4g} (desired {w:.4g})"
+                                 for a, p, w in zip(axes, peak, wanted)))
+    return lines
+
+
 def simulation_text(result) -> str:
     """A readable summary of a simulation: status, final and peak offsets, cost."""
     lines = [f"simulation: {result.message} ({duration(result.t[-1])} simulated, {result.n_rhs} "
@@ -166,6 +201,9 @@ def sweep_text(result) -> str:
         lines.append(f"largest real part of the eigenvalues: {np.nanmin(margin):.6g} to "
                      f"{np.nanmax(margin):.6g} 1/s")
     design = result.design_margin()
+    if design.get("passed") is not None:
+        lines.append("the case's own design: " + ("PASS" if design["passed"] else
+                     "FAIL (" + ", ".join(design["failed_checks"]) + ")"))
     if None in design["point"].values():
         pass  # the case has no value of its own on an axis: no design point to measure from
     elif design["nearest_failure"] is None:

@@ -60,7 +60,11 @@ def test_compensated_variant_reaches_the_desired_stiffness(params):
     result = analyze_one_dof(case_of(*params, variant="compensated", force=2.0))
     assert result.equilibrium["x"] == pytest.approx(2.0 / k, rel=1e-10)
     assert result.effective_stiffness == pytest.approx(k, rel=1e-10)
-    assert result.passed
+    # stable and every Section III check holds; the [requirements] judge the response too:
+    # (0.5, 12, 80, 900, 1000, 5) rings at 46 rad/s against the desired 8 rad/s (K_d close to
+    # P with a light D) and rightly fails response_fidelity (error 1.42)
+    stability = [c for c in result.checks if c.name not in ("response_fidelity", "decay_rate")]
+    assert result.stable and all(c.passed for c in stability)
 
 
 positive = st.floats(min_value=0.1, max_value=1e3)

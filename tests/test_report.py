@@ -23,10 +23,11 @@ MIN_ROOM_BELOW_HEADING = 48.0  # [pt] from a heading's top to the page's bottom 
 NS = {"h": "http://www.w3.org/1999/xhtml", "svg": "http://www.w3.org/2000/svg"}
 
 
-def render(tmp_path, monkeypatch, *args, name="report.html"):
+def render(tmp_path, monkeypatch, *args, name="report.html", code=0):
+    """The report's text; ``code`` is the exit code expected (1: the verdict fails)."""
     monkeypatch.chdir(tmp_path)
     result = runner.invoke(app, ["report", *args, "-o", name])
-    assert result.exit_code == 0, result.output
+    assert result.exit_code == code, result.output
     return (tmp_path / name).read_text(encoding="utf-8")
 
 
@@ -152,7 +153,7 @@ def test_two_renders_differ_only_in_the_timestamp(tmp_path, monkeypatch):
 
 
 def test_failing_check_is_shown_at_the_top_in_words_and_colour(tmp_path, monkeypatch):
-    text = render(tmp_path, monkeypatch, "one-dof", "--set", "impedance.inertia=0.5")
+    text = render(tmp_path, monkeypatch, "one-dof", "--set", "impedance.inertia=0.5", code=1)
     tree = parse_strict(text)
     top = next(d for d in tree.iter(f"{{{NS['h']}}}div") if d.get("id") == "verdict")
     assert "fail" in top.get("class").split()

@@ -149,7 +149,8 @@ def test_paper_l_report_shows_the_largest_delay_and_sample_time(tmp_path):
     out = runner.invoke(app, ["report", "paper-L", "--set", "implementation.sample_time=0.0005",
                               "--set", "implementation.delay=1", "--set", "load.duration=1.0",
                               "-o", str(out_file)])
-    assert out.exit_code == 0, out.output
+    # stable, but it overshoots by 31% of K_d^-1 F (response_fidelity): exit 1, file written
+    assert out.exit_code == 1 and "(FAIL)" in out.output, out.output
     text = out_file.read_text()
     assert "largest stable delay" in text and "largest stable sample time" in text
     assert "sampled at 0.0005 s: stable up to a delay of" in text  # in the verdict
@@ -159,7 +160,8 @@ def test_analysis_lists_the_margin_checks():
     case = load_case("paper-L", ["implementation.sample_time=0.001"])
     result = api.analyze(case)
     names = [c.name for c in result.checks]
-    assert names[-3:] == ["sampled_stable", "delay_margin", "sample_time_margin"]
+    assert names[-5:] == ["sampled_stable", "delay_margin", "sample_time_margin",
+                          "response_fidelity", "decay_rate"]
     assert "sample_time_margin" in analysis_text(result, case.load.force)
     assert result.to_json_dict()["sampled"]["largest_sample_time"] > 0.001
 

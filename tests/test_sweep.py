@@ -71,6 +71,7 @@ def test_vectorised_verdicts_match_the_point_by_point_analysis(variant):
         if analysis.eigenvalues.size:
             worst = analysis.eigenvalues.real.max()
             assert point["max_real_eig"] == pytest.approx(worst, rel=1e-9, abs=1e-9)
+        if analysis.effective_stiffness is not None:  # None: unstable, not meaningful
             assert point["effective_stiffness"] == pytest.approx(
                 analysis.effective_stiffness, rel=1e-9)
 

@@ -18,6 +18,13 @@ from fts_analysis.analysis.checks import (
     stability_check,
 )
 from fts_analysis.analysis.hardware import hardware_checks
+from fts_analysis.analysis.requirements import (
+    not_meaningful_reason,
+    requirement_checks,
+    requirements_json,
+    sampled_views,
+)
+from fts_analysis.analysis.response import loop_models
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.ports import port_passivity_check, port_rows
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
@@ -154,28 +161,42 @@ def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = Tr
     k_d = case.impedance.stiffness
     verdict = linear_verdict(loop, case.variant)
     if verdict.a is None:
+        reason = "the loop is not built ((28) needs J^T K_d J < P): nothing is meaningful"
         return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
-                              {"q": None, "x": None, "x_d": None}, None, k_d.tolist(),
-                              verdict.checks, None)
+                              {"q": None, "x": None, "x_d": None, "reason": reason}, None,
+                              k_d.tolist(), verdict.checks, None, not_meaningful=reason)
     checks, extra = hardware_checks(loop, case, verdict.checks, environment_margin)
-    z_eq = _loaded_equilibrium(loop, case.load.force)
-    q_eq, _, xd_eq, _ = loop.split(z_eq)
-    effective = effective_stiffness(loop, z_eq, case.load.force)
+    ideal, running = loop_models(loop, case, verdict.a, verdict.b)
+    reason = not_meaningful_reason(running)
+    equilibrium = {"q": None, "x": None, "x_d": None, "reason": reason}
+    effective = None
+    if reason is None:
+        z_eq = _loaded_equilibrium(loop, case.load.force)  # continuation; CaseError if none
+        q_eq, _, xd_eq, _ = loop.split(z_eq)
+        equilibrium = {"q": q_eq.tolist(), "x": (loop.pose(z_eq) - loop.x0).tolist(),
+                       "x_d": (xd_eq - loop.x0).tolist()}
+        effective = effective_stiffness(loop, z_eq, case.load.force).tolist()
+    required, response = requirement_checks(running, case, effective, extra)
+    extra["requirements"] = requirements_json(case)
+    z_values, sampled_response = sampled_views(running, extra)
     return AnalysisResult(
         kind=case.kind,
         name=case.name,
         variant=case.variant,
         stable=verdict.stable,
         eigenvalues=verdict.eigenvalues,
-        equilibrium={"q": q_eq.tolist(), "x": (loop.pose(z_eq) - loop.x0).tolist(),
-                     "x_d": (xd_eq - loop.x0).tolist()},
-        effective_stiffness=effective.tolist(),
+        equilibrium=equilibrium,
+        effective_stiffness=effective,
         desired_stiffness=k_d.tolist(),
-        checks=checks,
+        checks=checks + required,
         frequency_response=axis_responses(verdict.a, verdict.b, output_rows(loop)[0],
-                                          verdict.eigenvalues, case),
+                                          verdict.eigenvalues, case, ideal.label),
         extra={"x0": loop.x0.tolist(), "series_stiffness": series_stiffness(loop).tolist(),
                "contact_port": contact_port(loop, verdict), **extra},
+        not_meaningful=reason,
+        sampled_eigenvalues=z_values,
+        sampled_frequency_response=sampled_response,
+        step_response=response,
     )
 
 
@@ -210,15 +231,20 @@ def series_stiffness(loop: CartesianLoop) -> np.ndarray:
     return np.linalg.inv(compliance)
 
 
-def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase | UrdfCase) -> FrequencyResponse:
-    """x_i/F_i per Cartesian axis next to the desired (Lambda_d s^2 + D_d s + K_d)^-1 diagonal."""
+def axis_responses(a, b, c_x, eigenvalues, case: PlanarCase | UrdfCase,
+                   label: str = "loop") -> FrequencyResponse:
+    """x_i/F_i per Cartesian axis next to the desired (Lambda_d s^2 + D_d s + K_d)^-1 diagonal;
+    no achieved response where the loop is not stable."""
     omega = frequency_grid(eigenvalues)
     g = frequency_response(a, b, c_x, np.zeros((c_x.shape[0], b.shape[1])), omega)
     imp = case.impedance
     s = 1j * omega[:, None, None]
     desired = np.linalg.inv(imp.inertia * s**2 + imp.damping * s + imp.stiffness)
-    return FrequencyResponse(omega, np.diagonal(g, axis1=1, axis2=2),
-                             np.diagonal(desired, axis1=1, axis2=2), case.axes)
+    stable = is_hurwitz(eigenvalues)
+    return FrequencyResponse(omega, np.diagonal(g, axis1=1, axis2=2) if stable else None,
+                             np.diagonal(desired, axis1=1, axis2=2), case.axes,
+                             None if stable else f"the {label} is not stable: its frequency "
+                             "response is not meaningful")
 
 
 def positive_gains(loop: CartesianLoop) -> Check:

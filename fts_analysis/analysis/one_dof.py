@@ -31,9 +31,11 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
     if case.variant == "compensated":
         checks.append(stiffness_bound(case))
     if not is_defined(case):
-        checks.append(Check("stable", False, undefined_reason(case)))
+        reason = undefined_reason(case)
+        checks.append(Check("stable", False, reason))
         return AnalysisResult("one-dof", case.name, case.variant, False, np.zeros(0, complex),
-                              {"x": None, "x_d": None}, None, imp.stiffness, tuple(checks), None)
+                              {"x": None, "x_d": None, "reason": reason}, None, imp.stiffness,
+                              tuple(checks), None, not_meaningful=reason)
     sys = state_space(case)
     eigenvalues = np.linalg.eigvals(sys.A)
     stable = is_hurwitz(eigenvalues)
@@ -41,33 +43,59 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
     checks.extend(proof_checks(case))
     checks.append(passivity_check(sys.A, sys.B, sys.C[1:], eigenvalues))
     from fts_analysis.analysis.hardware import hardware_checks
+    from fts_analysis.analysis.requirements import (
+        not_meaningful_reason,
+        requirement_checks,
+        requirements_json,
+        sampled_views,
+    )
+    from fts_analysis.analysis.response import loop_models
     from fts_analysis.loops.one_dof import one_dof_loop
 
-    checks, extra = hardware_checks(one_dof_loop(case), case, tuple(checks), environment_margin)
-    offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
-    dc_x = float(np.real(sys.dcgain()).ravel()[0])
+    loop = one_dof_loop(case)
+    checks, extra = hardware_checks(loop, case, tuple(checks), environment_margin)
+    ideal, running = loop_models(loop, case, *loop.linearize_at_rest())
+    reason = not_meaningful_reason(running)
+    equilibrium, effective = {"x": None, "x_d": None, "reason": reason}, None
+    if reason is None:
+        offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
+        equilibrium = {"x": float(offsets[0]), "x_d": float(offsets[1])}
+        effective = 1.0 / float(np.real(sys.dcgain()).ravel()[0])
+    required, response = requirement_checks(running, case, effective, extra)
+    extra["requirements"] = requirements_json(case)
+    z_values, sampled_response = sampled_views(running, extra)
     return AnalysisResult(
         kind="one-dof",
         name=case.name,
         variant=case.variant,
         stable=stable,
         eigenvalues=eigenvalues,
-        equilibrium={"x": float(offsets[0]), "x_d": float(offsets[1])},
-        effective_stiffness=1.0 / dc_x,
+        equilibrium=equilibrium,
+        effective_stiffness=effective,
         desired_stiffness=imp.stiffness,
-        checks=checks,
-        frequency_response=admittance_response(sys, eigenvalues, case),
-        extra=extra or None,
+        checks=checks + required,
+        frequency_response=admittance_response(sys, eigenvalues, case, ideal.label),
+        extra=extra,
+        not_meaningful=reason,
+        sampled_eigenvalues=z_values,
+        sampled_frequency_response=sampled_response,
+        step_response=response,
     )
 
 
-def admittance_response(sys, eigenvalues: np.ndarray, case: OneDofCase) -> FrequencyResponse:
-    """Achieved x/F_ext of the loop next to the desired 1/(M_d s^2 + D_d s + K_d)."""
+def admittance_response(sys, eigenvalues: np.ndarray, case: OneDofCase,
+                        label: str = "loop") -> FrequencyResponse:
+    """Achieved x/F_ext of the loop next to the desired 1/(M_d s^2 + D_d s + K_d); no
+    achieved response where the loop is not stable."""
     omega = frequency_grid(eigenvalues)
     achieved = frequency_response(sys.A, sys.B, sys.C[:1], sys.D[:1], omega)[:, :, 0]
     s = 1j * omega
     imp = case.impedance
     desired = 1.0 / (imp.inertia * s**2 + imp.damping * s + imp.stiffness)
+    if not is_hurwitz(eigenvalues):
+        return FrequencyResponse(omega, None, desired[:, None], ("x",),
+                                 f"the {label} is not stable: its frequency response is not "
+                                 "meaningful")
     return FrequencyResponse(omega, achieved, desired[:, None], ("x",))
 
 

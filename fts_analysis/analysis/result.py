@@ -19,12 +19,15 @@ class FrequencyResponse:
     """Achieved and desired admittance x/F_ext per Cartesian axis.
 
     ``omega`` has shape (N,) [rad/s]; ``achieved`` and ``desired`` shape (N, axes), complex [m/N].
+    ``achieved`` is None where the loop is not stable (``achieved_reason`` says why): an
+    unstable loop has no frequency response to compare.
     """
 
     omega: np.ndarray
-    achieved: np.ndarray
+    achieved: np.ndarray | None
     desired: np.ndarray
     axes: tuple[str, ...]
+    achieved_reason: str | None = None
 
     def to_json_dict(self) -> dict:
         def bode(g: np.ndarray) -> dict:
@@ -33,8 +36,10 @@ class FrequencyResponse:
                 "phase_deg": np.degrees(np.unwrap(np.angle(g), axis=0)).T.tolist(),
             }
 
+        achieved = None if self.achieved is None else bode(self.achieved)
         return {"axes": list(self.axes), "omega": self.omega.tolist(),
-                "achieved": bode(self.achieved), "desired": bode(self.desired)}
+                "achieved": achieved, "desired": bode(self.desired),
+                "achieved_reason": self.achieved_reason}
 
 
 @dataclass(frozen=True)
@@ -57,6 +62,13 @@ class AnalysisResult:
     checks: tuple[Check, ...]
     frequency_response: FrequencyResponse | None
     extra: dict | None = None  # kind-specific plain data, merged into the JSON
+    # why the equilibrium, effective stiffness and achieved response mean nothing (None: they do)
+    not_meaningful: str | None = None
+    # the sampled loop (with [implementation]): discrete eigenvalues z, its frequency response
+    # up to Nyquist, and the linear step response of the loop as it runs (StepResponse)
+    sampled_eigenvalues: np.ndarray | None = None
+    sampled_frequency_response: FrequencyResponse | None = None
+    step_response: object | None = None
 
     @property
     def passed(self) -> bool:
@@ -77,5 +89,6 @@ class AnalysisResult:
             "desired_stiffness": self.desired_stiffness,
             "checks": [c.to_json_dict() for c in self.checks],
             "frequency_response": fr.to_json_dict() if fr is not None else None,
+            "not_meaningful": self.not_meaningful,
             **(self.extra or {}),
         }

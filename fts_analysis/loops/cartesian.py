@@ -16,13 +16,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.case import Impedance
-from fts_analysis.errors import ConfigurationError
+from fts_analysis.errors import ConfigurationError, FtsError
 from fts_analysis import small
 from fts_analysis.loops.setpoint import NullspaceSetpoint
 from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
 
 EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
 EXACT_MAX_ITERATIONS = 50
+CONTINUATION_SMALLEST = 1e-4  # the smallest load fraction the continuation tries to add
+NEWTON_HALVINGS = 12  # step halvings of the damped Newton before it gives up
 
 
 def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
@@ -336,29 +338,84 @@ class CartesianLoop:
 
     def equilibrium(self, f_ext: np.ndarray, step_tolerance: float = 1e-12,
                     max_iterations: int = 30) -> np.ndarray:
-        """The static equilibrium state under a constant wrench, by Newton's method.
+        """The static equilibrium state under a constant wrench, by load continuation.
 
         Unknowns (q, x_d) with all velocities zero; the equations are q'' = 0 and x_d'' = 0 of
         the full nonlinear loop, i.e. P (q_d - q) + tau_ext,m = 0 and the static admittance.
-        Stops when a Newton step is below ``step_tolerance`` [rad, m] (the accelerations then
-        sit at their round-off floor, about 1e-11). Returns the state z (2 n + 2 m,).
-        Raises ConfigurationError when it does not converge.
+        The load is ramped from zero (the whole load first; a fraction that fails is cut in
+        four, one that succeeds doubles the next increment) and each Newton solve
+        (``_solve``: full steps, damped where they fail) starts from the last equilibrium. Returns the state z (2 n + 2 m,).
+        Raises ConfigurationError only when the continuation itself fails, naming the
+        fraction of the load it reached.
         """
+        f_ext = np.asarray(f_ext, dtype=float)
+        z, reached, increment = self.rest_state(), 0.0, 1.0
+        while reached < 1.0:
+            trial = min(1.0, reached + increment)
+            try:
+                z = self._solve(z, trial * f_ext, step_tolerance, max_iterations)
+                reached, increment = trial, 2.0 * increment
+            except (FtsError, np.linalg.LinAlgError) as err:
+                increment /= 4.0
+                if increment < CONTINUATION_SMALLEST:
+                    raise ConfigurationError(
+                        f"no equilibrium found under the load {f_ext.tolist()}: the load "
+                        f"continuation stopped at {reached:.4g} of the load (a further "
+                        f"{increment * 4:.2g} of it failed: {err})") from None
+        return z
+
+    def _solve(self, z, f_ext, step_tolerance, max_iterations) -> np.ndarray:
+        """Newton's method from ``z`` with full steps, then, where that fails, damped."""
+        try:
+            return self._newton(z, f_ext, step_tolerance, max_iterations, damped=False)
+        except (FtsError, np.linalg.LinAlgError):
+            return self._newton(z, f_ext, step_tolerance, max_iterations, damped=True)
+
+    def _newton(self, z: np.ndarray, f_ext: np.ndarray, step_tolerance: float,
+                max_iterations: int, damped: bool) -> np.ndarray:
+        """Newton on the static equations from ``z``, damped by ``_damped_step`` or not."""
         n, m = self.n, self.m
-        z = self.rest_state()
         positions = np.r_[0:n, 2 * n:2 * n + m]
         accelerations = np.r_[n:2 * n, 2 * n + m:2 * n + 2 * m]
+        residual = self.rhs(0.0, z, f_ext)[accelerations]
         for _ in range(max_iterations):
-            residual = self.rhs(0.0, z, f_ext)[accelerations]
             a, _ = self.linearize(z, f_ext)
-            step = np.linalg.solve(a[np.ix_(accelerations, positions)], residual)
-            z = z.copy()
-            z[positions] -= step
+            jacobian = a[np.ix_(accelerations, positions)]
+            step = np.linalg.solve(jacobian, residual)
             if np.max(np.abs(step)) < step_tolerance:
+                z = z.copy()
+                z[positions] -= step
                 return z
-        raise ConfigurationError(
-            f"no equilibrium found under the load {np.asarray(f_ext).tolist()} within "
-            f"{max_iterations} Newton steps")
+            if damped:
+                z, residual = self._damped_step(z, f_ext, positions, accelerations,
+                                                jacobian, step)
+            else:
+                z = z.copy()
+                z[positions] -= step
+                residual = self.rhs(0.0, z, f_ext)[accelerations]
+        raise ConfigurationError(f"no equilibrium found under the load {f_ext.tolist()} "
+                                 f"within {max_iterations} Newton steps")
+
+    def _damped_step(self, z, f_ext, positions, accelerations, jacobian, step):
+        """The first of lambda = 1, 1/2, 1/4, ... whose step passes the natural monotonicity
+        test (Deuflhard): the simplified Newton correction J^-1 r(z - lambda step), with
+        this iteration's J, is shorter than (1 - lambda/4) |step|. The test is affine
+        invariant, so the mixed units of q'' and x_d'' do not matter. A step that leaves
+        the workspace (the inverse kinematics fails) is halved too."""
+        scale, size = 1.0, np.linalg.norm(step)
+        for _ in range(NEWTON_HALVINGS):
+            trial = z.copy()
+            trial[positions] -= scale * step
+            try:
+                new = self.rhs(0.0, trial, f_ext)[accelerations]
+                correction = np.linalg.norm(np.linalg.solve(jacobian, new))
+            except FtsError:
+                correction = np.inf
+            if correction <= (1.0 - scale / 4.0) * size or scale * size < 1e-10:
+                return trial, new
+            scale /= 2.0
+        raise ConfigurationError("a Newton step passed no monotonicity test in "
+                                 f"{NEWTON_HALVINGS} halvings")
 
     def pose(self, z: np.ndarray) -> np.ndarray:
         """End-effector pose f(q) of a state, shape (m,)."""

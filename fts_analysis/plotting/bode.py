@@ -26,6 +26,8 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
     (dotted); six axes as a 2 x 3 grid of magnitudes above a 2 x 3 grid of phases.
 
     ``overlays`` maps a label to another FrequencyResponse on the same axes, drawn dashed.
+    Where the loop is not stable (``achieved`` None) only the desired curve is drawn, with
+    the reason in red.
 
     Returns
     -------
@@ -39,8 +41,9 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
     panel = (2.55, 1.7) if cols == 3 else (5.0, 2.0)
     fig, grid = grid_figure(2 * blocks, cols, panel, hgap=0.85, wgap=0.75, sharex=False)
     forces = input_names(count)
-    curves = [(response.achieved, "-", "achieved")]
-    curves += [(r.achieved, "--", label) for label, r in (overlays or {}).items()]
+    curves = [(response.achieved, "-", "achieved")] if response.achieved is not None else []
+    curves += [(r.achieved, "--", label) for label, r in (overlays or {}).items()
+               if r.achieved is not None]
     curves.append((response.desired, ":", "desired (19)"))
     for i, axis in enumerate(response.axes):
         row, col = divmod(i, cols)
@@ -62,6 +65,9 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
             ax.xaxis.set_minor_locator(NullLocator())  # decades suffice; minor ticks cost
         if i == 0:
             mag.legend(loc="lower left")
+    if response.achieved is None:
+        fig.text(0.5, 0.01, f"no achieved curve: {response.achieved_reason}", ha="center",
+                 color="red")
     if title:
         fig.suptitle(title, parse_math=False)
     return fig
