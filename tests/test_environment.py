@@ -142,8 +142,11 @@ def test_continuous_tip_of_paper_l_has_no_margin_up_to_the_cap():
 
 
 def test_check_fails_an_environment_beyond_the_margin():
+    # the free-space step response of this sampled loop overshoots by 0.35 of K_d^-1 F
+    # (response_fidelity, issue 12): relaxed here, where the environment margin is the point
     sampled = ["implementation.sample_time=0.001", "implementation.pd_sample_time=0.0005",
-               "environment.kind=wall", "environment.normal=[0.0, 1.0]"]
+               "environment.kind=wall", "environment.normal=[0.0, 1.0]",
+               "requirements.max_response_error=0.4"]
     soft = run_cli(["check", "paper-L"], [*sampled, "environment.stiffness=1e5"])
     stiff = run_cli(["check", "paper-L"], [*sampled, "environment.stiffness=1e7"])
     assert soft.exit_code == 0, soft.output

@@ -43,7 +43,8 @@ class Requirements:
 def requirements_of(doc: dict) -> Requirements:
     """The requirements of a validated case document (defaults where the case sets none)."""
     section = doc.get("requirements") or {}
-    return Requirements(**{k: v for k, v in section.items()})
+    known = Requirements.__dataclass_fields__  # other keys (min_environment_stiffness) are
+    return Requirements(**{k: v for k, v in section.items() if k in known})  # read elsewhere
 
 
 def desired_decay(model: LinearModel) -> float:
