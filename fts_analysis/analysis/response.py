@@ -28,7 +28,8 @@ class LinearModel:
     """A loop's linear model; a (N, N), b (N, m) load input, c (m, N) pose output.
 
     ``desired_input`` (m, m) maps the load to the task-space force the desired impedance
-    (19) feels (J^-T tau_ext,m at q0: the load itself at the tip).
+    (19) feels (J^-T tau_ext,m at q0, least squares on a redundant arm: the load itself at
+    the tip).
     """
 
     a: np.ndarray
@@ -173,7 +174,8 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
     jacobian = loop.model.kinematics(q0).jacobian
     _, t_m = loop.wrench_maps(q0)
     common = {"axes": tuple(case.axes), "impedance": loop.impedance,
-              "desired_input": np.linalg.solve(jacobian.T, t_m)}
+              # J^-T tau_ext,m; on a redundant arm (J is m x n) the least-squares J^#T
+              "desired_input": np.linalg.lstsq(jacobian.T, t_m, rcond=None)[0]}
     label = ("ideal continuous loop" if case.implementation is not None
              else "continuous loop")
     ideal = LinearModel(a, b, _pose_rows(jacobian, a.shape[0]), None, label, **common)
