@@ -330,6 +330,9 @@ def parse_override(text: str) -> tuple[list[str], object]:
     return path, value
 
 
+OVERRIDE_SOURCE = "override (--set)"
+
+
 def apply_overrides(doc: dict, overrides: list[str]) -> dict:
     """A copy of ``doc`` with every ``section.key=value`` override applied in order."""
     doc = copy.deepcopy(doc)
@@ -342,6 +345,10 @@ def apply_overrides(doc: dict, overrides: list[str]) -> dict:
         if not isinstance(section, dict):
             raise CaseError(f"--set '{text}': '{path[0]}' is not a section")
         section[path[1]] = value
+        if path[0] != "sources":  # where the value now comes from, for show and the report
+            sources = doc.setdefault("sources", {})
+            if isinstance(sources, dict):
+                sources[".".join(path)] = OVERRIDE_SOURCE
     return doc
 
 

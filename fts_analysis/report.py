@@ -32,8 +32,10 @@ PAPER_SECTIONS = (
     ("Section III: 1-DOF, compensated admittance (18)", "one-dof",
      ["admittance.variant=compensated"]),
     ("Fig. 6: admittance (24), gains L", "paper-L", []),
-    ("Fig. 7: admittance (28), gains L", "paper-L", ["admittance.variant=compensated"]),
-    ("Fig. 8: admittance (28), gains H", "paper-H", ["admittance.variant=compensated"]),
+    ("Fig. 7: admittance (28), gains L", "paper-L",
+     ["admittance.variant=compensated", "name=paper arm, gains L, admittance (28)"]),
+    ("Fig. 8: admittance (28), gains H", "paper-H",
+     ["admittance.variant=compensated", "name=paper arm, gains H, admittance (28)"]),
 )
 
 
@@ -175,11 +177,39 @@ def case_section(case: Case, title: str | None = None, anchor: str = "section-1"
         case_toml=case_toml(shown),
         run=run,
         not_meaningful=analysis.not_meaningful,
+        sampled=sampled_panel(case, analysis, axes),
     )
     from fts_analysis.report_summary import summary_row
 
     decay = -float(np.max(desired_poles(case.impedance).real))
     return replace(section, summary=summary_row(section, analysis, decay))
+
+
+def sampled_panel(case: Case, analysis, axes) -> dict | None:
+    """The sampled loop as sampled: its eigenvalues z with the unit circle, its frequency
+    response up to Nyquist next to the desired one, and the discrete step response (None for
+    a continuous design)."""
+    if analysis.sampled_eigenvalues is None:
+        return None
+    from fts_analysis.plotting.bode import bode_figure
+    from fts_analysis.plotting.sampled import discrete_step_figure, z_plane_figure
+    from fts_analysis.plotting.svg import figure_svg
+
+    period = case.implementation.sample_time
+    values = analysis.sampled_eigenvalues
+    rows = [{"re": f"{z.real:.6g}", "im": f"{z.imag:.6g}", "abs": f"{abs(z):.6g}",
+             "rate": f"{-np.log(abs(z)) / period:.4g}" if abs(z) > 0 else "inf"}
+            for z in sorted(values, key=lambda z: (-abs(z), z.imag))]
+    figures = {"z_plane": figure_svg(z_plane_figure(values, desired_poles(case.impedance),
+                                                    period))}
+    if analysis.sampled_frequency_response is not None:
+        figures["bode"] = figure_svg(bode_figure(analysis.sampled_frequency_response))
+    if analysis.step_response is not None:
+        figures["step"] = figure_svg(discrete_step_figure(analysis.step_response, axes))
+    largest = float(np.abs(values).max())
+    return {"period": f"{period:g}", "rows": rows, "figures": figures,
+            "stable": largest < 1.0, "largest": f"{largest:.6g}",
+            "nyquist": f"{np.pi / period:.6g}"}
 
 
 def _svg(kind: str, *args, **kwargs) -> str:

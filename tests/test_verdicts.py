@@ -113,3 +113,58 @@ def test_sweep_design_gets_its_own_verdict_and_the_jq_gate_fails_it():
     assert design["distance"] == 0.0
     good = json.loads(runner.invoke(app, ["sweep", "one-dof", *grid]).stdout)["design"]
     assert good["passed"] is True and good["distance"] is None
+
+
+def test_sampled_report_shows_the_z_plane_sampled_bode_and_discrete_step(tmp_path):
+    out_file = tmp_path / "s.html"
+    out = runner.invoke(app, ["report", "paper-L", "--set", "implementation.sample_time=0.001",
+                              "--set", "load.duration=1.0", "-o", str(out_file)])
+    assert out.exit_code == 1  # response_fidelity and decay_rate fail
+    text = out_file.read_text()
+    for anchor in ('id="z-plane-1"', 'id="sampled-bode-1"', 'id="discrete-step-1"'):
+        assert anchor in text
+    z_plane = text.split('id="z-plane-1"')[1].split("</div>")[0]
+    assert "unit circle |z| = 1" in z_plane and "sampled loop z" in z_plane
+    assert "Pole map of the ideal continuous loop" in text
+    assert "up to Nyquist (3141.59 rad/s)" in text
+    assert "<td class=\"num\">0.999801</td>" in text  # the largest |z| in the z table
+
+
+def test_sampled_frequency_response_is_the_discrete_transfer_function():
+    """Second route: python-control's sampled system (c2d of nothing: the same Phi, Gamma)
+    evaluated at e^{jwT}, against the closed-form desired admittance at DC."""
+    control = pytest.importorskip("control")
+    from fts_analysis.analysis.response import loop_models
+
+    case = load_case("one-dof", ["implementation.sample_time=0.001"])
+    result = api.analyze(case)
+    response = result.sampled_frequency_response
+    loop = api.closed_loop(case)
+    _, running = loop_models(loop, case, *loop.linearize_at_rest())
+    sys = control.ss(running.a, running.b, running.c, np.zeros((1, 1)), 0.001)
+    expected = np.array([sys(np.exp(1j * w * 0.001)) for w in response.omega]).reshape(-1)
+    np.testing.assert_allclose(response.achieved[:, 0], expected, rtol=1e-9)
+    assert response.omega[-1] == pytest.approx(np.pi / 0.001)
+    # at low frequency the sampled loop's compliance is the static one, 1/98.04 m/N
+    assert abs(response.achieved[0, 0]) == pytest.approx(1 / 98.0392, rel=1e-3)
+
+
+def test_set_overrides_read_override_in_show_and_report(tmp_path):
+    shown = runner.invoke(app, ["show", "paper-L", "--set", "impedance.inertia=[6.0, 5.0, 5.0]"])
+    assert '"impedance.inertia" = "override (--set)"' in shown.stdout
+    assert '"impedance.damping" = "paper, Table III"' in shown.stdout  # the others keep theirs
+    out_file = tmp_path / "r.html"
+    runner.invoke(app, ["report", "one-dof", "--set", "impedance.inertia=6.0", "-o",
+                        str(out_file)])
+    row = out_file.read_text().split("<code>impedance.inertia</code>")[1].split("</tr>")[0]
+    assert "override (--set)" in row
+
+
+def test_paper_report_labels_figs_7_and_8_as_28():
+    from fts_analysis.report import PAPER_SECTIONS
+
+    for title, preset, overrides in PAPER_SECTIONS:
+        case = load_case(preset, overrides)
+        if "(28)" in title:
+            assert case.variant == "compensated" and "(28)" in case.name
+            assert "(24)" not in case.name
