@@ -37,7 +37,9 @@ def test_overrides_read_toml_values_and_fall_back_to_strings():
     assert parse_override("admittance.variant=compensated") == (
         ["admittance", "variant"], "compensated")
     doc = apply_overrides({"kind": "one-dof"}, ["name=x y", "robot.mass=2"])
-    assert doc == {"kind": "one-dof", "name": "x y", "robot": {"mass": 2}}
+    # an overridden section key records where its value now comes from (issue 12)
+    assert doc == {"kind": "one-dof", "name": "x y", "robot": {"mass": 2},
+                   "sources": {"robot.mass": "override (--set)"}}
 
 
 def test_defaults_are_filled_in(write_case, one_dof_doc):
