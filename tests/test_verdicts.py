@@ -94,14 +94,12 @@ def test_arm6_equilibrium_equals_the_end_of_a_long_simulation(force):
 
 
 def test_continuation_failure_names_the_fraction_reached():
+    """A load the arm cannot hold is bad input (exit 2, naming load.force), and the message
+    says how far the continuation got."""
     out = runner.invoke(app, ["analyze", "arm6", "--set",
-                              "load.force=[400.0, 0.0, -20.0, 0.0, 0.0, 0.0]", "--json"])
-    assert out.exit_code == 0
-    payload = json.loads(out.stdout)
-    reason = payload["equilibrium"]["reason"]
-    assert "load continuation stopped at 0.3" in reason and payload["effective_stiffness"] is None
-    assert {"equilibrium": False}.items() <= {c["name"]: c["passed"]
-                                              for c in payload["checks"]}.items()
+                              "load.force=[400.0, 0.0, -20.0, 0.0, 0.0, 0.0]"])
+    assert out.exit_code == 2 and "load.force" in out.stderr
+    assert "load continuation stopped at 0.3" in out.stderr
 
 
 def test_sweep_design_gets_its_own_verdict_and_the_jq_gate_fails_it():
