@@ -36,12 +36,12 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
         return AnalysisResult("one-dof", case.name, case.variant, False, np.zeros(0, complex),
                               {"x": None, "x_d": None, "reason": reason}, None, imp.stiffness,
                               tuple(checks), None, not_meaningful=reason)
-    sys = state_space(case)
-    eigenvalues = np.linalg.eigvals(sys.A)
+    matrices = a, b, c, _ = state_space_matrices(case)  # python-control not needed here
+    eigenvalues = np.linalg.eigvals(a)
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
     checks.extend(proof_checks(case))
-    checks.append(passivity_check(sys.A, sys.B, sys.C[1:], eigenvalues))
+    checks.append(passivity_check(a, b, c[1:], eigenvalues))
     from fts_analysis.analysis.hardware import hardware_checks
     from fts_analysis.analysis.requirements import (
         not_meaningful_reason,
@@ -58,9 +58,10 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
     reason = not_meaningful_reason(running)
     equilibrium, effective = {"x": None, "x_d": None, "reason": reason}, None
     if reason is None:
-        offsets = -np.linalg.solve(sys.A, sys.B[:, 0]) * case.load.force
+        static = -np.linalg.solve(a, b[:, 0])  # d(state)/dF_ext at DC
+        offsets = static * case.load.force
         equilibrium = {"x": float(offsets[0]), "x_d": float(offsets[1])}
-        effective = 1.0 / float(np.real(sys.dcgain()).ravel()[0])
+        effective = 1.0 / float(c[0] @ static)
     required, response = requirement_checks(running, case, effective, extra)
     extra["requirements"] = requirements_json(case)
     z_values, sampled_response = sampled_views(running, extra)
@@ -74,7 +75,7 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
         effective_stiffness=effective,
         desired_stiffness=imp.stiffness,
         checks=checks + required,
-        frequency_response=admittance_response(sys, eigenvalues, case, ideal.label),
+        frequency_response=admittance_response(matrices, eigenvalues, case, ideal.label),
         extra=extra,
         not_meaningful=reason,
         sampled_eigenvalues=z_values,
@@ -83,12 +84,13 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
     )
 
 
-def admittance_response(sys, eigenvalues: np.ndarray, case: OneDofCase,
+def admittance_response(matrices, eigenvalues: np.ndarray, case: OneDofCase,
                         label: str = "loop") -> FrequencyResponse:
     """Achieved x/F_ext of the loop next to the desired 1/(M_d s^2 + D_d s + K_d); no
-    achieved response where the loop is not stable."""
+    achieved response where the loop is not stable. ``matrices``: (A, B, C, D)."""
+    a, b, c, d = matrices
     omega = frequency_grid(eigenvalues)
-    achieved = frequency_response(sys.A, sys.B, sys.C[:1], sys.D[:1], omega)[:, :, 0]
+    achieved = frequency_response(a, b, c[:1], d[:1], omega)[:, :, 0]
     s = 1j * omega
     imp = case.impedance
     desired = 1.0 / (imp.inertia * s**2 + imp.damping * s + imp.stiffness)
@@ -133,23 +135,30 @@ def stiffness_bound(case: OneDofCase) -> Check:
 
 
 def proof_checks(case: OneDofCase) -> list[Check]:
-    """Symbolic V' identities of Section III, and definiteness of V and S at the case's numbers."""
-    from fts_analysis.formulas import unicode_formula
-    from fts_analysis.symbolic.section3 import evaluate_forms, lyapunov_proof, storage_proof
+    """Symbolic V' identities of Section III, and definiteness of V and S at the case's numbers.
 
-    values = {"M": case.mass, "M_d": case.impedance.inertia, "D_d": case.impedance.damping,
-              "K_d": case.impedance.stiffness, "P": case.controller.p, "D": case.controller.d}
+    The identities and the forms come from symbolic/section3.py through its generated closed
+    forms (symbolic/section3_forms.py), so no sympy runs here.
+    """
+    from fts_analysis.formulas import unicode_formula
+    from fts_analysis.symbolic.section3_forms import FUNCTIONS, PROOFS
+
+    values = (case.mass, case.impedance.inertia, case.impedance.damping,
+              case.impedance.stiffness, case.controller.p, case.controller.d)
     checks = []
-    for proof, label in ((lyapunov_proof(case.variant), "Lyapunov function V"),
-                         (storage_proof(case.variant), "storage function S")):
-        checks.append(Check(f"{proof.name}_derivative", proof.holds,
-                            f"{label}: derived d/dt = {unicode_formula(proof.derivative)}; "
-                            f"{'equals' if proof.holds else 'differs from'} "
-                            f"{unicode_formula(proof.expected)}"))
-        mins = [float(np.linalg.eigvalsh(np.array(f))[0]) for f in evaluate_forms(proof, values)]
+    for name, label in (("lyapunov", "Lyapunov function V"), ("storage", "storage function S")):
+        holds, derivative, expected = PROOFS[(case.variant, name)]
+        checks.append(Check(f"{name}_derivative", holds,
+                            f"{label}: derived d/dt = {unicode_formula(derivative)}; "
+                            f"{'equals' if holds else 'differs from'} "
+                            f"{unicode_formula(expected)}"))
+        mins = []
+        for form in ("mass_form", "stiffness_form"):
+            a, b, c = (float(v) for v in FUNCTIONS[case.variant][f"{name}_{form}"](*values))
+            mins.append(float(np.linalg.eigvalsh(np.array([[a, b], [b, c]]))[0]))
         ok = min(mins) > 0
-        what = "positive_definite" if proof.name == "lyapunov" else "bounded_below"
-        checks.append(Check(f"{proof.name}_{what}", ok,
+        what = "positive_definite" if name == "lyapunov" else "bounded_below"
+        checks.append(Check(f"{name}_{what}", ok,
                             f"{label}: smallest eigenvalue of the velocity form {mins[0]:.6g}, "
                             f"of the position form {mins[1]:.6g}",
                             {"velocity_form_min_eig": mins[0], "position_form_min_eig": mins[1]}))

@@ -43,17 +43,16 @@ def check_names(variant: str) -> tuple[str, ...]:
 
 
 def prepare(variant: str) -> None:
-    """Derive and compile the closed forms now (about a second of sympy, once per process)."""
+    """Load the closed forms now (generated from sympy once, at development time)."""
     _functions(variant)
 
 
 @lru_cache(maxsize=None)
 def _functions(variant: str) -> dict:
-    from fts_analysis.symbolic.section3 import lyapunov_proof, numeric_functions, storage_proof
+    from fts_analysis.symbolic.section3_forms import FUNCTIONS, PROOFS
 
-    functions = dict(numeric_functions(variant))
-    functions["holds"] = {"lyapunov": lyapunov_proof(variant).holds,
-                          "storage": storage_proof(variant).holds}
+    functions = dict(FUNCTIONS[variant])
+    functions["holds"] = {name: PROOFS[(variant, name)][0] for name in ("lyapunov", "storage")}
     return functions
 
 
