@@ -254,10 +254,9 @@ class Progress:
 
 
 def _write_sweep_csv(target, result) -> None:
-    import numpy as np
+    from fts_analysis.sweep_output import write_csv
 
-    _write(target, lambda handle: np.savetxt(handle, result.table, delimiter=",", fmt="%.17g",
-                                             header=",".join(result.columns), comments=""))
+    _write(target, lambda handle: write_csv(result, handle))  # streamed, as np.savetxt %.17g
 
 
 @app.command()
@@ -302,7 +301,10 @@ def sweep(
                               title=loaded.name)
         _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if json_:
-        typer.echo(json.dumps(result.to_json_dict()))
+        from fts_analysis.sweep_output import write_json
+
+        write_json(result, sys.stdout)  # json.dumps(result.to_json_dict()), streamed
+        sys.stdout.flush()
     else:
         from fts_analysis.text import sweep_text
 

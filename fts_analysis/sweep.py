@@ -55,6 +55,14 @@ class SweepResult:
         return self.table[:, self.columns.index(name)].reshape(self.shape)
 
     def to_json_dict(self) -> dict:
+        """The JSON object of ``sweep --json`` (sweep_output.write_json streams the same text)."""
+        rows = self.table.tolist()
+        for i, j in np.argwhere(~np.isfinite(self.table)).tolist():
+            rows[i][j] = None
+        return {**self.summary_json_dict(), "rows": rows}
+
+    def summary_json_dict(self) -> dict:
+        """Every key of to_json_dict but the last, ``rows``."""
         stable = self.table[:, self.columns.index("stable")]
         passed = np.all(self.table[:, [self.columns.index(c) for c in self.check_names]] > 0,
                         axis=1)
@@ -71,7 +79,6 @@ class SweepResult:
             "points_per_second": self.table.shape[0] / max(self.compute_seconds, 1e-12),
             "design": self.design_margin(),
             "columns": list(self.columns),
-            "rows": [[_finite_or_none(v) for v in row] for row in self.table.tolist()],
         }
 
     def design_margin(self) -> dict:

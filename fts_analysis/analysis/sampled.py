@@ -53,30 +53,59 @@ def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.n
     return discrete_system(loop, implementation)[0]
 
 
-def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=None,
-                    environment_rows: np.ndarray | None = None, pieces=None):
-    """(Phi, Gamma): X_{k+1} = Phi X_k + Gamma F_ext, F_ext (m,) held over the period.
+@dataclass(frozen=True)
+class PeriodParts:
+    """What one period's transition needs besides the filter and the delay: the rest blocks,
+    the zero-order holds of plant and admittance over the period and, with a sampled PD, its
+    plant. The delay scan reuses them whole; the period scan reuses the rest blocks."""
 
-    X = (dq, dq', [held torque with a sampled PD], e, e', filter sections, delay line newest
-    first), as in the module docstring. ``blocks`` (default the loop's rest blocks) may carry
-    a continuous environment (loops/environment.couple_blocks); a sampled PD then needs its
-    rows F = -E z too, ``environment_rows`` (m, 2 n) on (dq, dq'); ``pieces`` (pd_pieces)
-    spares scans re-evaluating the model.
-    """
+    blocks: object
+    phi_p: np.ndarray
+    gamma_p: np.ndarray
+    gamma_f: np.ndarray
+    phi_a: np.ndarray
+    gamma_a: np.ndarray
+    pd_plant: object
+
+
+def period_parts(loop: CartesianLoop, implementation: Implementation, blocks=None,
+                 environment_rows: np.ndarray | None = None, pieces=None) -> PeriodParts:
+    """The PeriodParts of ``implementation``; arguments as for discrete_system."""
     n, m, period = loop.n, loop.m, implementation.sample_time
     blocks = loop.rest_blocks() if blocks is None else blocks
-    sampled_pd = implementation.pd_sample_time is not None
     pd_plant = (_sampled_pd_plant(loop, blocks, implementation, environment_rows, pieces)
-                if sampled_pd else None)
+                if implementation.pd_sample_time is not None else None)
     plant_a = np.zeros((2 * n, 2 * n))
     plant_a[:n, n:] = np.eye(n)
     plant_a[n:] = blocks.ddq[:, :2 * n]
     plant_b = np.vstack([np.zeros((n, 2 * m + m)),
                          np.hstack([blocks.ddq[:, 2 * n:], blocks.ddq_f])])
     phi_p, gamma = zero_order_hold(plant_a, plant_b, period)
-    gamma_p, gamma_f = gamma[:, :2 * m], gamma[:, 2 * m:]
     phi_a, gamma_a = zero_order_hold(*admittance_matrices(blocks.inertia, blocks.damping,
                                                           blocks.stiffness), period)
+    return PeriodParts(blocks, phi_p, gamma[:, :2 * m], gamma[:, 2 * m:], phi_a, gamma_a,
+                       pd_plant)
+
+
+def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=None,
+                    environment_rows: np.ndarray | None = None, pieces=None,
+                    parts: PeriodParts | None = None):
+    """(Phi, Gamma): X_{k+1} = Phi X_k + Gamma F_ext, F_ext (m,) held over the period.
+
+    X = (dq, dq', [held torque with a sampled PD], e, e', filter sections, delay line newest
+    first), as in the module docstring. ``blocks`` (default the loop's rest blocks) may carry
+    a continuous environment (loops/environment.couple_blocks); a sampled PD then needs its
+    rows F = -E z too, ``environment_rows`` (m, 2 n) on (dq, dq'); ``pieces`` (pd_pieces)
+    spares scans re-evaluating the model; ``parts`` (period_parts of the same arguments) spare
+    a delay or filter scan the period's discretization.
+    """
+    n, m = loop.n, loop.m
+    if parts is None:
+        parts = period_parts(loop, implementation, blocks, environment_rows, pieces)
+    blocks, pd_plant = parts.blocks, parts.pd_plant
+    sampled_pd = implementation.pd_sample_time is not None
+    phi_p, gamma_p, gamma_f = parts.phi_p, parts.gamma_p, parts.gamma_f
+    phi_a, gamma_a = parts.phi_a, parts.gamma_a
     pole = filter_pole(implementation)
     sections = implementation.filter_order if pole is not None else 0
     delay = implementation.delay
@@ -162,12 +191,14 @@ def _sampled_pd_plant(loop: CartesianLoop, blocks, implementation, environment_r
         wrench_z=wrench_z, wrench_tau=-dyn.coupling @ mass_inv, wrench_f=wrench_f)
 
 
-def spectral_radius(loop: CartesianLoop, implementation: Implementation) -> float:
-    return float(np.abs(np.linalg.eigvals(discrete_matrix(loop, implementation))).max())
+def spectral_radius(loop: CartesianLoop, implementation: Implementation,
+                    parts: PeriodParts | None = None) -> float:
+    matrix = discrete_system(loop, implementation, parts=parts)[0]
+    return float(np.abs(np.linalg.eigvals(matrix)).max())
 
 
-def is_stable(loop, implementation) -> bool:
-    return spectral_radius(loop, implementation) < 1.0 - UNIT_CIRCLE_TOLERANCE
+def is_stable(loop, implementation, parts: PeriodParts | None = None) -> bool:
+    return spectral_radius(loop, implementation, parts) < 1.0 - UNIT_CIRCLE_TOLERANCE
 
 
 def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
@@ -182,7 +213,9 @@ def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
 
 def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> SampledVerdict:
     """Discrete stability at the case's implementation, the delay and period margins."""
-    eigenvalues = np.linalg.eigvals(discrete_matrix(loop, implementation))
+    pieces = pd_pieces(loop) if implementation.pd_sample_time is not None else None
+    parts = period_parts(loop, implementation, pieces=pieces)
+    eigenvalues = np.linalg.eigvals(discrete_system(loop, implementation, parts=parts)[0])
     radius = float(np.abs(eigenvalues).max())
     stable = radius < 1.0 - UNIT_CIRCLE_TOLERANCE
     checks = [Check("sampled_stable", stable,
@@ -195,11 +228,16 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> Samp
         checks.append(Check("sample_time_margin", False, "no sample-time margin: the sampled "
                             "loop is unstable at the case's sample time"))
         return SampledVerdict(eigenvalues, False, None, None, tuple(checks))
-    delay = largest_stable_delay(
-        lambda d: is_stable(loop, replace(implementation, delay=d)), implementation.delay,
+    delay = largest_stable_delay(  # one discretization serves every delay
+        lambda d: is_stable(loop, replace(implementation, delay=d), parts), implementation.delay,
         MAX_DELAY)
-    period = first_loss(lambda t: is_stable(loop, replace(implementation, sample_time=t)),
-                        implementation.sample_time, MAX_PERIOD, SCAN_RATIO, 1e-4)
+
+    def stable_at_period(t: float) -> bool:  # the rest blocks serve every period
+        changed = replace(implementation, sample_time=t)
+        return is_stable(loop, changed, period_parts(loop, changed, parts.blocks, pieces=pieces))
+
+    period = first_loss(stable_at_period, implementation.sample_time, MAX_PERIOD, SCAN_RATIO,
+                        1e-4)
     checks.append(_margin_check("delay_margin", delay, implementation.delay, MAX_DELAY,
                                 "samples", implementation.sample_time))
     checks.append(_margin_check("sample_time_margin", period, implementation.sample_time,

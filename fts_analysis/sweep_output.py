@@ -1,0 +1,90 @@
+"""Sweep tables written while they are formatted: the JSON object and the CSV file.
+
+The text is byte for byte what ``json.dumps(result.to_json_dict())`` and
+``np.savetxt(..., delimiter=",", fmt="%.17g", header=..., comments="")`` write, but rows are
+formatted CHUNK_ROWS at a time and written at once, so memory stays near the table itself.
+Speed: a row of a 1-DOF sweep is mostly 0/1 columns and a few floats. Each run of adjacent
+0/1 columns of a chunk is coded as one integer per row and its text looked up, so only the
+true floats go through ``repr`` (JSON) or ``%.17g`` (CSV).
+"""
+
+from __future__ import annotations
+
+import json
+from typing import BinaryIO, Callable, Iterator, TextIO
+
+import numpy as np
+
+CHUNK_ROWS = 8192
+MAX_FLAG_RUN = 60  # 0/1 columns coded into one int64 per row
+
+
+def _column_runs(chunk: np.ndarray) -> list[tuple[int, int, bool]]:
+    """(start, stop, flags) runs of adjacent columns; ``flags``: every value is 0 or 1."""
+    flags = np.all((chunk == 0.0) | (chunk == 1.0), axis=0) if chunk.size else []
+    runs: list[tuple[int, int, bool]] = []
+    for j, flag in enumerate(flags):
+        flag = bool(flag)
+        if runs and runs[-1][2] and flag and j - runs[-1][0] < MAX_FLAG_RUN:
+            runs[-1] = (runs[-1][0], j + 1, True)
+        elif flag:
+            runs.append((j, j + 1, True))
+        else:
+            runs.append((j, j + 1, False))
+    return runs
+
+
+def _flag_texts(block: np.ndarray, zero: str, one: str, separator: str) -> list[str]:
+    """The text of each row of a block of 0/1 columns, e.g. "1.0, 0.0, 1.0"."""
+    width = block.shape[1]
+    codes = block.astype(np.int64) @ (np.int64(1) << np.arange(width, dtype=np.int64))
+    unique, index = np.unique(codes, return_inverse=True)
+    texts = [separator.join(one if (code >> j) & 1 else zero for j in range(width))
+             for code in unique.tolist()]
+    return [texts[i] for i in index.ravel().tolist()]
+
+
+def _format_rows(chunk: np.ndarray, number: Callable[[float], str], null: str | None,
+                 zero: str, one: str, separator: str, row_template: str) -> list[str]:
+    """Row texts of a chunk; ``null`` replaces non-finite values where given (JSON)."""
+    pieces = []
+    for start, stop, flags in _column_runs(chunk):
+        if flags:
+            pieces.append(_flag_texts(chunk[:, start:stop], zero, one, separator))
+            continue
+        values = chunk[:, start]
+        texts = list(map(number, values.tolist()))
+        if null is not None:
+            for i in np.flatnonzero(~np.isfinite(values)).tolist():
+                texts[i] = null
+        pieces.append(texts)
+    template = row_template % separator.join(["%s"] * len(pieces))
+    return [template % row for row in zip(*pieces)]
+
+
+def json_row_chunks(table: np.ndarray) -> Iterator[str]:
+    """The rows of ``table`` as JSON text, one string per chunk (to be joined with ", ")."""
+    for first in range(0, table.shape[0], CHUNK_ROWS):
+        rows = _format_rows(table[first:first + CHUNK_ROWS], float.__repr__, "null", "0.0",
+                            "1.0", ", ", "[%s]")
+        yield ", ".join(rows)
+
+
+def write_json(result, stream: TextIO) -> None:
+    """``json.dumps(result.to_json_dict())`` and a newline, written chunk by chunk."""
+    head = json.dumps(result.summary_json_dict())
+    stream.write(head[:-1] + (', "rows": [' if head != "{}" else '"rows": ['))
+    for i, text in enumerate(json_row_chunks(result.table)):
+        stream.write(", " + text if i else text)
+    stream.write("]}\n")
+
+
+def write_csv(result, handle: BinaryIO) -> None:
+    """The sweep table as CSV into a binary file object: the header line, then every row
+    with %.17g (latin-1, as np.savetxt encodes it)."""
+    number = "%.17g".__mod__
+    handle.write((",".join(result.columns) + "\n").encode("latin-1"))
+    for first in range(0, result.table.shape[0], CHUNK_ROWS):
+        rows = _format_rows(result.table[first:first + CHUNK_ROWS], number, None, "0", "1",
+                            ",", "%s\n")
+        handle.write("".join(rows).encode("latin-1"))
