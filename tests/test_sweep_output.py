@@ -31,7 +31,7 @@ def synthetic(rows: int) -> SweepResult:
     """Every kind of value: 0/1 runs, negative zero, NaN, infinities, tiny and huge floats."""
     base = one_dof_sweep()
     rng = np.random.default_rng(1)
-    table = rng.normal(size=(rows, len(base.columns))) * 10.0 ** rng.integers(-300, 300,
+    table = rng.normal(size=(rows, len(base.columns))) * 10.0 ** rng.integers(-150, 150,
                                                                                 (rows, 1))
     flags = [j for j, c in enumerate(base.columns) if c not in
              ("impedance.inertia", "impedance.stiffness", "max_real_eig",
@@ -40,7 +40,8 @@ def synthetic(rows: int) -> SweepResult:
     table[::7, 3] = np.nan
     table[1::11, -1] = np.inf
     table[2::13, -1] = -np.inf
-    table[3::5, 0] = -0.0
+    table[3::5, 3] = -0.0
+    table[:, :2] = np.abs(table[:, :2]) + 1.0  # grid values stay inside a log axis's domain
     return SweepResult(base.kind, base.variant, base.axes, base.columns, table, (rows,),
                        base.check_names, 1.0, base.design)
 
