@@ -6,7 +6,8 @@ Every command runs as its own process (`python DIR/cli.py ...`, so imports, star
 first call's costs count), with the BLAS thread variables as shipped (none set: the CLI picks
 one thread itself) and with OPENBLAS_NUM_THREADS=1 set by hand, each idle and with two
 busy-loop processes running beside it (on a 2-core machine: every core taken). The table
-gives the median wall time, the peak memory (max RSS) and the output size; ``uptime``'s load
+gives the median wall time, the CPU time (user + system, less sensitive to the machine's other
+load than wall time), the peak memory (max RSS) and the output size; ``uptime``'s load
 is printed before each block. ``--root`` runs another checkout's cli.py (e.g. an older commit
 in a git worktree) for before/after tables.
 """
@@ -49,8 +50,9 @@ COMMANDS = {  # name: (arguments, what the issue asks)
 }
 
 
-def run_once(root: Path, arguments: list[str], env: dict, tmp: str) -> tuple[float, float, int]:
-    """(wall seconds, peak RSS [MB], bytes written to stdout and to files)."""
+def run_once(root: Path, arguments: list[str], env: dict, tmp: str) -> tuple:
+    """(wall seconds, peak RSS [MB], bytes written to stdout and to files, CPU seconds of the
+    process and its children: user + system)."""
     arguments = [a.replace("{tmp}", tmp) for a in arguments]
     out_path = Path(tmp) / "stdout"
     with open(out_path, "wb") as out:
@@ -60,12 +62,13 @@ def run_once(root: Path, arguments: list[str], env: dict, tmp: str) -> tuple[flo
         _, status, usage = os.wait4(process.pid, 0)
         seconds = time.perf_counter() - started
     process.returncode = os.waitstatus_to_exitcode(status)
+    cpu = usage.ru_utime + usage.ru_stime
     written = out_path.stat().st_size + sum(
         Path(tmp, name).stat().st_size for name in ("sweep.csv", "paper.html")
         if Path(tmp, name).exists())
     for name in ("sweep.csv", "paper.html"):
         Path(tmp, name).unlink(missing_ok=True)
-    return seconds, usage.ru_maxrss / 1024.0, written
+    return seconds, usage.ru_maxrss / 1024.0, written, cpu
 
 
 def busy_loops(count: int) -> list[subprocess.Popen]:
@@ -99,7 +102,7 @@ def main() -> None:
                                 for _ in range(args.repeat)]
                         results[name, setting, loaded] = (
                             statistics.median(r[0] for r in runs), max(r[1] for r in runs),
-                            runs[0][2])
+                            runs[0][2], statistics.median(r[3] for r in runs))
                         print(f"  {name} [{setting}] {results[name, setting, loaded][0]:.2f} s",
                               file=sys.stderr)
         finally:
@@ -108,15 +111,16 @@ def main() -> None:
                 loop.wait()
     print(f"root {args.root}, median of {args.repeat}, {os.cpu_count()} cores, "
           f"loaded = {args.load} busy-loop processes")
-    print(f"| {'command':30s} | threads    | idle [s] | loaded [s] | peak RSS [MB] | "
-          f"output [MB] | target |")
-    print(f"|{'-' * 32}|------------|----------|------------|---------------|-------------|"
-          f"--------|")
+    print(f"| {'command':30s} | threads    | idle [s] | loaded [s] | CPU idle/loaded [s] | "
+          f"peak RSS [MB] | output [MB] | target |")
+    print(f"|{'-' * 32}|------------|----------|------------|---------------------|"
+          f"---------------|-------------|--------|")
     for name in names:
         for setting in settings:
             idle, loaded = results[name, setting, False], results[name, setting, True]
+            cpu = f"{idle[3]:.2f} / {loaded[3]:.2f}"
             print(f"| {name:30s} | {setting:10s} | {idle[0]:8.2f} | {loaded[0]:10.2f} | "
-                  f"{max(idle[1], loaded[1]):13.0f} | {idle[2] / 1e6:11.1f} | "
+                  f"{cpu:>19s} | {max(idle[1], loaded[1]):13.0f} | {idle[2] / 1e6:11.1f} | "
                   f"{COMMANDS[name][1]} |")
 
 
