@@ -76,8 +76,9 @@ class AdmittanceController:
         a, b = admittance_matrices(blocks.inertia, blocks.damping, blocks.stiffness)
         phi, gamma = zero_order_hold(a, b, implementation.sample_time)
         # (e, x_d')+ = Phi (e, x_d') + Gamma (Lambda_0 x_d'' + [K_s D_d] (e, x_d')), folded
-        self._state_map = phi + gamma @ np.hstack([blocks.stiffness, blocks.damping])
-        self._acceleration_map = gamma @ blocks.inertia
+        state_map = phi + gamma @ np.hstack([blocks.stiffness, blocks.damping])
+        # one product per step: (e, x_d')+ = [state map | Gamma Lambda_0] (e, x_d', x_d'')
+        self._step_map = np.hstack([state_map, gamma @ blocks.inertia])
         self._pole = filter_pole(implementation)
         self.reset()
 
@@ -121,8 +122,7 @@ class AdmittanceController:
         loop = self.loop
         used = self._delayed(self._filtered(np.asarray(wrench, dtype=float)))
         acceleration = loop.admittance(self.x_d, self.dx_d, self.q_d, self.dq_d, used)
-        state = (self._state_map @ np.concatenate((self.x_d - loop.x0, self.dx_d))
-                 + self._acceleration_map @ acceleration)
+        state = self._step_map @ np.concatenate((self.x_d - loop.x0, self.dx_d, acceleration))
         m = loop.m
         self.x_d, self.dx_d = loop.x0 + state[:m], state[m:]
         self.q_d, self.dq_d = loop.setpoints(self.x_d, self.dx_d)

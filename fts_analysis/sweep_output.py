@@ -4,8 +4,9 @@ The text is byte for byte what ``json.dumps(result.to_json_dict())`` and
 ``np.savetxt(..., delimiter=",", fmt="%.17g", header=..., comments="")`` write, but rows are
 formatted CHUNK_ROWS at a time and written at once, so memory stays near the table itself.
 Speed: a row of a 1-DOF sweep is mostly 0/1 columns and a few floats. Each run of adjacent
-0/1 columns of a chunk is coded as one integer per row and its text looked up, so only the
-true floats go through ``repr`` (JSON) or ``%.17g`` (CSV).
+0/1 columns of a chunk is coded as one integer per row and its text looked up, and a column of
+few distinct values (a grid axis) formats each of them once, so mostly only the computed floats
+go through ``repr`` (JSON) or ``%.17g`` (CSV).
 """
 
 from __future__ import annotations
@@ -44,6 +45,20 @@ def _flag_texts(block: np.ndarray, zero: str, one: str, separator: str) -> list[
     return [texts[i] for i in index.ravel().tolist()]
 
 
+def _number_texts(values: np.ndarray, number: Callable[[float], str],
+                  null: str | None) -> list[str]:
+    """The text of each value; a column of few distinct values (a grid axis) formats each
+    distinct value once. Zeros take the direct route (np.unique merges 0.0 and -0.0)."""
+    unique, index = np.unique(values, return_inverse=True)
+    few = unique.size * 4 <= values.size and not np.any(values == 0.0)
+    source = unique if few else values
+    texts = list(map(number, source.tolist()))
+    if null is not None:
+        for i in np.flatnonzero(~np.isfinite(source)).tolist():
+            texts[i] = null
+    return [texts[i] for i in index.ravel().tolist()] if few else texts
+
+
 def _format_rows(chunk: np.ndarray, number: Callable[[float], str], null: str | None,
                  zero: str, one: str, separator: str, row_template: str) -> list[str]:
     """Row texts of a chunk; ``null`` replaces non-finite values where given (JSON)."""
@@ -52,12 +67,7 @@ def _format_rows(chunk: np.ndarray, number: Callable[[float], str], null: str | 
         if flags:
             pieces.append(_flag_texts(chunk[:, start:stop], zero, one, separator))
             continue
-        values = chunk[:, start]
-        texts = list(map(number, values.tolist()))
-        if null is not None:
-            for i in np.flatnonzero(~np.isfinite(values)).tolist():
-                texts[i] = null
-        pieces.append(texts)
+        pieces.append(_number_texts(chunk[:, start], number, null))
     template = row_template % separator.join(["%s"] * len(pieces))
     return [template % row for row in zip(*pieces)]
 

@@ -42,6 +42,9 @@ def synthetic(rows: int) -> SweepResult:
     table[2::13, -1] = -np.inf
     table[3::5, 3] = -0.0
     table[:, :2] = np.abs(table[:, :2]) + 1.0  # grid values stay inside a log axis's domain
+    if rows > 100:  # few distinct values: with both zeros (direct route), with NaN (looked up)
+        table[rows // 2:, 3] = rng.choice([-0.0, 0.0, 2.5, np.nan], rows - rows // 2)
+        table[rows // 2:, -1] = rng.choice([1.5, np.nan, np.inf, -3.25], rows - rows // 2)
     return SweepResult(base.kind, base.variant, base.axes, base.columns, table, (rows,),
                        base.check_names, 1.0, base.design)
 

@@ -14,6 +14,7 @@ monotone in either: a scan, then bisection for the period).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -81,10 +82,25 @@ def period_parts(loop: CartesianLoop, implementation: Implementation, blocks=Non
     plant_b = np.vstack([np.zeros((n, 2 * m + m)),
                          np.hstack([blocks.ddq[:, 2 * n:], blocks.ddq_f])])
     phi_p, gamma = zero_order_hold(plant_a, plant_b, period)
-    phi_a, gamma_a = zero_order_hold(*admittance_matrices(blocks.inertia, blocks.damping,
-                                                          blocks.stiffness), period)
+    phi_a, gamma_a = _admittance_hold(*(np.ascontiguousarray(x, dtype=float).tobytes() for x in
+                                        (blocks.inertia, blocks.damping, blocks.stiffness)),
+                                      m, period)
     return PeriodParts(blocks, phi_p, gamma[:, :2 * m], gamma[:, 2 * m:], phi_a, gamma_a,
                        pd_plant)
+
+
+@lru_cache(maxsize=64)
+def _admittance_hold(inertia: bytes, damping: bytes, stiffness: bytes, m: int, period: float):
+    """The admittance's zero-order hold (read-only arrays), memoized on its exact matrices: a
+    scan over the environment or the delay changes the plant, never the admittance."""
+    def matrix(data: bytes) -> np.ndarray:
+        return np.frombuffer(data, dtype=float).reshape(m, m)
+
+    held = zero_order_hold(*admittance_matrices(matrix(inertia), matrix(damping),
+                                                matrix(stiffness)), period)
+    for array in held:
+        array.setflags(write=False)
+    return held
 
 
 def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=None,
