@@ -59,6 +59,7 @@ class ReportSection:
     implementation: dict | None = None
     model_error: dict | None = None
     sensor: dict | None = None
+    contacts: dict | None = None  # the map of the arm's body (planar and URDF cases)
     anchor: str = "section-1"
     summary: dict | None = None
     measured: dict | None = None
@@ -172,6 +173,7 @@ def case_section(case: Case, title: str | None = None, anchor: str = "section-1"
         implementation=implementation_panel(extra.get("sampled")),
         model_error=model_error_panel(extra.get("model_error"), case, axes),
         sensor=sensor_panel(extra.get("sensor")),
+        contacts=contacts_panel(case),
         anchor=anchor,
         measured=measurements(case, analysis, run),
         case_toml=case_toml(shown),
@@ -293,6 +295,30 @@ def sensor_panel(values: dict | None) -> dict | None:
             "max_real_eig": f"{values['max_real_eig']:.6g}",
             "lowest": "not found (stable down to the search limit)" if lowest is None and
             values["stable"] else ("-" if lowest is None else _format(lowest))}
+
+
+def contacts_panel(case: Case, points: int = 3) -> dict | None:
+    """The contact map (analysis/contacts.py): figure, table and its worst point."""
+    if case.kind == "one-dof":
+        return None
+    from fts_analysis import api
+    from fts_analysis.plotting.contacts import contact_map_figure
+    from fts_analysis.plotting.svg import figure_svg
+
+    result = api.contact_map(case, points)
+    worst = result.worst_point
+    counts = result.to_json_dict()["counts"]
+    margin = "no spring margin" if worst.margin is None else f"margin {worst.margin:.4g} N/m"
+    summary = (f"contacts on the arm's body: {counts['not-passive']} of {len(result.points)} "
+               f"points not passive, {counts['soft-only']} stable only for soft environments; "
+               f"worst at {worst.label} ({worst.verdict}, min Re G {worst.relative_min_eig:.3g} "
+               f"of the peak, {margin})")
+    rows = [{"point": p.label, "verdict": p.verdict, "relative": f"{p.relative_min_eig:.3g}",
+             "compliance": f"{p.compliance_min_eig:.3g}",
+             "margin": "none up to the cap" if p.margin is None else f"{p.margin:.4g}"}
+            for p in result.points]
+    return {"summary": summary, "rows": rows, "cap": f"{result.cap:g}",
+            "figure": figure_svg(contact_map_figure(result, title=case.name))}
 
 
 def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:

@@ -85,3 +85,14 @@ def test_contacts_plot_data_colours_every_point():
 def test_contacts_bad_options(args, message):
     out = runner.invoke(app, ["contacts", "paper-L", *args])
     assert out.exit_code == 2 and message in out.output
+
+
+def test_report_shows_the_contact_map_with_its_worst_point():
+    from fts_analysis.report import contacts_panel
+
+    case = load_case("paper-L")
+    panel = contacts_panel(case, points=1)
+    assert [r["verdict"] for r in panel["rows"]] == ["not-passive", "not-passive", "passive",
+                                                     "passive"]
+    assert "worst at link 1" in panel["summary"] and panel["figure"].startswith("<svg")
+    assert contacts_panel(load_case("one-dof")) is None

@@ -60,7 +60,8 @@ def test_paper_report_has_every_table_and_figure_filled(paper_html):
             assert rows and all(cell.text or len(cell) for row in rows
                                 for cell in row.findall("h:td", NS)), table
         figures = [d for d in section.iter(f"{{{NS['h']}}}div") if d.get("class") == "figure"]
-        assert len(figures) == 3  # pole map, Bode, step response
+        maps = [d for d in figures if d.get("id", "").startswith("contacts-")]
+        assert len(figures) - len(maps) == 3  # pole map, Bode, step response (+ contact map)
         for figure in figures:
             svg = figure.find("svg:svg", NS)
             assert svg is not None and len(list(svg.iter(f"{{{NS['svg']}}}path"))) > 20
