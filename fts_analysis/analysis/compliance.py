@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -57,3 +58,40 @@ def sensor_checks(compliant: CompliantLoop) -> tuple[tuple, dict]:
                         f"({scale:.3g} of this sensor's; margin factor {1 / scale:.3g})",
                         {"scale": scale, "lowest": lowest}))
     return tuple(checks), values
+
+
+@dataclass(frozen=True)
+class PlantLinear:
+    """A base part's linearization at rest under the continuous PD, set-point held:
+    y' = a y + b_setpoint s + b_load F, F_b = c y + d_setpoint s + d_load F, with
+    s = (x_d - x_0, x_d') the admittance's state (what sampled.discrete_system holds)."""
+
+    a: np.ndarray
+    b_setpoint: np.ndarray
+    b_load: np.ndarray
+    c: np.ndarray
+    d_setpoint: np.ndarray
+    d_load: np.ndarray
+
+
+def compliant_plant(compliant: CompliantLoop, step: float = 1e-7) -> PlantLinear:
+    """The compliant base (xi, q, xi', q') under the PD, by central differences."""
+    from fts_analysis.loops.composed import CompliantBase
+
+    base, loop = CompliantBase(compliant), compliant.loop
+    m, rest = loop.m, base.rest()
+    size = rest.size
+
+    def outputs(x):
+        y, s, f = x[:size], x[size:size + 2 * m], x[size + 2 * m:]
+        q_d, dq_d = loop.setpoints(loop.x0 + s[:m], s[m:])
+        rate, f_b = base.response(y, q_d, dq_d, f)
+        return np.concatenate([rate, f_b])
+
+    x0 = np.concatenate([rest, np.zeros(3 * m)])
+    columns = [(outputs(x0 + step * e) - outputs(x0 - step * e)) / (2 * step)
+               for e in np.eye(x0.size)]
+    jac = np.column_stack(columns)
+    top, bottom = jac[:size], jac[size:]
+    cut = [size, size + 2 * m]
+    return PlantLinear(*np.split(top, cut, axis=1), *np.split(bottom, cut, axis=1))

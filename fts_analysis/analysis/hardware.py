@@ -17,23 +17,30 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
     their numbers for JSON and report. ``report_margin=False`` (sweeps) skips the environment
     stiffness margin where no check needs it."""
     checks, extra = tuple(checks), {}
+    compliant = None
+    if case.kind != "one-dof":
+        from fts_analysis.loops.compliant import compliant_loop
+
+        compliant = compliant_loop(case, loop)
     if case.implementation is not None:
         from fts_analysis.analysis.sampled import sampled_verdict
 
-        sampled = sampled_verdict(loop, case.implementation)
+        plant = None
+        if compliant is not None:  # the sampled controller on the compliant base
+            from fts_analysis.analysis.compliance import compliant_plant
+
+            plant = compliant_plant(compliant)
+        sampled = sampled_verdict(loop, case.implementation, plant)
         checks += sampled.checks
         extra["sampled"] = sampled.to_json_dict(case.implementation)
     if loop.plant_model is not None:
         check, extra["model_error"] = model_error(loop)
         checks += (check,)
-    if case.kind != "one-dof":
+    if compliant is not None:
         from fts_analysis.analysis.compliance import sensor_checks
-        from fts_analysis.loops.compliant import compliant_loop
 
-        compliant = compliant_loop(case, loop)
-        if compliant is not None:
-            sensor, extra["sensor"] = sensor_checks(compliant)
-            checks += sensor
+        sensor, extra["sensor"] = sensor_checks(compliant)
+        checks += sensor
     if report_margin or case.document.get("environment") or (
             case.document.get("requirements") or {}).get("min_environment_stiffness"):
         from fts_analysis.analysis.environment import environment_report

@@ -49,16 +49,19 @@ class SampledVerdict:
                 "largest_sample_time": self.largest_period}
 
 
-def discrete_matrix(loop: CartesianLoop, implementation: Implementation) -> np.ndarray:
+def discrete_matrix(loop: CartesianLoop, implementation: Implementation,
+                    plant=None) -> np.ndarray:
     """The one-period transition matrix of the sampled loop's linearization at rest."""
-    return discrete_system(loop, implementation)[0]
+    return discrete_system(loop, implementation, plant=plant)[0]
 
 
 @dataclass(frozen=True)
 class PeriodParts:
     """What one period's transition needs besides the filter and the delay: the rest blocks,
     the zero-order holds of plant and admittance over the period and, with a sampled PD, its
-    plant. The delay scan reuses them whole; the period scan reuses the rest blocks."""
+    plant. The delay scan reuses them whole; the period scan reuses the rest blocks.
+    ``plant`` (PlantLinear, or None for the rigid base) is the base part whose states the
+    plant's hold propagates and whose reading F_b the controller samples."""
 
     blocks: object
     phi_p: np.ndarray
@@ -67,10 +70,12 @@ class PeriodParts:
     phi_a: np.ndarray
     gamma_a: np.ndarray
     pd_plant: object
+    plant: object = None
 
 
 def period_parts(loop: CartesianLoop, implementation: Implementation, blocks=None,
-                 environment_rows: np.ndarray | None = None, pieces=None) -> PeriodParts:
+                 environment_rows: np.ndarray | None = None, pieces=None,
+                 plant=None) -> PeriodParts:
     """The PeriodParts of ``implementation``; arguments as for discrete_system."""
     n, m, period = loop.n, loop.m, implementation.sample_time
     blocks = loop.rest_blocks() if blocks is None else blocks
@@ -81,12 +86,19 @@ def period_parts(loop: CartesianLoop, implementation: Implementation, blocks=Non
     plant_a[n:] = blocks.ddq[:, :2 * n]
     plant_b = np.vstack([np.zeros((n, 2 * m + m)),
                          np.hstack([blocks.ddq[:, 2 * n:], blocks.ddq_f])])
+    if plant is not None:
+        if pd_plant is not None:
+            from fts_analysis.errors import CaseError
+
+            raise CaseError("[sensor] with implementation.pd_sample_time: the sampled PD on "
+                            "the compliant base is simulated, not analysed yet")
+        plant_a, plant_b = plant.a, np.hstack([plant.b_setpoint, plant.b_load])
     phi_p, gamma = zero_order_hold(plant_a, plant_b, period)
     phi_a, gamma_a = _admittance_hold(*(np.ascontiguousarray(x, dtype=float).tobytes() for x in
                                         (blocks.inertia, blocks.damping, blocks.stiffness)),
                                       m, period)
     return PeriodParts(blocks, phi_p, gamma[:, :2 * m], gamma[:, 2 * m:], phi_a, gamma_a,
-                       pd_plant)
+                       pd_plant, plant)
 
 
 @lru_cache(maxsize=64)
@@ -105,7 +117,7 @@ def _admittance_hold(inertia: bytes, damping: bytes, stiffness: bytes, m: int, p
 
 def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=None,
                     environment_rows: np.ndarray | None = None, pieces=None,
-                    parts: PeriodParts | None = None):
+                    parts: PeriodParts | None = None, plant=None):
     """(Phi, Gamma): X_{k+1} = Phi X_k + Gamma F_ext, F_ext (m,) held over the period.
 
     X = (dq, dq', [held torque with a sampled PD], e, e', filter sections, delay line newest
@@ -113,11 +125,13 @@ def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=
     a continuous environment (loops/environment.couple_blocks); a sampled PD then needs its
     rows F = -E z too, ``environment_rows`` (m, 2 n) on (dq, dq'); ``pieces`` (pd_pieces)
     spares scans re-evaluating the model; ``parts`` (period_parts of the same arguments) spare
-    a delay or filter scan the period's discretization.
+    a delay or filter scan the period's discretization. ``plant`` (PlantLinear) replaces the
+    rigid plant (dq, dq') by another base part's linearization (a compliant sensor:
+    compliance.py); its states then lead X.
     """
     n, m = loop.n, loop.m
     if parts is None:
-        parts = period_parts(loop, implementation, blocks, environment_rows, pieces)
+        parts = period_parts(loop, implementation, blocks, environment_rows, pieces, plant)
     blocks, pd_plant = parts.blocks, parts.pd_plant
     sampled_pd = implementation.pd_sample_time is not None
     phi_p, gamma_p, gamma_f = parts.phi_p, parts.gamma_p, parts.gamma_f
@@ -125,7 +139,7 @@ def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=
     pole = filter_pole(implementation)
     sections = implementation.filter_order if pole is not None else 0
     delay = implementation.delay
-    sizes = [2 * n, n if sampled_pd else 0, 2 * m, m * sections, m * delay]
+    sizes = [parts.phi_p.shape[0], n if sampled_pd else 0, 2 * m, m * sections, m * delay]
     total = sum(sizes)
     # columns: every state, then every load component; propagate them all at once
     inputs = np.hstack([np.eye(total), np.zeros((total, m))])
@@ -133,6 +147,8 @@ def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=
     z, torque, s, w, line = np.split(inputs, np.cumsum(sizes)[:-1])
     if sampled_pd:
         measured = pd_plant.wrench_z @ z + pd_plant.wrench_tau @ torque + pd_plant.wrench_f @ load
+    elif parts.plant is not None:
+        measured = parts.plant.c @ z + parts.plant.d_setpoint @ s + parts.plant.d_load @ load
     else:
         measured = (blocks.base_wrench[:, :2 * n] @ z + blocks.base_wrench[:, 2 * n:] @ s
                     + blocks.base_wrench_f @ load)
@@ -227,10 +243,12 @@ def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
     return None
 
 
-def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> SampledVerdict:
-    """Discrete stability at the case's implementation, the delay and period margins."""
+def sampled_verdict(loop: CartesianLoop, implementation: Implementation,
+                    plant=None) -> SampledVerdict:
+    """Discrete stability at the case's implementation, the delay and period margins
+    (``plant``: a compliant base's linearization in place of the rigid plant)."""
     pieces = pd_pieces(loop) if implementation.pd_sample_time is not None else None
-    parts = period_parts(loop, implementation, pieces=pieces)
+    parts = period_parts(loop, implementation, pieces=pieces, plant=plant)
     eigenvalues = np.linalg.eigvals(discrete_system(loop, implementation, parts=parts)[0])
     radius = float(np.abs(eigenvalues).max())
     stable = radius < 1.0 - UNIT_CIRCLE_TOLERANCE
@@ -250,7 +268,8 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation) -> Samp
 
     def stable_at_period(t: float) -> bool:  # the rest blocks serve every period
         changed = replace(implementation, sample_time=t)
-        return is_stable(loop, changed, period_parts(loop, changed, parts.blocks, pieces=pieces))
+        return is_stable(loop, changed, period_parts(loop, changed, parts.blocks, pieces=pieces,
+                                                     plant=plant))
 
     period = first_loss(stable_at_period, implementation.sample_time, MAX_PERIOD, SCAN_RATIO,
                         1e-4)
