@@ -53,20 +53,6 @@ def fail(message: str, code: int = 2, key: str | None = None) -> NoReturn:
     raise CliFailure(message, key, code)
 
 
-def guarded(command: Callable) -> Callable:
-    """Kept for the commands that use it: errors are now turned into messages by the
-    command group (``GuardedGroup``), for every command and for Typer's usage errors."""
-    return command
-
-
-def write_atomic(path: Path, write: Callable[[Path], None], option: str = "--output") -> None:
-    """Write ``path`` by ``write(file path)`` safely (fts_analysis/output.py): a temporary file
-    and a rename for regular files, in place for devices and pipes, symlinks followed."""
-    from fts_analysis.output import output_target, write_output
-
-    write_output(output_target(option, path), write, by_path=True)
-
-
 def _output(option: str, path: Optional[Path]):
     """The checked OutputTarget of an output option (None when not given), before any work."""
     if path is None:
@@ -106,7 +92,6 @@ def _print_analysis(loaded, result, as_json: bool) -> None:
 
 
 @app.command()
-@guarded
 def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
     """Analyse a design: eigenvalues, equilibrium, effective stiffness, checks, Bode data.
     Prints the verdict and exits 0 when it ran (`check` is the gate)."""
@@ -115,7 +100,6 @@ def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
 
 
 @app.command()
-@guarded
 def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
     """Gate for CI: exit 0 when the loop is stable and every check passes, 1 otherwise."""
     loaded, result = _analysis(case, set_)
@@ -125,7 +109,6 @@ def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
 
 
 @app.command()
-@guarded
 def bode(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="Figure file: .svg or .png.")],
@@ -192,7 +175,6 @@ def _figure_path(option: str, path: Path) -> str:
 
 
 @app.command()
-@guarded
 def simulate(
     case: CaseArg,
     set_: SetOpt = None,
@@ -260,7 +242,6 @@ def _write_sweep_csv(target, result) -> None:
 
 
 @app.command()
-@guarded
 def sweep(
     case: CaseArg,
     grid: Annotated[list[str], typer.Option(
@@ -333,7 +314,6 @@ REPORT_ONLY_PRESETS = {"paper": "the paper reproduction: Section III and Figs. 6
 
 
 @app.command()
-@guarded
 def report(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write.")],
@@ -382,7 +362,6 @@ def report(
 
 
 @app.command()
-@guarded
 def contacts(
     case: CaseArg,
     set_: SetOpt = None,
@@ -442,7 +421,6 @@ def presets() -> None:
 
 
 @app.command()
-@guarded
 def show(case: CaseArg, set_: SetOpt = None) -> None:
     """Print the resolved case (preset or file, overrides and defaults applied) as TOML."""
     from fts_analysis.case_text import case_toml
