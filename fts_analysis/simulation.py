@@ -4,6 +4,14 @@ The full loop runs (plant, joint PD, measured base wrench, admittance), integrat
 with the closed-form linearization at rest as its (constant) Jacobian: the loop is stiff (its
 inner PD poles are two decades faster than the admittance), and near rest that matrix is an
 excellent Newton matrix. A failed or diverging run is data on the result, not an exception.
+
+Each window is first integrated by ``scipy.integrate.odeint`` (ODEPACK's LSODA, called once
+for all the window's samples: about 1 ms of driver cost for the 3 s paper-L run, against about
+11 ms for ``solve_ivp``'s Python stepping and event loop). Where anything is unusual (a guard
+of the right-hand side fires, a state leaves the divergence bound or is not finite, the
+fast run's evaluation budget is spent, odeint reports a failure) the window is handed to
+``solve_ivp`` (LSODA, the divergence event), which decides it exactly as before, from the
+window's start with the guards' counters as they were.
 """
 
 from __future__ import annotations
@@ -21,6 +29,8 @@ DEFAULT_RTOL = 1e-7  # with DEFAULT_ATOL, positions are accurate to about 3e-9 o
 DEFAULT_ATOL = 1e-10
 DIVERGENCE_NORM = 1e3  # |z - z_rest| beyond this [rad, m, rad/s, m/s] counts as diverged
 MAX_RHS = 2_000_000  # hard cap on right-hand-side evaluations: every run ends in bounded time
+FAST_RHS_BUDGET = 200_000  # evaluations the odeint pass may spend on one window before
+                           # handing it to solve_ivp (a run that needs more is unusual)
 
 
 @dataclass(frozen=True)
@@ -118,6 +128,55 @@ class _CountedRhs:
         if self.failure is None:
             self.failure = (float(t), why)
         return np.full_like(z, np.nan)
+
+
+class _HandOver(Exception):
+    """The odeint pass leaves its window to solve_ivp."""
+
+
+def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
+                 f: np.ndarray, rtol: float, atol: float, jac: np.ndarray,
+                 rest: np.ndarray) -> np.ndarray | None:
+    """States (len(inside), N) of one window by one odeint call; None: solve_ivp decides.
+
+    Every state the integrator asks about must be finite and inside the divergence bound,
+    the loop must evaluate without an FtsError and the evaluations must stay within
+    FAST_RHS_BUDGET, MAX_RHS and the wall-clock deadline; otherwise the pass stops and returns None, with the
+    counter of ``rhs`` back at its value on entry.
+    """
+    import warnings
+
+    from scipy.integrate import odeint
+
+    if inside.size == 0:
+        return None
+    loop, start, limit = rhs.loop, rhs.count, min(MAX_RHS, rhs.count + FAST_RHS_BUDGET)
+
+    def evaluate(t, y):
+        rhs.count += 1
+        if rhs.count > limit or (rhs.count % 64 == 0 and time.perf_counter() > rhs.deadline):
+            raise _HandOver
+        if not np.max(np.abs(y - rest)) < DIVERGENCE_NORM:  # also catches NaN
+            raise _HandOver
+        try:
+            return loop.rhs(t, y, f)
+        except FtsError:
+            raise _HandOver from None
+
+    times = np.concatenate([[t0], inside])
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            states, info = odeint(evaluate, z, times, args=(), Dfun=lambda t, y: jac,
+                                  rtol=rtol, atol=atol, tfirst=True, full_output=True,
+                                  mxstep=FAST_RHS_BUDGET)
+    except _HandOver:
+        states, info = None, None
+    if info is None or info["message"] != "Integration successful." or not np.all(
+            np.isfinite(states)):
+        rhs.count = start
+        return None
+    return states[1:]
 
 
 def desired_response(impedance, force: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -219,6 +278,12 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
             continue
         f = force if loaded else np.zeros_like(force)
         inside = times[(times > t0) & (times <= t1)]
+        fast = _fast_window(rhs, z, t0, inside, f, rtol, atol, jac, rest)
+        if fast is not None:
+            stamps.extend(inside)
+            states.extend(fast)
+            z = fast[-1]
+            continue
         sol = solve_ivp(rhs, (t0, t1), z, method="LSODA", t_eval=inside, args=(f,),
                         rtol=rtol, atol=atol, jac=lambda t, y, f: jac, events=event)
         # with t_eval and no sample reached, SciPy returns t and y as empty lists
