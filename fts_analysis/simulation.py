@@ -139,10 +139,11 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
                  rest: np.ndarray) -> np.ndarray | None:
     """States (len(inside), N) of one window by one odeint call; None: solve_ivp decides.
 
-    Every state the integrator asks about must be finite and inside the divergence bound,
-    the loop must evaluate without an FtsError and the evaluations must stay within
-    FAST_RHS_BUDGET, MAX_RHS and the wall-clock deadline; otherwise the pass stops and returns None, with the
-    counter of ``rhs`` back at its value on entry.
+    Every state the integrator asks about must be finite and inside the divergence bound
+    (in the 2-norm, which bounds the max-norm of the event), the loop must evaluate without
+    an FtsError and the evaluations must stay within FAST_RHS_BUDGET, MAX_RHS and the
+    wall-clock deadline; otherwise the pass stops and returns None, with the counter of
+    ``rhs`` back at its value on entry.
     """
     import warnings
 
@@ -156,7 +157,8 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
         rhs.count += 1
         if rhs.count > limit or (rhs.count % 64 == 0 and time.perf_counter() > rhs.deadline):
             raise _HandOver
-        if not np.max(np.abs(y - rest)) < DIVERGENCE_NORM:  # also catches NaN
+        deviation = y - rest  # |.|_2 >= max |.|: inside the 2-norm bound is inside the bound
+        if not deviation.dot(deviation) < DIVERGENCE_NORM ** 2:  # (NaN fails too)
             raise _HandOver
         try:
             return loop.rhs(t, y, f)
@@ -234,6 +236,11 @@ def linear_flow(a: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarr
 
 
 def _sample_outputs(loop, states: np.ndarray, forces: np.ndarray):
+    """(pose, x_d, F_b) (N, m) of the samples: the loop's fused evaluation where it has one
+    (loops/planar3_fused.py), else the loop's own methods per sample."""
+    fused = getattr(loop, "fused", None)
+    if fused is not None:
+        return fused.sample_outputs(states, forces)
     poses = np.array([loop.pose(z) for z in states])
     setpoints = np.array([loop.setpoint(z) for z in states])
     wrenches = np.array([loop.measured_wrench(z, f) for z, f in zip(states, forces)])
@@ -305,7 +312,7 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
         z = sol_y[:, -1]
     elapsed = time.perf_counter() - started
     t_out, z_out = np.array(stamps), np.array(states)
-    forces = np.array([force if t >= load.step_time else np.zeros_like(force) for t in t_out])
+    forces = np.where((t_out >= load.step_time)[:, None], force[None, :], 0.0)
     if diverged_at is None:
         pose, setpoint, wrench = _sample_outputs(loop, z_out, forces)
     else:  # a diverged run reports what its states say; no model calls far outside bounds

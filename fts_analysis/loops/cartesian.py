@@ -25,6 +25,7 @@ EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration 
 EXACT_MAX_ITERATIONS = 50
 CONTINUATION_SMALLEST = 1e-4  # the smallest load fraction the continuation tries to add
 NEWTON_HALVINGS = 12  # step halvings of the damped Newton before it gives up
+FUSED_METHODS = ("rhs", "setpoints", "plant", "admittance", "measured_wrench")
 
 
 def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
@@ -104,8 +105,10 @@ class CartesianLoop:
     elbow: str = "up"
     plant_model: RobotModel | None = None
     nullspace_stiffness: np.ndarray | None = None  # K_n (n, n) of a redundant arm; None: M(q0)
+    fused_evaluation: bool = True  # False: always the general code below (tests compare)
     x0: np.ndarray = field(init=False, repr=False, compare=False)
     setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
+    fused: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # virtual equilibrium x_0 = f(q0), shape (m,); read on every right-hand side
@@ -113,6 +116,12 @@ class CartesianLoop:
         redundant = self.model.n_joints > self.model.task_dim
         object.__setattr__(self, "setpoint_map", NullspaceSetpoint(
             self.model, self.q0, self.nullspace_stiffness) if redundant else None)
+        # A model may offer a fused evaluation of this loop (PlanarArm.fused_loop: scalar code
+        # for the 3-link arm, the same equations); its methods then stand in for these.
+        offer = getattr(self.model, "fused_loop", None) if self.fused_evaluation else None
+        object.__setattr__(self, "fused", offer(self) if offer else None)
+        for name in FUSED_METHODS if self.fused is not None else ():
+            object.__setattr__(self, name, getattr(self.fused, name))
 
     @property
     def n(self) -> int:

@@ -145,6 +145,15 @@ class PlanarArm:
                 Dynamics(mass.reshape(3, 3), coupling.reshape(3, 3), v[33:36], v[36:39],
                          v[39:42], v[42:45]))
 
+    def fused_loop(self, loop):
+        """The loop's evaluations fused into scalar code (loops/planar3_fused.py) for the
+        3-link arm, or None where that does not cover the loop (CartesianLoop asks)."""
+        if self.n_joints != 3:
+            return None
+        from fts_analysis.loops.planar3_fused import fused_loop
+
+        return fused_loop(loop)
+
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         """Tip pose x = (x, y, phi), J (3, n), J_b (3, 3) and J' q' (3,) (zero without q')."""
         if self.n_joints != 3:

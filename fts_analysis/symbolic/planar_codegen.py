@@ -108,6 +108,11 @@ def generate() -> str:
                        "C_1 q' (3),\n    g (3), g_b (3); matrices row-major.")
     lines += _function("planar3_kinematics", kinematic_args, kinematic,
                        "Flat tuple of x (3) and J (9), row-major.")
+    admittance = [entry for key in ("jdot_qdot", "coupling", "base_bias", "base_gravity")
+                  for entry in terms[key]]
+    lines += _function("planar3_admittance_terms", args, admittance,
+                       "Flat tuple of J' q' (3), M_c (9), C_1 q' (3), g_b (3): what the "
+                       "admittance\n    (24)/(28) reads at (q_d, q_d'); matrices row-major.")
     return "\n".join(lines) + "\n"
 
 
