@@ -103,8 +103,8 @@ def damping_factors(s0, s1, s2, s4, s5, s8) -> tuple[float, float, float]:
     - sigma3), sigma_k the elementary symmetric functions of the square roots of the
     eigenvalues; L S L^T = P and L S^2 L^T = P M^-1 P give the form above.
     """
-    r1, r2, r3 = (sqrt(max(v, 0.0)) for v in _symmetric_eigenvalues3(
-        ((s0, s1, s2), (s1, s4, s5), (s2, s5, s8))))
+    largest, middle, smallest = _symmetric_eigenvalues3(((s0, s1, s2), (s1, s4, s5), (s2, s5, s8)))
+    r1, r2, r3 = sqrt(max(largest, 0.0)), sqrt(max(middle, 0.0)), sqrt(max(smallest, 0.0))
     sigma1, sigma2, sigma3 = r1 + r2 + r3, r1 * r2 + r1 * r3 + r2 * r3, r1 * r2 * r3
     c = 1.0 / (sigma1 * sigma2 - sigma3)
     return sigma1 * sigma3 * c, (sigma1 * sigma1 - sigma2) * c, c
