@@ -346,8 +346,10 @@ def report(
         loaded = _load(case, set_)
         simulation_samples(loaded)  # the report simulates: refuse a run too long, first
         title = f"fts-analyze report: {loaded.name or case}"
-        progress(0, 1, loaded.name or case)
-        sections = [reporting.case_section(loaded, source=case)]
+        from fts_analysis.report_parts import SectionSpec, compute_sections
+
+        # its analysis, run and contact map side by side (one process per core)
+        sections = compute_sections([SectionSpec(loaded, source=case)], progress=progress)[0]
     progress.finish()
     import shlex
 

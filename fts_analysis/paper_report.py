@@ -4,28 +4,27 @@ overlays the paper compares by eye ((24) against (28), gains L against H)."""
 
 from __future__ import annotations
 
-import os
-
 from fts_analysis.case import load_case
-from fts_analysis.report import PAPER_SECTIONS, ReportSection, case_section
+from fts_analysis.report import PAPER_SECTIONS, ReportSection
+from fts_analysis.report_parts import SectionSpec, compute_sections
 
 
-def _paper_section(index: int) -> ReportSection:
-    title, preset, overrides = PAPER_SECTIONS[index]
-    return case_section(load_case(preset, overrides), title, f"section-{index + 1}", preset)
-
-
-def _paper_task(indices: tuple[int, ...]) -> list[ReportSection]:
-    return [_paper_section(i) for i in indices]
+def paper_specs() -> list[SectionSpec]:
+    """The five sections of the paper report, as cases to compute."""
+    return [SectionSpec(load_case(preset, overrides), title, f"section-{i + 1}", preset)
+            for i, (title, preset, overrides) in enumerate(PAPER_SECTIONS)]
 
 
 OVERLAYS = (("overlay-24-28", "Figs. 6 and 7: admittance (24) against (28), gains L",
              ((2, "(24), L (Fig. 6)"), (3, "(28), L (Fig. 7)"))),
             ("overlay-L-H", "Figs. 7 and 8: gains L against H, admittance (28)",
              ((3, "(28), L (Fig. 7)"), (4, "(28), H (Fig. 8)"))))
-# The pool's tasks, longest first: the two 1-DOF sections share one process (their symbolic
-# work and imports are paid once), then H's run (the longest), then the two L runs.
-TASKS = ((0, 1), (4,), (3,), (2,))
+# The pool's tasks (section index, part), longest first as measured (CPU seconds, 2026-12-13):
+# Fig. 8's run 1.2, the three contact maps 0.6-0.9, the L runs and the analyses 0.5-0.6,
+# the 1-DOF parts 0.2-0.3. The overlays follow as soon as their two runs exist.
+ORDER = ((4, "run"), (4, "contacts"), (3, "contacts"), (2, "contacts"), (3, "run"),
+         (2, "run"), (4, "analysis"), (3, "analysis"), (2, "analysis"), (0, "analysis"),
+         (1, "analysis"), (0, "run"), (1, "run"))
 
 
 def overlay(index: int, runs: dict) -> dict:
@@ -34,6 +33,11 @@ def overlay(index: int, runs: dict) -> dict:
 
     anchor, title, _ = OVERLAYS[index]
     return {"anchor": anchor, "title": title, "figure": _svg("overlay", runs, "")}
+
+
+def overlay_of_sections(index: int, runs: dict) -> dict:
+    """The overlay ``index`` of the runs of its sections (``runs``: section index -> run)."""
+    return overlay(index, {label: runs[i] for i, label in OVERLAYS[index][2]})
 
 
 def _overlay_runs(index: int, done: dict) -> dict | None:
@@ -50,51 +54,20 @@ def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
 
 
 def compute_paper(jobs: int = 0, progress=None, overlays: bool = True):
-    """The five sections and the overlays, over ``jobs`` processes (0: one per core, at most
-    one per section; 1: in this process). Each overlay starts as soon as its two sections
-    are done. ``progress(done, total, title)`` is called as each section is ready.
+    """The five sections and the overlays, their parts over ``jobs`` processes (0: one per
+    core; 1: in this process; report_parts.compute_sections). Each overlay starts as soon as
+    its two runs exist. ``progress(done, total, title)`` is called as each section is ready.
 
     Returns
     -------
     (list of ReportSection in paper order, list of overlay dicts)
     """
-    total = len(PAPER_SECTIONS)
-    workers = min(len(TASKS), jobs or os.cpu_count() or 1)
-    if progress:
-        progress(0, total, f"{total} sections in {workers} process(es)")
-    if workers <= 1:
-        done = {}
-        for i in range(total):
-            done[i] = _paper_section(i)
-            if progress:
-                progress(i + 1, total, PAPER_SECTIONS[i][0])
-        figures = [overlay(k, runs) for k in range(len(OVERLAYS))
-                   if overlays and (runs := _overlay_runs(k, done)) is not None]
-        return [done[i] for i in range(total)], figures
-    return _compute_in_pool(workers, progress, overlays)
+    import functools
 
-
-def _compute_in_pool(workers: int, progress, overlays: bool):
-    import concurrent.futures
-
-    import matplotlib.figure  # noqa: F401  (loaded once here, shared by forked workers)
-    import scipy.integrate  # noqa: F401
-
-    total, done, figures = len(PAPER_SECTIONS), {}, {}
-    with concurrent.futures.ProcessPoolExecutor(workers) as pool:
-        pending = {pool.submit(_paper_task, task): task for task in TASKS}
-        while pending:
-            ready, _ = concurrent.futures.wait(pending, return_when="FIRST_COMPLETED")
-            for future in ready:
-                task = pending.pop(future)
-                done.update(zip(task, future.result()))
-                if progress:
-                    progress(len(done), total, PAPER_SECTIONS[task[-1]][0])
-            for k in range(len(OVERLAYS) if overlays else 0):
-                if k not in figures and (runs := _overlay_runs(k, done)) is not None:
-                    figures[k] = pool.submit(overlay, k, runs)
-        overlays_done = [figures[k].result() for k in sorted(figures)]
-    return [done[i] for i in range(total)], overlays_done
+    followups = tuple((tuple(i for i, _ in members), functools.partial(overlay_of_sections, k), k)
+                      for k, (_, _, members) in enumerate(OVERLAYS)) if overlays else ()
+    sections, figures = compute_sections(paper_specs(), jobs, list(ORDER), progress, followups)
+    return sections, [figures[k] for k in sorted(figures)]
 
 
 def _rest_eigenvalues(preset: str, overrides: list[str]):

@@ -6,12 +6,11 @@ the three Cartesian runs of Figs. 6-8. Figures are inline SVG, so the file is se
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from fts_analysis.case import Case, load_case
-from fts_analysis.case_text import case_folder, case_toml, relative_paths
 from fts_analysis.plotting.style import UNITS as AXIS_UNITS
 from fts_analysis.schema import unit_of
 
@@ -141,50 +140,9 @@ def case_section(case: Case, title: str | None = None, anchor: str = "section-1"
     ``source`` is the case file or preset the case came from (its folder anchors the relative
     paths of the resolved case shown in the report).
     """
-    from fts_analysis import api
+    from fts_analysis.report_parts import SectionSpec, serial_section
 
-    analysis = api.analyze(case)
-    axes = api.task_axes(case)
-    failures = [{"name": c.name, "detail": c.detail} for c in analysis.checks if not c.passed]
-    figures, simulation, run = section_figures(case, analysis), None, None
-    if analysis.frequency_response is not None:
-        run = api.simulate(case)
-        figures["step"] = _svg("response", run, rest=rest_wrench(case, run))
-        simulation = simulation_panel(run, axes)
-        if not run.success:
-            failures.append({"name": "simulation", "detail": run.message})
-    sweeps = [sweep_panel(case, i, spec) for i, spec in enumerate(case.document.get("sweeps", []))]
-    extra = analysis.extra or {}
-    shown = relative_paths(case.document, case_folder(source or case.name))
-    section = ReportSection(
-        title=title or case.name or case.kind,
-        case_name=case.name,
-        kind=case.kind,
-        variant=case.variant,
-        passed=not failures,
-        failures=failures,
-        parameters=parameter_rows(case, shown),
-        eigenvalues=eigenvalue_rows(analysis.eigenvalues),
-        checks=[{"name": c.name, "passed": c.passed, "detail": c.detail} for c in analysis.checks],
-        equilibrium=equilibrium_rows(case, analysis, axes),
-        simulation=simulation,
-        figures=figures,
-        sweeps=sweeps,
-        implementation=implementation_panel(extra.get("sampled")),
-        model_error=model_error_panel(extra.get("model_error"), case, axes),
-        sensor=sensor_panel(extra.get("sensor")),
-        contacts=contacts_panel(case),
-        anchor=anchor,
-        measured=measurements(case, analysis, run),
-        case_toml=case_toml(shown),
-        run=run,
-        not_meaningful=analysis.not_meaningful,
-        sampled=sampled_panel(case, analysis, axes),
-    )
-    from fts_analysis.report_summary import summary_row
-
-    decay = -float(np.max(desired_poles(case.impedance).real))
-    return replace(section, summary=summary_row(section, analysis, decay))
+    return serial_section(SectionSpec(case, title, anchor, source))
 
 
 def sampled_panel(case: Case, analysis, axes) -> dict | None:

@@ -137,6 +137,24 @@ def test_the_print_check_sees_a_heading_alone_at_a_page_end(tmp_path):
     assert list(low) == ["Stranded"] and low["Stranded"]["page"] == 1
 
 
+@pytest.mark.parametrize("value, label", [(1e-2, "10⁻²"), (1.0, "10⁰"), (1e4, "10⁴"),
+                                          (-1000.0, "−10³"), (0.0, "0"), (2000.0, "2×10³"),
+                                          (-0.05, "−5×10⁻²")])
+def test_log_tick_labels_are_matplotlibs_own_as_plain_text(value, label):
+    from matplotlib.ticker import LogFormatterSciNotation
+
+    from fts_analysis.plotting.style import power_of_ten
+
+    # matplotlib's mathtext label, e.g. $\mathdefault{-5\times10^{-2}}$, written out by hand
+    mathtext = LogFormatterSciNotation(labelOnlyBase=False)(value)
+    body = mathtext.removeprefix("$\\mathdefault{").removesuffix("}$").replace("\\times", "×")
+    power = re.fullmatch(r"(.*)10\^\{(-?\d+)\}", body)
+    if power:
+        body = (power[1] + "10" + power[2].translate(str.maketrans("-0123456789",
+                                                                   "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")))
+    assert power_of_ten(value) == label == body.replace("-", "−", 1)
+
+
 def test_case_report_matches_the_gold_file(tmp_path, monkeypatch):
     text = TIMESTAMP.sub("<!-- timestamp -->", render(tmp_path, monkeypatch, "one-dof"))
     text = ENVIRONMENT.sub("<!-- environment -->", text)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.result import FrequencyResponse
-from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, styled
+from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, plain_log_labels, styled
 
 FORCES = {1: ("F_ext",), 3: ("F_x", "F_y", "M_z"), 6: ("F_x", "F_y", "F_z", "M_x", "M_y", "M_z")}
 
@@ -63,6 +63,7 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
         mag.set_xlabel("frequency [rad/s]")
         for ax in (mag, phase):
             ax.xaxis.set_minor_locator(NullLocator())  # decades suffice; minor ticks cost
+            plain_log_labels(ax.xaxis)
         if i == 0:
             mag.legend(loc="lower left")
     if response.achieved is None:

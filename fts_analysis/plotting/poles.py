@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.plotting.style import grid_figure, styled
+from fts_analysis.plotting.style import grid_figure, plain_log_labels, styled
 
 
 @styled
@@ -24,6 +24,7 @@ def pole_map_figure(eigenvalues: np.ndarray, desired: np.ndarray, title: str = "
             label="desired impedance (19)")
     if eigenvalues.size and np.abs(eigenvalues.real).max() > 50 * np.abs(desired.real).max():
         ax.set_xscale("symlog", linthresh=max(1.0, np.abs(desired.real).max()))
+        plain_log_labels(ax.xaxis)
     ax.set_xlabel("real part [1/s]")
     ax.set_ylabel("imaginary part [rad/s]")
     ax.legend(loc="best")

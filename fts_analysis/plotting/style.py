@@ -7,6 +7,7 @@ their own size: 9 pt tick labels are then 12 px on screen (the report's test ask
 from __future__ import annotations
 
 import functools
+import math
 
 import numpy as np
 
@@ -20,6 +21,7 @@ STYLE = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
          "xtick.minor.visible": False, "ytick.minor.visible": False}
 UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 PREFIXES = ((1.0, ""), (1e-3, "m"), (1e-6, "µ"), (1e-9, "n"))
+SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
 def styled(function):
@@ -63,3 +65,28 @@ def scaled(values: np.ndarray, unit: str) -> tuple[float, str]:
         if peak >= 0.5 * factor or factor == PREFIXES[-1][0]:
             return 1.0 / factor, prefix + unit
     return 1.0, unit
+
+
+def power_of_ten(value: float, pos=None) -> str:
+    """A log-axis tick label as plain text: 10⁻¹, −10², 0, 2×10³.
+
+    Matplotlib's default writes these as mathtext, which every save parses again (7-10 ms
+    per label, about half a second of the paper report); the text says the same.
+    """
+    if value == 0:
+        return "0"
+    sign = "−" if value < 0 else ""
+    power = math.log10(abs(value))
+    exponent = round(power)
+    if abs(power - exponent) < 1e-9:
+        return f"{sign}10{str(exponent).translate(SUPERSCRIPTS)}"
+    exponent = math.floor(power)
+    mantissa = abs(value) / 10.0 ** exponent
+    return f"{sign}{mantissa:.3g}×10{str(exponent).translate(SUPERSCRIPTS)}"
+
+
+def plain_log_labels(axis) -> None:
+    """Label a log or symlog ``axis`` (ax.xaxis, ax.yaxis) with ``power_of_ten``."""
+    from matplotlib.ticker import FuncFormatter
+
+    axis.set_major_formatter(FuncFormatter(power_of_ten))

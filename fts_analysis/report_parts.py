@@ -1,0 +1,251 @@
+"""A report section computed in three independent parts, so that processes can share them.
+
+- ``analysis``: the linear analysis with its pole map, Bode plot and sampled-loop panel;
+- ``run``: the nonlinear step response with its figure;
+- ``contacts``: the map of the arm's body (planar and URDF cases).
+
+None of them needs another's result, so a pool computes them side by side (the run is
+started before the analysis says whether it is wanted; it is kept only where the serial
+order would have run it, and re-run here where it failed, so that its error is raised as
+before). ``assemble`` joins the parts into the ReportSection that ``case_section`` returns;
+the serial and the pooled routes give the same section.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from fts_analysis.case import Case
+
+PART_NAMES = ("analysis", "run", "contacts")
+
+
+@dataclass(frozen=True)
+class SectionSpec:
+    """One section to compute: the case, its title and anchor, and where it came from."""
+
+    case: Case
+    title: str | None = None
+    anchor: str = "section-1"
+    source: str | None = None
+
+
+@dataclass(frozen=True)
+class AnalysisPart:
+    analysis: object  # AnalysisResult
+    figures: dict  # pole map and Bode plot (inline SVG)
+    sampled: dict | None  # report.sampled_panel
+
+
+@dataclass(frozen=True)
+class RunPart:
+    run: object  # SimulationResult, None where the run raised (``failed``)
+    figure: str | None  # the step response (inline SVG)
+    failed: bool = False
+
+
+def analysis_part(case: Case) -> AnalysisPart:
+    from fts_analysis import api
+    from fts_analysis.report import sampled_panel, section_figures
+
+    analysis = api.analyze(case)
+    return AnalysisPart(analysis, section_figures(case, analysis),
+                        sampled_panel(case, analysis, api.task_axes(case)))
+
+
+def wants_run(analysis) -> bool:
+    """Whether the section shows a nonlinear run (it does wherever the loop is built)."""
+    return analysis.frequency_response is not None
+
+
+def run_part(case: Case, speculative: bool = False) -> RunPart:
+    """The run and its figure; ``speculative``: a failure is returned, not raised."""
+    from fts_analysis import api
+    from fts_analysis.report import _svg, rest_wrench
+
+    try:
+        run = api.simulate(case)
+    except Exception:  # noqa: BLE001  (raised again by the serial route where it matters)
+        if not speculative:
+            raise
+        return RunPart(None, None, failed=True)
+    return RunPart(run, _svg("response", run, rest=rest_wrench(case, run)))
+
+
+def contacts_part(case: Case) -> dict | None:
+    from fts_analysis.report import contacts_panel
+
+    return contacts_panel(case)
+
+
+def compute_part(spec: SectionSpec, part: str):
+    """One part of one section (the pool's task)."""
+    if part == "analysis":
+        return analysis_part(spec.case)
+    if part == "run":
+        return run_part(spec.case, speculative=True)
+    return contacts_part(spec.case)
+
+
+def parts_of(spec: SectionSpec) -> tuple[str, ...]:
+    """The parts a section has (a 1-DOF case has no contact map)."""
+    return PART_NAMES if spec.case.kind != "one-dof" else PART_NAMES[:2]
+
+
+def assemble(spec: SectionSpec, parts: dict):
+    """The ReportSection of ``spec`` from its parts (``parts`` maps a part name to its value;
+    a run that is wanted but missing or failed is computed here)."""
+    from fts_analysis import api
+    from fts_analysis.case_text import case_folder, case_toml, relative_paths
+    from fts_analysis.report import (ReportSection, contacts_panel, desired_poles,
+                                     eigenvalue_rows, equilibrium_rows, implementation_panel,
+                                     measurements, model_error_panel, parameter_rows,
+                                     sensor_panel, simulation_panel, sweep_panel)
+    from fts_analysis.report_summary import summary_row
+
+    case = spec.case
+    found = parts["analysis"]
+    analysis, axes = found.analysis, api.task_axes(case)
+    failures = [{"name": c.name, "detail": c.detail} for c in analysis.checks if not c.passed]
+    figures, simulation, run = dict(found.figures), None, None
+    if wants_run(analysis):
+        ran = parts.get("run")
+        if ran is None or ran.failed:
+            ran = run_part(case)
+        run = ran.run
+        figures["step"] = ran.figure
+        simulation = simulation_panel(run, axes)
+        if not run.success:
+            failures.append({"name": "simulation", "detail": run.message})
+    sweeps = [sweep_panel(case, i, s) for i, s in enumerate(case.document.get("sweeps", []))]
+    extra = analysis.extra or {}
+    shown = relative_paths(case.document, case_folder(spec.source or case.name))
+    section = ReportSection(
+        title=spec.title or case.name or case.kind, case_name=case.name, kind=case.kind,
+        variant=case.variant, passed=not failures, failures=failures,
+        parameters=parameter_rows(case, shown), eigenvalues=eigenvalue_rows(analysis.eigenvalues),
+        checks=[{"name": c.name, "passed": c.passed, "detail": c.detail} for c in analysis.checks],
+        equilibrium=equilibrium_rows(case, analysis, axes), simulation=simulation,
+        figures=figures, sweeps=sweeps, implementation=implementation_panel(extra.get("sampled")),
+        model_error=model_error_panel(extra.get("model_error"), case, axes),
+        sensor=sensor_panel(extra.get("sensor")),
+        contacts=parts["contacts"] if "contacts" in parts else contacts_panel(case),
+        anchor=spec.anchor, measured=measurements(case, analysis, run),
+        case_toml=case_toml(shown), run=run, not_meaningful=analysis.not_meaningful,
+        sampled=found.sampled)
+    decay = -float(np.max(desired_poles(case.impedance).real))
+    return replace(section, summary=summary_row(section, analysis, decay))
+
+
+def serial_section(spec: SectionSpec):
+    """The section computed here, part after part (the run only where it is wanted)."""
+    found = {"analysis": analysis_part(spec.case)}
+    if wants_run(found["analysis"].analysis):
+        found["run"] = run_part(spec.case)
+    if "contacts" in parts_of(spec):
+        found["contacts"] = contacts_part(spec.case)
+    return assemble(spec, found)
+
+
+def workers_for(jobs: int, tasks: int) -> int:
+    """Processes for ``tasks`` parts: ``jobs`` (0: one per core), at most one per part."""
+    return max(1, min(tasks, jobs or os.cpu_count() or 1))
+
+
+def preload(kinds: set) -> None:
+    """Import, before the pool forks, what the parts of cases of ``kinds`` need: the workers
+    then share it instead of each paying the imports (about 0.7 s of CPU each)."""
+    import matplotlib.backends.backend_svg  # noqa: F401
+    import matplotlib.figure  # noqa: F401
+    import scipy.integrate  # noqa: F401
+
+    import fts_analysis.plotting.bode  # noqa: F401
+    import fts_analysis.plotting.poles  # noqa: F401
+    import fts_analysis.plotting.response  # noqa: F401
+    import fts_analysis.simulation  # noqa: F401
+
+    if "one-dof" in kinds:
+        import fts_analysis.analysis.one_dof  # noqa: F401
+    if kinds - {"one-dof"}:
+        import fts_analysis.analysis.cartesian  # noqa: F401
+        import fts_analysis.analysis.contacts  # noqa: F401
+        import fts_analysis.loops.composed  # noqa: F401
+        import fts_analysis.plotting.contacts  # noqa: F401
+    if "urdf" in kinds:
+        import pinocchio  # noqa: F401  (0.3 s)
+
+
+def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None = None,
+                     progress: Callable | None = None, followups: tuple = ()):
+    """Every section of ``specs``, its parts spread over ``jobs`` processes (0: one per core;
+    1: here, serially). ``order``: the (section index, part) tasks, longest first (default:
+    section by section). ``followups``: (members, function, key); ``function(runs)``, with
+    ``runs`` mapping each member index to its SimulationResult, runs in the pool as soon as
+    those runs exist. ``progress(done, total, title)`` is called as each section is ready.
+
+    Returns
+    -------
+    (list of ReportSection in ``specs`` order, dict key -> followup result)
+    """
+    # default order: the contact maps (usually the longest part), then the runs, the analyses
+    tasks = order or [(i, p) for p in ("contacts", "run", "analysis")
+                      for i, s in enumerate(specs) if p in parts_of(s)]
+    workers = workers_for(jobs, len(tasks))
+    total = len(specs)
+    if progress:
+        progress(0, total, f"{total} section(s) in {workers} process(es)")
+    if workers <= 1:
+        sections = []
+        for i, spec in enumerate(specs):
+            sections.append(serial_section(spec))
+            if progress:
+                progress(i + 1, total, spec.title or spec.case.name)
+        runs = {i: s.run for i, s in enumerate(sections)}
+        return sections, {key: fn({i: runs[i] for i in members})
+                          for members, fn, key in followups
+                          if all(runs[i] is not None for i in members)}
+    return _in_pool(specs, tasks, workers, progress, followups)
+
+
+def _in_pool(specs, tasks, workers, progress, followups):
+    import concurrent.futures
+
+    preload({s.case.kind for s in specs})
+    found = {i: {} for i in range(len(specs))}
+    sections, results, started = {}, {}, set()
+    with concurrent.futures.ProcessPoolExecutor(workers) as pool:
+        pending = {pool.submit(compute_part, specs[i], part): (i, part) for i, part in tasks}
+        while pending:
+            ready, _ = concurrent.futures.wait(pending, return_when="FIRST_COMPLETED")
+            for future in ready:
+                what = pending.pop(future)
+                if what[0] == "followup":
+                    results[what[1]] = future.result()
+                    continue
+                i, part = what
+                found[i][part] = future.result()
+                if set(found[i]) == set(parts_of(specs[i])):
+                    sections[i] = assemble(specs[i], found[i])
+                    if progress:
+                        progress(len(sections), len(specs),
+                                 specs[i].title or specs[i].case.name)
+            for members, fn, key in followups:
+                runs = {i: _shown_run(found[i]) for i in members}
+                if key not in started and all(r is not None for r in runs.values()):
+                    started.add(key)
+                    if all(r is not False for r in runs.values()):
+                        pending[pool.submit(fn, runs)] = ("followup", key)
+    return [sections[i] for i in range(len(specs))], results
+
+
+def _shown_run(found: dict):
+    """The run a section will show (False: none), None while its parts are not in yet."""
+    if "analysis" not in found or "run" not in found:
+        return None
+    if not wants_run(found["analysis"].analysis) or found["run"].failed:
+        return False
+    return found["run"].run
