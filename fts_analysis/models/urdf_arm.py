@@ -92,6 +92,13 @@ class UrdfArm:
             raise ConfigurationError("this Pinocchio returns a triangular mass matrix; "
                                      "fts-analyze needs pin >= 3")
 
+    def fused_loop(self, loop):
+        """The loop's set-points, plant and admittance on this arm's Pinocchio data with the
+        fewest passes (loops/urdf_fused.py), or None where that does not cover the loop."""
+        from fts_analysis.loops.urdf_fused import fused_urdf
+
+        return fused_urdf(loop)
+
     def _configuration(self, q: np.ndarray) -> np.ndarray:
         self._config[7:] = q
         return self._config

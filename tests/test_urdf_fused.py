@@ -1,0 +1,124 @@
+"""The fused URDF steps (loops/urdf_fused.py) against the general CartesianLoop code, to 1e-12.
+
+Every comparison runs the two routes on twin loops (same case, own Pinocchio data and warm
+start) fed the same sequence of states, so that the inverse kinematics starts from the same
+point in both; a cold start (no warm start) is checked too.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fts_analysis import api
+from fts_analysis.case import load_case
+from fts_analysis.loops.cartesian import double_diagonalization_damping
+from fts_analysis.loops.urdf_fused import damping_of, fused_urdf
+from tests.test_urdf_arm import paper_case, planar_file  # noqa: F401 (fixture)
+
+pytest.importorskip("pinocchio")
+RTOL = 1e-12
+
+
+def twins(case):
+    fast = api.closed_loop(case)
+    reference = dataclasses.replace(fast, fused_evaluation=False)
+    assert fast.fused is not None and reference.fused is None
+    return fast, reference
+
+
+def close(got, want, scale=None):
+    """|got - want| <= RTOL * (the larger of |want|'s largest entry and ``scale``)."""
+    want = np.asarray(want)
+    bound = RTOL * max(np.abs(want).max(), scale or 0.0, 1.0)
+    assert np.abs(np.asarray(got) - want).max() <= bound, (got, want)
+
+
+def random_states(loop, rng, count, spread=0.02):
+    rest = loop.rest_state()
+    scales = np.concatenate([np.full(loop.n, spread), np.full(loop.n, 5 * spread),
+                             np.full(loop.m, spread / 2), np.full(loop.m, spread)])
+    return [rest + scales * rng.normal(size=rest.size) for _ in range(count)]
+
+
+def compare_steps(fast, reference, rng, count=12, cold=False):
+    """Set-points to the inverse kinematics' tolerance, plant and admittance on the same inputs
+    to 1e-12, the assembled right-hand side to 1e-8 (see ``close_rhs``)."""
+    f_scale = np.concatenate([np.full(3, 10.0), np.full(fast.m - 3, 1.0)])[:fast.m]
+    for z in random_states(fast, rng, count):
+        f_ext = f_scale * rng.normal(size=fast.m)
+        if cold:
+            fast.model._solved = reference.model._solved = None
+        q, dq, x_d, dx_d = fast.split(z)
+        (q_f, dq_f), (q_r, dq_r) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
+        # both solve f(q_d) = x_d to IK_TOLERANCE (1e-12), from the same warm start
+        kin = reference.model.kinematics(q_f.copy())
+        assert np.abs(kin.x - x_d).max() < 1e-12
+        np.testing.assert_allclose(q_f, q_r, rtol=0, atol=1e-10)
+        close(dq_f, np.linalg.solve(kin.jacobian, dx_d))
+        for f in (f_ext, np.zeros(fast.m)):
+            (ddq_f, fb_f), (ddq_r, fb_r) = (fast.plant(q, dq, q_f, dq_f, f),
+                                            reference.plant(q, dq, q_f, dq_f, f))
+            close(ddq_f, ddq_r), close(fb_f, fb_r)
+            close(fast.admittance(x_d, dx_d, q_f, dq_f, fb_f),
+                  reference.admittance(x_d, dx_d, q_f, dq_f, fb_f))
+            close_rhs(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
+
+
+def close_rhs(got, want):
+    """The whole right-hand side: the two routes' q_d differ within the inverse kinematics'
+    tolerance (up to ~1e-12 rad), which the PD's P M^-1 (up to 1e8 1/s^2 on arm6's wrist)
+    carries into q'': 1e-8 of the largest entry."""
+    assert np.abs(got - want).max() <= 1e-8 * max(np.abs(want).max(), 1.0), (got, want)
+
+
+@pytest.mark.parametrize("overrides", [
+    [],
+    ["admittance.variant=compensated"],
+    ["admittance.variant=compensated", "admittance.solver=exact"],
+    ["load.contact_frame=forearm_link", "load.contact_point=[0.0, 0.0, 0.2]"],
+    ["robot.sensor_frame=base_link"],
+])
+def test_arm6_steps_match_the_general_loop(overrides):
+    fast, reference = twins(load_case("arm6", overrides))
+    compare_steps(fast, reference, np.random.default_rng(len(overrides)))
+    compare_steps(fast, reference, np.random.default_rng(7), count=4, cold=True)
+
+
+def test_given_joint_damping_and_a_planar_urdf_arm_match_the_general_loop(planar_file):  # noqa: F811
+    _, urdf = paper_case(planar_file, "compensated")
+    fast, reference = twins(urdf)
+    compare_steps(fast, reference, np.random.default_rng(3))
+    case = load_case("arm6", ["position_controller.d=[300.0, 300.0, 150.0, 30.0, 30.0, 15.0]"])
+    fast, reference = twins(case)
+    assert fast.d is not None
+    compare_steps(fast, reference, np.random.default_rng(4), count=4)
+
+
+def test_the_admittance_outside_the_set_point_cache_and_at_rest():
+    fast, reference = twins(load_case("arm6"))
+    rng = np.random.default_rng(9)
+    for z in random_states(fast, rng, 4):
+        q, dq, x_d, dx_d = fast.split(z)
+        q_d = fast.q0 + 0.01 * rng.normal(size=fast.n)  # not the last set-point
+        dq_d, f_b = rng.normal(size=fast.n), rng.normal(size=fast.m)
+        close(fast.admittance(x_d, dx_d, q_d, dq_d, f_b),
+              reference.admittance(x_d, dx_d, q_d, dq_d, f_b))
+    rest = fast.rest_state()
+    close(fast.rhs(0.0, rest, np.zeros(6)), np.zeros(rest.size), scale=1e3)
+
+
+def test_double_diagonalization_by_one_generalized_eigenproblem():
+    rng = np.random.default_rng(5)
+    for n in (2, 3, 6, 7):
+        root = rng.normal(size=(n, n))
+        mass = root @ root.T + n * np.eye(n)
+        p = np.diag(rng.uniform(10.0, 1e4, size=n))
+        want = double_diagonalization_damping(mass, p, 0.7)
+        np.testing.assert_allclose(damping_of(mass, p, 0.7), want, rtol=0,
+                                   atol=1e-12 * np.abs(want).max())
+
+
+def test_loops_the_fused_steps_do_not_cover_run_the_general_code():
+    assert fused_urdf(api.closed_loop(load_case("paper-L"))) is None
+    assert api.closed_loop(load_case("arm6", ["plant.mass_scale=1.1"])).fused is None
