@@ -1,9 +1,10 @@
 """Nonlinear time-domain simulation of a closed loop under a step of the case's load.
 
 The full loop runs (plant, joint PD, measured base wrench, admittance), integrated by LSODA
-with the closed-form linearization at rest as its (constant) Jacobian: the loop is stiff (its
-inner PD poles are two decades faster than the admittance), and near rest that matrix is an
-excellent Newton matrix. A failed or diverging run is data on the result, not an exception.
+with the closed-form linearization at rest as its Jacobian, under a load interpolated toward
+the Jacobian at the predicted loaded equilibrium (loops/load_jacobian.py): the loop is stiff
+(its inner PD poles are two decades faster than the admittance), and along the load's path
+that matrix is an excellent Newton matrix. A failed or diverging run is data on the result, not an exception.
 
 Each window is first integrated by ``scipy.integrate.odeint`` (ODEPACK's LSODA, called once
 for all the window's samples: about 1 ms of driver cost for the 3 s paper-L run, against about
@@ -135,7 +136,7 @@ class _HandOver(Exception):
 
 
 def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
-                 f: np.ndarray, rtol: float, atol: float, jac: np.ndarray,
+                 f: np.ndarray, rtol: float, atol: float, jac,
                  rest: np.ndarray) -> np.ndarray | None:
     """States (len(inside), N) of one window by one odeint call; None: solve_ivp decides.
 
@@ -169,7 +170,7 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            states, info = odeint(evaluate, z, times, args=(), Dfun=lambda t, y: jac,
+            states, info = odeint(evaluate, z, times, args=(), Dfun=jac,
                                   rtol=rtol, atol=atol, tfirst=True, full_output=True,
                                   mxstep=FAST_RHS_BUDGET)
     except _HandOver:
@@ -272,7 +273,9 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
     from scipy.integrate import solve_ivp
 
     rest = loop.rest_state()
-    jac, _ = loop.linearize_at_rest()
+    from fts_analysis.loops.load_jacobian import load_path_jacobian
+
+    a_rest, b_rest = loop.linearize_at_rest()
     rhs = _CountedRhs(loop, seconds)
     count = int(round(load.duration / sample_time))
     times = np.linspace(0.0, count * sample_time, count + 1)
@@ -285,6 +288,8 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
             continue
         f = force if loaded else np.zeros_like(force)
         inside = times[(times > t0) & (times <= t1)]
+        jac, spent = load_path_jacobian(loop, a_rest, b_rest, f)  # the Newton matrix
+        rhs.count += spent
         fast = _fast_window(rhs, z, t0, inside, f, rtol, atol, jac, rest)
         if fast is not None:
             stamps.extend(inside)
@@ -292,7 +297,7 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
             z = fast[-1]
             continue
         sol = solve_ivp(rhs, (t0, t1), z, method="LSODA", t_eval=inside, args=(f,),
-                        rtol=rtol, atol=atol, jac=lambda t, y, f: jac, events=event)
+                        rtol=rtol, atol=atol, jac=jac, events=event)
         # with t_eval and no sample reached, SciPy returns t and y as empty lists
         sol_t = np.asarray(sol.t, dtype=float)
         sol_y = np.asarray(sol.y, dtype=float).reshape(z.size, sol_t.size)

@@ -42,8 +42,10 @@ TWO_PI = 2.0 * math.pi
 def fused_urdf(loop) -> "FusedUrdf | None":
     """The fused steps of ``loop``, or None where they do not cover it (UrdfArm.fused_loop,
     which CartesianLoop asks)."""
+    from fts_analysis.models.urdf_arm import UrdfArm
+
     model = loop.model
-    if (loop.plant_model is not None
+    if (not isinstance(model, UrdfArm) or loop.plant_model is not None
             or loop.setpoint_map is not None or model.n_joints != model.task_dim
             or loop.variant not in ("basic", "compensated")):
         return None
@@ -82,7 +84,7 @@ class FusedUrdf:
         self.dual = arm._dual  # X^T or None (sensor at the root)
         self.adjoint = arm.sensor_adjoint
         self.frame = arm._pin.LOCAL_WORLD_ALIGNED
-        self.p, self.ratio, self.d = loop.p, loop.damping_ratio, loop.d
+        self.p, self.d, self.two_zeta = loop.p, loop.d, 2.0 * loop.damping_ratio
         imp = loop.impedance
         self.inertia_d, self.damping_d, self.stiffness = imp.inertia, imp.damping, imp.stiffness
         self.x0 = loop.x0
@@ -95,11 +97,9 @@ class FusedUrdf:
         _kinematics_from_data without velocity)."""
         pin, model, data = self.pin, self.model, self.data
         self.config[7:] = q
-        pin.computeJointJacobians(model, data, self.config)
-        pin.updateFramePlacement(model, data, self.frame_id)
-        frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)
-        placement = data.oMf[self.frame_id]
-        rotation, translation = placement.rotation, placement.translation
+        frame = pin.computeFrameJacobian(model, data, self.config, self.frame_id, self.frame)
+        placement = data.oMf[self.frame_id].homogeneous  # set by computeFrameJacobian
+        rotation, translation = placement[:3, :3], placement[:3, 3]
         if self.spatial:
             relative = rotation @ self.arm._rotation_ref_t
             r = pin.log3(relative)
@@ -218,10 +218,12 @@ class FusedUrdf:
         jdot_qdot = self._jdot_qdot(pose, dq_d)
         lu, piv = self._factor(pose)
         coupling = dgetrs(lu, piv, mass.T, trans=1)[0].T  # Lambda_c = M_c J^-1
-        jb_inv_t = _solve(self._base_jacobian(pose), self.eye).T
-        inertia = self.inertia_d - jb_inv_t @ coupling
-        rhs = (jb_inv_t @ (f_b + root - coupling @ jdot_qdot) - self.damping_d @ dx_d
-               - self._stiffness_term(x_d, q_d, pose))
+        # (24) times J_b^T: (J_b^T Lambda_d - Lambda_c) x_d'' = F_b + C_1 q_d' + g_b
+        #   - Lambda_c J' q_d' - J_b^T (D_d x_d' + stiffness term)
+        base_t = self._base_jacobian(pose).T
+        inertia = base_t @ self.inertia_d - coupling
+        rhs = f_b + root - coupling @ jdot_qdot - base_t @ (
+            self.damping_d @ dx_d + self._stiffness_term(x_d, q_d, pose))
         return _solve(inertia, rhs)
 
     def _jdot_qdot(self, pose: _Pose, dq: np.ndarray) -> np.ndarray:
@@ -261,13 +263,20 @@ class FusedUrdf:
         mass = full_mass[6:, 6:].copy()
         root_mass, root_nle = full_mass[:6, 6:].copy(), nle[:6].copy()
         bias = nle[6:] - pin.computeGeneralizedGravity(model, data, config)[6:]  # C q'
-        damping = self.d if self.d is not None else damping_of(mass, self.p, self.ratio)
-        torque = self.p @ (q_d - q) + damping @ (dq_d - dq) - bias
+        if self.d is None:  # V^T M V = I, P V = M V diag(lambda): M^-1 = V V^T, and D
+            values, vectors, info = dsygv(self.p, mass)
+            if info != 0:
+                raise np.linalg.LinAlgError("the mass matrix is not positive definite")
+            scaled = mass @ vectors  # D = 2 zeta (M V) diag(lambda^1/2) (M V)^T
+            damped = scaled @ (self.two_zeta * np.sqrt(values) * ((dq_d - dq) @ scaled))
+        else:
+            vectors, damped = None, self.d @ (dq_d - dq)
+        torque = self.p @ (q_d - q) + damped - bias
         tau_root = tau_b = None
         if f_ext.any():
             tau_root, tau_b, tau_m = self._load(q, f_ext)
             torque = torque + tau_m
-        ddq = _solve(mass, torque)
+        ddq = _solve(mass, torque) if vectors is None else vectors @ (torque @ vectors)
         root = root_mass @ ddq + root_nle  # M_c q'' + C_1 q' + g_b about the root, root axes
         if tau_root is not None:
             root = root - tau_root
@@ -302,4 +311,4 @@ def damping_of(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
     if info != 0:
         raise np.linalg.LinAlgError("the mass matrix is not positive definite")
     scaled = mass @ vectors
-    return (2.0 * ratio) * (scaled * np.sqrt(np.maximum(values, 0.0))) @ scaled.T
+    return (2.0 * ratio) * (scaled * np.sqrt(values)) @ scaled.T

@@ -1,0 +1,84 @@
+"""The arm6 loop in process: one right-hand side, the 3 s simulation's integration, CPU time.
+
+Run by hand: python benchmarks/bench_urdf_loop.py [--general] [--repeat N]
+Target (issue 15): arm6's 3 s step in 60 ms or less of integration
+(SimulationResult.compute_seconds). The machine is shared, so beside the wall-clock
+compute_seconds this prints the CPU time of the same integration (process time, best of
+--repeat), and the per-call CPU time of the right-hand side and its three steps
+(set-points, plant, admittance). ``--general`` runs the general CartesianLoop code (no fused
+URDF steps) for the before numbers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+
+import numpy as np
+
+from fts_analysis import api
+from fts_analysis import simulation as sim
+from fts_analysis.case import load_case
+from fts_analysis.threads import one_blas_thread
+
+
+def per_call(fn, number=2000, repeat=5) -> float:
+    """Best CPU microseconds per call of fn()."""
+    fn()
+    best = np.inf
+    for _ in range(repeat):
+        started = time.process_time()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.process_time() - started) / number)
+    return best * 1e6
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--general", action="store_true")
+    parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--preset", default="arm6")
+    args = parser.parse_args()
+    case = load_case(args.preset)
+    loop = api.closed_loop(case)
+    if args.general:
+        loop = dataclasses.replace(loop, fused_evaluation=False)
+    load = sim.LoadStep(np.asarray(case.load.force, dtype=float), case.load.step_time,
+                        case.load.duration)
+    with one_blas_thread():
+        wall, cpu = [], []
+        for _ in range(args.repeat):
+            clock = sim.time.perf_counter
+            sim.time.perf_counter = time.process_time  # the same span, in CPU time
+            try:
+                cpu.append(sim.simulate(loop, load, case.axes).compute_seconds)
+            finally:
+                sim.time.perf_counter = clock
+            result = sim.simulate(loop, load, case.axes)
+            wall.append(result.compute_seconds)
+        rng = np.random.default_rng(0)
+        z = loop.rest_state() + 1e-3 * rng.normal(size=loop.rest_state().size)
+        f = load.force
+        q, dq, x_d, dx_d = loop.split(z)
+        steps = iter(1e-7 * rng.normal(size=(10**6, loop.m)))
+        q_d, dq_d = loop.setpoints(x_d, dx_d)
+        ddq, f_b = loop.plant(q, dq, q_d, dq_d, f)
+        timings = {
+            "rhs (moving x_d)": per_call(lambda: loop.rhs(0.0, z + np.concatenate(
+                [np.zeros(2 * loop.n), next(steps), np.zeros(loop.m)]), f)),
+            "setpoints (moving x_d)": per_call(lambda: loop.setpoints(x_d + next(steps), dx_d)),
+            "plant": per_call(lambda: loop.plant(q, dq, q_d, dq_d, f)),
+            "admittance": per_call(lambda: loop.admittance(x_d, dx_d, q_d, dq_d, f_b)),
+        }
+    route = "general" if args.general else "fused"
+    print(f"{args.preset} ({route}): n_rhs {result.n_rhs}, integration CPU best "
+          f"{min(cpu) * 1e3:.1f} ms (median {np.median(cpu) * 1e3:.1f}), compute_seconds "
+          f"best {min(wall) * 1e3:.1f} ms (median {np.median(wall) * 1e3:.1f})")
+    for name, us in timings.items():
+        print(f"  {name:24s} {us:7.1f} us CPU")
+
+
+if __name__ == "__main__":
+    main()
