@@ -61,13 +61,15 @@ def _jacobian(rhs, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
 def load_path_jacobian(loop, a_rest: np.ndarray, b_rest: np.ndarray | None,
                        force: np.ndarray):
     """The integrator's ``jac(t, y, *args)`` under ``force``: LoadPathJacobian for the rigid
-    continuous loop (CartesianLoop, where it was measured) under a load; else, or where the
+    continuous loop of an arm (CartesianLoop, n > 1, where it was measured) under a load;
+    else (the linear 1-DOF loop, composed loops), or where the
     prediction cannot be made, the constant rest matrix. Returns (jac, right-hand sides spent)."""
     from fts_analysis.errors import FtsError
     from fts_analysis.loops.cartesian import CartesianLoop
 
     constant = lambda t, y, *args: a_rest  # noqa: E731
-    if not isinstance(loop, CartesianLoop) or b_rest is None or not np.any(force):
+    if (not isinstance(loop, CartesianLoop) or loop.n == 1 or b_rest is None
+            or not np.any(force)):  # the 1-DOF loop is linear: its rest matrix is exact
         return constant, 0
     try:
         jacobian = LoadPathJacobian(loop.rhs, loop.rest_state(), a_rest, b_rest, force)
