@@ -235,10 +235,42 @@ class Progress:
         sys.stderr.flush()
 
 
-def _write_sweep_csv(target, result) -> None:
-    from fts_analysis.sweep_output import write_csv
+def _json_spool(wanted: bool):
+    """The temporary file (in TMPDIR, removed on close) that holds --json's rows until the
+    head is known; a null context without --json."""
+    import contextlib
+    import tempfile
 
-    _write(target, lambda handle: write_csv(result, handle))  # streamed, as np.savetxt %.17g
+    if not wanted:
+        return contextlib.nullcontext()
+    try:
+        return tempfile.TemporaryFile(prefix=".fts-sweep-rows.")
+    except OSError as err:
+        fail(f"--json: cannot create the temporary file that holds the rows in "
+             f"'{tempfile.gettempdir()}' ({err.strerror or err}); set TMPDIR to a writable "
+             "folder", key="--json")
+
+
+def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
+    """Run the sweep with its rows streamed to the CSV file (temporary file, then rename) and
+    to the JSON spool; returns the SweepSummary with the design's own verdict."""
+    from fts_analysis import sweep as sweeping
+    from fts_analysis.sweep_output import CsvRows, JsonRows
+
+    columns = sweeping.sweep_columns(loaded.document, axes)[0]
+    done = []
+
+    def run(handle=None) -> None:
+        sinks = ([CsvRows(handle, columns)] if handle is not None else []) + (
+            [JsonRows(spool)] if spool is not None else [])
+        done.append(sweeping.stream_sweep(loaded.document, axes, sinks, grids=grids,
+                                          **options))
+
+    if csv_target is not None:
+        _write(csv_target, run)
+    else:
+        run()
+    return sweeping.with_design_verdict(done[0], loaded.document)
 
 
 @app.command()
@@ -269,24 +301,24 @@ def sweep(
         fail(f"--jobs = {jobs}: expected a whole number >= 0 (0: every core)")
     csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
     loaded = _load(case, set_)
-    axes = sweeping.parse_grids(grid, loaded.document, log or [], as_json=json_)
-    result = sweeping.run_sweep(loaded.document, axes, executor, scheduler,
-                                Progress(not quiet), jobs)
-    result = sweeping.with_design_verdict(result, loaded.document)
-    if csv:
-        _write_sweep_csv(csv_target, result)
-    if plot:
-        from fts_analysis.plotting.sweep import sweep_figure
+    axes = sweeping.parse_grids(grid, loaded.document, log or [], plot=plot_format,
+                                table=False)
+    options = {"executor": executor, "scheduler": scheduler, "progress": Progress(not quiet),
+               "jobs": jobs}
+    with _json_spool(json_) as spool:
+        result = _stream_sweep(loaded, axes, csv_target, spool, plot is not None, options)
+        if plot:
+            from fts_analysis.plotting.sweep import sweep_figure
 
-        figure = sweep_figure(result, sweeping.analytic_boundaries(result, loaded.document),
-                              title=loaded.name)
-        _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
-    if json_:
-        from fts_analysis.sweep_output import write_json
+            figure = sweep_figure(result, sweeping.analytic_boundaries(result, loaded.document),
+                                  title=loaded.name)
+            _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
+        if json_:
+            from fts_analysis.sweep_output import write_json_spooled
 
-        write_json(result, sys.stdout)  # json.dumps(result.to_json_dict()), streamed
-        sys.stdout.flush()
-    else:
+            write_json_spooled(result, spool, sys.stdout)  # json.dumps(to_json_dict())
+            sys.stdout.flush()
+    if not json_:
         from fts_analysis.text import sweep_text
 
         typer.echo(sweep_text(result))

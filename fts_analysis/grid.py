@@ -137,9 +137,11 @@ def _grid_count(where: str, text: str) -> int:
 
 
 def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = (),
-                as_json: bool = False) -> tuple:
+                plot: str | None = None, table: bool = True) -> tuple:
     """Every ``--grid`` of a sweep, checked together: 1 or 2 axes, distinct keys, --log keys,
-    the points and memory within the limits (``as_json``: the rows are printed as JSON)."""
+    the points and memory within the limits: ``table``, the whole table is kept
+    (sweep.run_sweep; False for a streamed sweep), ``plot``: "png" or "svg" where one is
+    drawn."""
     if not texts:
         raise CaseError("--grid: give one or two grid axes, e.g. impedance.inertia=0.5:5:40")
     if len(texts) > 2:
@@ -151,17 +153,18 @@ def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = (),
     for key in log_keys:
         if key not in labels:
             raise CaseError(f"--log '{key}': not a grid key (grid keys: {', '.join(labels)})")
-    check_points(math.prod(a.values.size for a in axes), doc, axes, as_json)
+    check_points(math.prod(a.values.size for a in axes), doc, axes, plot, table)
     for corner in itertools.product(*[(a.values.min(), a.values.max()) for a in axes]):
         _validate_point(doc, axes, corner)
     return axes
 
 
-def check_points(points: int, doc: dict, axes: tuple, as_json: bool = False) -> None:
+def check_points(points: int, doc: dict, axes: tuple, plot: str | None = None,
+                 table: bool = True) -> None:
     """The sweep's points and memory within the limits (fts_analysis/limits.py)."""
     from fts_analysis.sweep import sweep_columns
 
-    check_sweep(points, len(sweep_columns(doc, axes)[0]), len(axes), as_json)
+    check_sweep(points, len(sweep_columns(doc, axes)[0]), table, plot)
 
 
 def _validate_point(doc: dict, axes: tuple, point) -> None:

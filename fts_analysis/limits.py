@@ -55,22 +55,36 @@ def check_samples(duration: float, period: float, joints: int, task: int) -> int
     return int(samples)
 
 
-def sweep_bytes_per_point(columns: int, axes: int, as_json: bool = False) -> int:
-    """Peak bytes per grid point of a sweep that keeps its table: the grid points and the
-    table of float64 (each twice while chunks are joined) and, for --json, the rows as
-    Python floats (32 B) and JSON text (about 32 B) per cell. Measured peak resident memory
-    per point (1-DOF, 13 columns, 2 axes): 205 B for 2e6 points to CSV (estimate 240 B),
-    1040 B for 2e5 points with --json (estimate 1072 B)."""
-    held = 8 * 2 * (columns + axes)
-    return held + (64 * columns if as_json else 0)
+SWEEP_WORKING_SET = 20e6  # [bytes] the chunks in flight and their text (measured: 1-3 MB)
+# [bytes per grid point] matplotlib's mesh, colours and drawing of the two panels; measured
+# peak RSS less the plot-free run, 1-DOF 1e6 points: PNG 293, SVG 808 (2.25e6 PNG: 293)
+PLOT_BYTES_PER_POINT = {"png": 300, "svg": 850}
 
 
-def check_sweep(points: float, columns: int, axes: int, as_json: bool = False) -> None:
+def sweep_bytes_per_point(columns: int, table: bool = True, plot: str | None = None) -> int:
+    """Bytes a sweep holds per grid point: nothing for the streamed rows themselves (each
+    chunk is written and dropped, sweep_stream.py); 8 per table cell where the whole table is
+    kept (sweep.run_sweep); with a ``plot`` ("png" or "svg") the verdict (1) and margin (8)
+    grids and matplotlib's drawing of them (PLOT_BYTES_PER_POINT)."""
+    return (8 * columns if table else 0) + (9 + PLOT_BYTES_PER_POINT[plot] if plot else 0)
+
+
+def sweep_bytes(points: float, columns: int, table: bool = True,
+                plot: str | None = None) -> float:
+    """Estimated peak bytes of a sweep's results: the working set of the chunks plus what is
+    held per point (sweep_bytes_per_point). Measured peak RSS of 1-DOF sweeps streamed to
+    CSV or JSON, less the interpreter's 72 MB: 1-3 MB for 1e6 to 5e7 points."""
+    return SWEEP_WORKING_SET + points * sweep_bytes_per_point(columns, table, plot)
+
+
+def check_sweep(points: float, columns: int, table: bool = True,
+                plot: str | None = None) -> None:
     """ResourceError where a sweep has more than MAX_SWEEP_POINTS points, or would need
-    more than MEMORY_LIMIT (estimated by sweep_bytes_per_point)."""
-    need = points * sweep_bytes_per_point(columns, axes, as_json)
+    more than MEMORY_LIMIT (estimated by sweep_bytes)."""
+    need = sweep_bytes(points, columns, table, plot)
     if points > MAX_SWEEP_POINTS or need > MEMORY_LIMIT:
+        held = f" with --plot .{plot}" if plot else " keeping the table" if table else ""
         raise ResourceError(
-            f"--grid: {count(points)} points would need about {human_bytes(need)}"
-            f"{' with --json' if as_json else ''}; the limit is {count(MAX_SWEEP_POINTS)} points "
-            f"and {human_bytes(MEMORY_LIMIT)}", key="--grid")
+            f"--grid: {count(points)} points would need about {human_bytes(need)}{held}; the "
+            f"limit is {count(MAX_SWEEP_POINTS)} points and {human_bytes(MEMORY_LIMIT)}",
+            key="--grid")

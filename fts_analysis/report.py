@@ -334,14 +334,15 @@ def sweep_panel(case: Case, index: int, spec: dict) -> dict:
     from fts_analysis.plotting.sweep import sweep_figure
 
     try:
-        axes = sweep.parse_grids(spec["grid"], case.document, spec["log"])
+        axes = sweep.parse_grids(spec["grid"], case.document, spec["log"], plot="svg",
+                                 table=False)
     except CaseError as err:
         raise CaseError(f"case key 'sweeps[{index}]': {err}") from None
-    result = sweep.run_sweep(case.document, axes)
+    result = sweep.stream_sweep(case.document, axes, grids=True)  # no table: counts and grids
     boundaries = sweep.analytic_boundaries(result, case.document)
-    points = result.table.shape[0]
-    rows = [{"name": name, "passed": int((result.table[:, result.columns.index(name)] > 0).sum()),
-             "points": points} for name in result.check_names]
+    points = result.points
+    rows = [{"name": name, "passed": passed, "points": points}
+            for name, passed in result.check_counts]
     axes_text = ", ".join(f"{a.label} from {a.values[0]:g} to {a.values[-1]:g} "
                           f"({a.values.size} points{', log' if a.log else ''})" for a in axes)
     return {"title": spec["title"] or f"Feasibility map over {' and '.join(a.label for a in axes)}",

@@ -16,8 +16,10 @@ from typing import Callable
 import numpy as np
 
 from fts_analysis.case import build_case, task_axes_of
-from fts_analysis.errors import CaseError, ConfigurationError
+from fts_analysis.errors import ConfigurationError
 from fts_analysis.schema import validate_document
+from fts_analysis.sweep_stream import stream_sweep
+from fts_analysis.sweep_summary import SweepSummary, SweepTally
 from fts_analysis.threads import single_threaded
 from fts_analysis.grid import (  # noqa: F401  (parse_grids is the sweep's public entry too)
     GridAxis,
@@ -54,8 +56,19 @@ class SweepResult:
         """One column reshaped to the grid."""
         return self.table[:, self.columns.index(name)].reshape(self.shape)
 
+    def summary(self, grids: bool = False) -> SweepSummary:
+        """The table's counts, extremes and nearest failure (the tally a streamed sweep
+        keeps), with the verdict and margin grids if asked."""
+        from dataclasses import replace
+
+        tally = SweepTally(self.kind, self.variant, self.axes, self.columns, self.check_names,
+                           self.design, grids)
+        tally.add(self.table)
+        return replace(tally.summary(self.compute_seconds), design_passed=self.design_passed,
+                       design_failures=self.design_failures)
+
     def to_json_dict(self) -> dict:
-        """The JSON object of ``sweep --json`` (sweep_output.write_json streams the same text)."""
+        """The JSON object of ``sweep --json`` (the CLI streams the same text)."""
         rows = self.table.tolist()
         for i, j in np.argwhere(~np.isfinite(self.table)).tolist():
             rows[i][j] = None
@@ -63,50 +76,11 @@ class SweepResult:
 
     def summary_json_dict(self) -> dict:
         """Every key of to_json_dict but the last, ``rows``."""
-        stable = self.table[:, self.columns.index("stable")]
-        passed = np.all(self.table[:, [self.columns.index(c) for c in self.check_names]] > 0,
-                        axis=1)
-        margin = self.table[:, self.columns.index("max_real_eig")]
-        return {
-            "kind": self.kind, "variant": self.variant,
-            "axes": [{"key": a.label, "start": float(a.values[0]), "stop": float(a.values[-1]),
-                      "count": int(a.values.size), "log": a.log} for a in self.axes],
-            "points": int(self.table.shape[0]),
-            "stable_points": int(stable.sum()), "passing_points": int(passed.sum()),
-            "max_real_eig_range": [_finite_or_none(np.nanmin(margin)) if margin.size else None,
-                                   _finite_or_none(np.nanmax(margin)) if margin.size else None],
-            "compute_seconds": self.compute_seconds,
-            "points_per_second": self.table.shape[0] / max(self.compute_seconds, 1e-12),
-            "design": self.design_margin(),
-            "columns": list(self.columns),
-        }
+        return self.summary().summary_json_dict()
 
     def design_margin(self) -> dict:
-        """The case's own point and the failing grid point nearest to it.
-
-        ``distance`` is Euclidean in grid coordinates scaled to [0, 1] per axis (log10 for
-        --log axes): 0.1 means a failure within a tenth of the swept range. None: nothing fails.
-        ``passed`` is the design's own verdict (every check of ``analyze``, the requirements
-        included); a design that fails is its own nearest failure, at distance 0.
-        """
-        columns = [self.columns.index(c) for c in self.check_names]
-        failing = ~np.all(self.table[:, columns] > 0, axis=1)
-        point = {a.label: _finite_or_none(v) for a, v in zip(self.axes, self.design)}
-        own = {"passed": self.design_passed, "failed_checks": list(self.design_failures)}
-        if self.design_passed is False:
-            return {"point": point, "nearest_failure": dict(point), "distance": 0.0, **own}
-        if not failing.any() or None in point.values():
-            return {"point": point, "nearest_failure": None, "distance": None, **own}
-        scaled = np.column_stack([_unit_scale(a, self.table[failing, i])
-                                  for i, a in enumerate(self.axes)])
-        origin = np.array([_unit_scale(a, np.array([v]))[0] for a, v in zip(self.axes,
-                                                                           self.design)])
-        distances = np.linalg.norm(scaled - origin, axis=1)
-        nearest = int(np.argmin(distances))
-        row = self.table[failing][nearest]
-        return {"point": point,
-                "nearest_failure": {a.label: float(row[i]) for i, a in enumerate(self.axes)},
-                "distance": float(distances[nearest]), **own}
+        """The case's own point and the failing grid point nearest to it (SweepSummary)."""
+        return self.summary().design_margin()
 
 
 def with_design_verdict(result: SweepResult, doc: dict) -> SweepResult:
@@ -121,19 +95,6 @@ def with_design_verdict(result: SweepResult, doc: dict) -> SweepResult:
         return replace(result, design_passed=False, design_failures=(f"analysis: {err}",))
     return replace(result, design_passed=analysis.passed,
                    design_failures=tuple(c.name for c in analysis.checks if not c.passed))
-
-
-def _unit_scale(axis: GridAxis, values: np.ndarray) -> np.ndarray:
-    """Grid coordinates of ``values`` on ``axis``, 0 at start and 1 at stop."""
-    start, stop = float(axis.values[0]), float(axis.values[-1])
-    if axis.log:
-        values, start, stop = np.log10(values), math.log10(start), math.log10(stop)
-    span = stop - start
-    return (values - start) / span if span else np.zeros_like(values)
-
-
-def _finite_or_none(value: float):
-    return float(value) if math.isfinite(value) else None
 
 
 HARDWARE_CHECKS = {  # in the order analyze appends them
@@ -278,84 +239,26 @@ def _cartesian_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
 
 def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | None = None,
               progress: Callable[[int, int], None] | None = None, jobs: int = 0) -> SweepResult:
-    """Evaluate every grid point of a validated case document.
+    """Evaluate every grid point of a validated case document and keep the whole table.
 
     ``executor`` is "local" (this machine, ``jobs`` processes; 0 picks every core for planar
-    grids of more than four chunks) or "dask" (a distributed cluster at ``scheduler``). ``progress(done, total)`` is called after every chunk.
-    ``compute_seconds`` excludes the one-time derivation of the 1-DOF closed forms.
+    grids of more than four chunks) or "dask" (a distributed cluster at ``scheduler``).
+    ``progress(done, total)`` is called after every chunk. ``compute_seconds`` excludes the
+    one-time derivation of the 1-DOF closed forms. The table is filled chunk by chunk
+    (8 bytes per cell, once); sweep_stream.stream_sweep runs the same sweep without it.
     """
-    import time
-
-    points = grid_points(axes)
-    step = 8 if hardware_sections(doc, axes) else CHUNK[doc["kind"]]
-    chunks = [points[i:i + step] for i in range(0, points.shape[0], step)]
-    if doc["kind"] == "one-dof":
-        from fts_analysis.analysis.one_dof_batch import prepare
-
-        prepare(doc["admittance"]["variant"])  # one-time symbolic derivation, not timed
-    start = time.perf_counter()
-    if executor == "dask":
-        parts = _run_on_dask(doc, axes, chunks, scheduler, progress, points.shape[0])
-    else:
-        parts = _run_here(doc, axes, chunks, jobs, progress, points.shape[0])
-    seconds = time.perf_counter() - start
     columns, checks = sweep_columns(doc, axes)
-    table = np.concatenate(parts) if parts else np.zeros((0, len(columns)))
-    return SweepResult(doc["kind"], doc["admittance"]["variant"], axes, columns, table,
-                       tuple(a.values.size for a in axes), checks, seconds,
-                       tuple(value_at(doc, a) for a in axes))
+    shape = tuple(a.values.size for a in axes)
+    table = np.empty((math.prod(shape), len(columns)))
+    filled = [0]
 
+    def fill(rows: np.ndarray) -> None:
+        table[filled[0]:filled[0] + rows.shape[0]] = rows
+        filled[0] += rows.shape[0]
 
-def _run_here(doc, axes, chunks, jobs, progress, total) -> list:
-    import os
-
-    if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
-        jobs = (os.cpu_count() or 1) if doc["kind"] != "one-dof" and len(chunks) > 4 else 1
-    if jobs <= 1 or len(chunks) <= 1:
-        parts, done = [], 0
-        for chunk in chunks:
-            parts.append(evaluate_chunk(doc, axes, chunk))
-            done += chunk.shape[0]
-            if progress:
-                progress(done, total)
-        return parts
-    from concurrent.futures import ProcessPoolExecutor
-
-    parts, done = [], 0
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        for chunk, part in zip(chunks, pool.map(evaluate_chunk, [doc] * len(chunks),
-                                                [axes] * len(chunks), chunks)):
-            parts.append(part)
-            done += chunk.shape[0]
-            if progress:
-                progress(done, total)
-    return parts
-
-
-def _run_on_dask(doc, axes, chunks, scheduler, progress, total) -> list:
-    try:
-        from distributed import Client, as_completed
-    except ImportError:
-        raise CaseError("--executor dask needs the optional extra: pip install "
-                        "'fts-analyze[dask]'") from None
-    if not scheduler:
-        raise CaseError("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)")
-    try:
-        client = Client(scheduler, timeout="10s")
-    except (OSError, TimeoutError) as err:
-        raise CaseError(f"--scheduler '{scheduler}': cannot connect ({err})") from None
-    with client:
-        futures = client.map(evaluate_chunk, [doc] * len(chunks), [axes] * len(chunks), chunks,
-                             pure=False)
-        order = {f.key: i for i, f in enumerate(futures)}
-        parts, done = [None] * len(chunks), 0
-        for future in as_completed(futures):
-            i = order[future.key]
-            parts[i] = future.result()
-            done += chunks[i].shape[0]
-            if progress:
-                progress(done, total)
-    return parts
+    summary = stream_sweep(doc, axes, [fill], executor, scheduler, progress, jobs)
+    return SweepResult(doc["kind"], doc["admittance"]["variant"], axes, columns, table, shape,
+                       checks, summary.compute_seconds, summary.design)
 
 
 def analytic_boundaries(result: SweepResult, doc: dict) -> dict:
@@ -366,17 +269,17 @@ def analytic_boundaries(result: SweepResult, doc: dict) -> dict:
     """
     if result.kind != "one-dof":
         return {}
-    points = grid_points(result.axes)
     value = {f"{s}.{k}": float(v) for s, sec in doc.items() if isinstance(sec, dict)
              for k, v in sec.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
 
     def field(key: str) -> np.ndarray:
-        for i, axis in enumerate(result.axes):
+        for i, axis in enumerate(result.axes):  # the axis's values along its grid dimension
             if f"{axis.section}.{axis.key}" == key:
-                return points[:, i]
-        return np.full(points.shape[0], value[key])
+                return axis.values.reshape([-1 if j == i else 1
+                                            for j in range(len(result.axes))])
+        return np.full((1,) * len(result.axes), value[key])
 
     fields = {"M_d = M": field("impedance.inertia") - field("robot.mass")}
     if result.variant == "compensated":
         fields["K_d = P"] = field("position_controller.p") - field("impedance.stiffness")
-    return {name: f.reshape(result.shape) for name, f in fields.items()}
+    return {name: np.broadcast_to(f, result.shape).copy() for name, f in fields.items()}

@@ -2,7 +2,11 @@
 
 The text is byte for byte what ``json.dumps(result.to_json_dict())`` and
 ``np.savetxt(..., delimiter=",", fmt="%.17g", header=..., comments="")`` write, but rows are
-formatted CHUNK_ROWS at a time and written at once, so memory stays near the table itself.
+formatted CHUNK_ROWS at a time and written at once. ``CsvRows`` and ``JsonRows`` are sinks of
+a streamed sweep (sweep_stream.stream_sweep): each chunk's rows are written as the chunk
+arrives, and no table is held. The JSON object's head (counts, the nearest failure, the
+compute time) comes before its rows, so ``JsonRows`` writes the rows' text to a spool (a
+temporary file) and ``write_json_spooled`` writes the head, then copies the spool.
 Speed: a row of a 1-DOF sweep is mostly 0/1 columns and a few floats. Each run of adjacent
 0/1 columns of a chunk is coded as one integer per row and its text looked up, and a column of
 few distinct values (a grid axis) formats each of them once, so mostly only the computed floats
@@ -12,6 +16,7 @@ go through ``repr`` (JSON) or ``%.17g`` (CSV).
 from __future__ import annotations
 
 import json
+import shutil
 from typing import BinaryIO, Callable, Iterator, TextIO
 
 import numpy as np
@@ -22,7 +27,9 @@ MAX_FLAG_RUN = 60  # 0/1 columns coded into one int64 per row
 
 def _column_runs(chunk: np.ndarray) -> list[tuple[int, int, bool]]:
     """(start, stop, flags) runs of adjacent columns; ``flags``: every value is 0 or 1."""
-    flags = np.all((chunk == 0.0) | (chunk == 1.0), axis=0) if chunk.size else []
+    # -0.0 is not a flag: json.dumps and %.17g write its sign
+    flags = (np.all((chunk == 1.0) | ((chunk == 0.0) & ~np.signbit(chunk)), axis=0)
+             if chunk.size else [])
     runs: list[tuple[int, int, bool]] = []
     for j, flag in enumerate(flags):
         flag = bool(flag)
@@ -92,9 +99,56 @@ def write_json(result, stream: TextIO) -> None:
 def write_csv(result, handle: BinaryIO) -> None:
     """The sweep table as CSV into a binary file object: the header line, then every row
     with %.17g (latin-1, as np.savetxt encodes it)."""
-    number = "%.17g".__mod__
-    handle.write((",".join(result.columns) + "\n").encode("latin-1"))
-    for first in range(0, result.table.shape[0], CHUNK_ROWS):
-        rows = _format_rows(result.table[first:first + CHUNK_ROWS], number, None, "0", "1",
-                            ",", "%s\n")
-        handle.write("".join(rows).encode("latin-1"))
+    CsvRows(handle, result.columns)(result.table)
+
+
+class CsvRows:
+    """A sweep sink: the CSV header at once, then each chunk's rows as it arrives."""
+
+    def __init__(self, handle: BinaryIO, columns: tuple) -> None:
+        self.handle = handle
+        handle.write((",".join(columns) + "\n").encode("latin-1"))
+
+    def __call__(self, table: np.ndarray) -> None:
+        number = "%.17g".__mod__
+        for first in range(0, table.shape[0], CHUNK_ROWS):
+            rows = _format_rows(table[first:first + CHUNK_ROWS], number, None, "0", "1", ",",
+                                "%s\n")
+            self.handle.write("".join(rows).encode("latin-1"))
+
+
+class JsonRows:
+    """A sweep sink: each chunk's rows as JSON text (ASCII), appended to ``spool``."""
+
+    def __init__(self, spool: BinaryIO) -> None:
+        self.spool = spool
+        self.first = True
+
+    def __call__(self, table: np.ndarray) -> None:
+        from fts_analysis.errors import OutputError
+
+        try:
+            for text in json_row_chunks(table):
+                self.spool.write((text if self.first else ", " + text).encode("ascii"))
+                self.first = False
+        except OSError as err:
+            raise OutputError(f"--json: the temporary file that holds the rows until the "
+                              f"summary is known cannot be written ({err.strerror or err}; "
+                              "it is in TMPDIR)", key="--json") from None
+
+
+def write_json_spooled(summary, spool: BinaryIO, stream: TextIO) -> None:
+    """The JSON object of a streamed sweep: its head from ``summary`` (a SweepSummary), the
+    rows JsonRows wrote to ``spool``, and a newline; the bytes of write_json."""
+    head = json.dumps(summary.summary_json_dict())
+    stream.write(head[:-1] + ', "rows": [')
+    stream.flush()
+    spool.seek(0)
+    target = getattr(stream, "buffer", None)
+    if target is not None:
+        shutil.copyfileobj(spool, target, 1 << 20)
+        target.flush()
+    else:  # a text-only stream (io.StringIO)
+        for block in iter(lambda: spool.read(1 << 20), b""):
+            stream.write(block.decode("ascii"))
+    stream.write("]}\n")

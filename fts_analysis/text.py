@@ -184,22 +184,22 @@ def simulation_text(result) -> str:
 
 
 def sweep_text(result) -> str:
-    """How many points are stable and pass, per check, and how fast the sweep ran."""
-    points = result.table.shape[0]
-    column = {name: result.table[:, result.columns.index(name)] for name in result.columns}
+    """How many points are stable and pass, per check, and how fast the sweep ran
+    (a SweepSummary, or a SweepResult)."""
+    from fts_analysis.sweep_summary import as_summary
+
+    result = as_summary(result)
+    points = result.points
     axes = ", ".join(f"{a.label} {a.values[0]:g} to {a.values[-1]:g} ({a.values.size}"
                      f"{', log' if a.log else ''})" for a in result.axes)
-    passing = np.all(np.stack([column[c] > 0 for c in result.check_names]), axis=0)
     lines = [f"sweep ({result.kind}, variant {result.variant}): {axes}",
-             f"points: {points}; stable: {int(column['stable'].sum())}; all checks pass: "
-             f"{int(passing.sum())}",
+             f"points: {points}; stable: {result.stable_points}; all checks pass: "
+             f"{result.passing_points}",
              "checks passed at:"]
-    lines += [f"  {name}: {int((column[name] > 0).sum())} of {points}"
-              for name in result.check_names]
-    margin = column["max_real_eig"]
-    if np.isfinite(margin).any():
-        lines.append(f"largest real part of the eigenvalues: {np.nanmin(margin):.6g} to "
-                     f"{np.nanmax(margin):.6g} 1/s")
+    lines += [f"  {name}: {passed} of {points}" for name, passed in result.check_counts]
+    if result.any_finite_margin:
+        low, high = result.margin_range
+        lines.append(f"largest real part of the eigenvalues: {low:.6g} to {high:.6g} 1/s")
     design = result.design_margin()
     if design.get("passed") is not None:
         lines.append("the case's own design: " + ("PASS" if design["passed"] else

@@ -1,8 +1,9 @@
 """Running the command line on hostile input: a subprocess under a time and memory limit.
 
 ``run_cli`` starts ``python -m fts_analyze.cli`` with one BLAS thread, an address-space limit
-(RLIMIT_AS), an optional file-size limit (RLIMIT_FSIZE) and file privileges, and a timeout; it returns the
-exit code and both streams. The corpus in test_hostile_inputs.py runs its cases through it in
+(RLIMIT_AS), an optional file-size limit (RLIMIT_FSIZE) and file privileges, and a timeout; it
+returns the exit code and both streams (stdout goes to a file instead where a case writes a
+large output there). The corpus in test_hostile_inputs.py runs its cases through it in
 a small pool of parallel subprocesses.
 """
 
@@ -50,12 +51,14 @@ def _drop_file_privileges() -> None:
 
 
 def run_cli(args: list[str], cwd: Path, file_size: int | None = None,
-            unprivileged: bool = False) -> Run:
+            unprivileged: bool = False, memory: int = MEMORY_LIMIT,
+            stdout_file: Path | None = None) -> Run:
     """``fts-analyze ARGS`` in a subprocess (see the module docstring); ``unprivileged``: file
-    modes apply even when the tests run as root."""
+    modes apply even when the tests run as root; ``memory``: the address-space limit [bytes];
+    ``stdout_file``: stdout is written there (Run.stdout is then empty)."""
 
     def limits() -> None:
-        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
         if file_size is not None:
             resource.setrlimit(resource.RLIMIT_FSIZE, (file_size, file_size))
         if unprivileged:
@@ -64,10 +67,16 @@ def run_cli(args: list[str], cwd: Path, file_size: int | None = None,
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
                PYTHONDONTWRITEBYTECODE="1", COLUMNS="80")
     started = time.perf_counter()
-    done = subprocess.run([sys.executable, "-m", "fts_analyze.cli", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=TIME_LIMIT,
-                          preexec_fn=limits)
-    return Run(done.returncode, done.stdout, done.stderr, time.perf_counter() - started)
+    out = open(stdout_file, "wb") if stdout_file else subprocess.PIPE
+    try:
+        done = subprocess.run([sys.executable, "-m", "fts_analyze.cli", *args], cwd=cwd,
+                              env=env, stdout=out, stderr=subprocess.PIPE, timeout=TIME_LIMIT,
+                              preexec_fn=limits)
+    finally:
+        if stdout_file:
+            out.close()
+    return Run(done.returncode, (done.stdout or b"").decode(errors="replace"),
+               done.stderr.decode(errors="replace"), time.perf_counter() - started)
 
 
 @dataclass
@@ -83,12 +92,15 @@ class Hostile:
     check: Callable[[Path, Run], None] | None = None
     file_size: int | None = None
     unprivileged: bool = False
+    memory: int = MEMORY_LIMIT
+    stdout_file: str | None = None  # a file name in the case's folder
 
     def run(self, tmp: Path) -> Run:
         if self.prepare:
             self.prepare(tmp)
         args = [a.replace("{tmp}", str(tmp)) for a in self.args]
-        return run_cli(args, tmp, self.file_size, self.unprivileged)
+        return run_cli(args, tmp, self.file_size, self.unprivileged, self.memory,
+                       tmp / self.stdout_file if self.stdout_file else None)
 
 
 def leftover_temporary_files(*folders: Path) -> list[Path]:

@@ -108,7 +108,14 @@ def _old_csv(tmp: Path) -> None:
     (tmp / "big.csv").write_text("old table")
 
 
+def _rows(path: Path, separator: bytes) -> int:
+    """How often ``separator`` occurs in a large output file (rows without parsing it)."""
+    return path.read_bytes().count(separator)
+
+
 SHORT = ["--set", "load.duration=0.3"]  # 300 samples: a simulation that writes quickly
+GRID_1M = ["--grid", "impedance.inertia=0.2:5:1000", "--grid", "impedance.stiffness=10:1e4:1000"]
+STREAMED_MEMORY = 400 * 1024**2  # [bytes] of address space
 CORPUS = [
     # -- numbers the loop cannot compute with ---------------------------------------------------
     Hostile("tiny-mass", ["analyze", "one-dof", "--set", "robot.mass=1e-308"],
@@ -186,13 +193,28 @@ CORPUS = [
     Hostile("grid-1e12", ["sweep", "one-dof", "--grid", "impedance.inertia=2:5:1000000000000"],
             says=("--grid", "TB", "5e7")),
     Hostile("grid-1e9", ["sweep", "one-dof", "--grid", "impedance.inertia=2:5:40000", "--grid",
-                         "impedance.stiffness=10:100:25000"], says=("1e9 points", "GB", "5e7")),
-    Hostile("grid-49M", ["sweep", "one-dof", "--csv", "{tmp}/map.csv", "--grid",
-                         "impedance.inertia=2:5:7000", "--grid", "impedance.stiffness=10:100:7000"],
-            says=("4.9e7 points", "GB")),
-    Hostile("grid-49M-json", ["sweep", "one-dof", "--json", "--grid", "impedance.inertia=2:5:7000",
-                              "--grid", "impedance.stiffness=10:100:7000"],
-            says=("4.9e7 points", "GB")),
+                         "impedance.stiffness=10:100:25000"], says=("1e9 points", "5e7")),
+    # a 4.9e7-point sweep to CSV or JSON now runs (rows streamed; measured by hand: see
+    # README, "Limits"); here 1e6 points under a 400 MB address space, which a held table
+    # exceeds (before streaming: 444 MB to CSV, 435 MB with --json; streamed: 272 MB)
+    Hostile("grid-1M-csv-bounded", ["sweep", "one-dof", "--quiet", "--csv", "{tmp}/map.csv",
+                                    *GRID_1M], code=0, memory=STREAMED_MEMORY,
+            check=lambda tmp, run: _rows(tmp / "map.csv", b"\n") == 1_000_001),
+    Hostile("grid-1M-json-bounded", ["sweep", "one-dof", "--quiet", "--json", *GRID_1M], code=0,
+            memory=STREAMED_MEMORY, stdout_file="map.json",
+            check=lambda tmp, run: _rows(tmp / "map.json", b"], [") == 999_999),
+    Hostile("grid-49M-plot", ["sweep", "one-dof", "--plot", "{tmp}/map.png", "--grid",
+                              "impedance.inertia=2:5:7000", "--grid",
+                              "impedance.stiffness=10:100:7000"],
+            says=("4.9e7 points", "GB", "--plot .png")),
+    Hostile("sweep-csv-file-size-limit", ["sweep", "one-dof", "--quiet", "--csv",
+                                          "{tmp}/big.csv", "--grid",
+                                          "impedance.inertia=2:5:10000"],
+            says=("--csv", "File too large"), prepare=_old_csv, file_size=100_000,
+            check=_unchanged("big.csv", "old table")),
+    Hostile("sweep-csv-dev-full", ["sweep", "one-dof", "--quiet", "--csv", "/dev/full", "--grid",
+                                   "impedance.inertia=2:5:10000"],
+            says=("/dev/full", "No space left"), check=_is_char_device("/dev/full")),
     Hostile("force-1e308", ["simulate", "paper-L", "--set", "load.force=[1e308, 0, 0]"],
             says=("load.force[0]",)),
     Hostile("pd-steps-1e9", ["analyze", "paper-L", "--set", "implementation.sample_time=0.001",

@@ -5,7 +5,9 @@ import pytest
 
 from fts_analysis.case import load_case, parse_override, simulation_samples
 from fts_analysis.errors import CaseError, ResourceError, error_key
-from fts_analysis.limits import MAX_SAMPLES, check_sweep, simulation_bytes_per_sample
+from fts_analysis.limits import (MAX_SAMPLES, MAX_SWEEP_POINTS, PLOT_BYTES_PER_POINT,
+                                  SWEEP_WORKING_SET, check_sweep, simulation_bytes_per_sample,
+                                  sweep_bytes, sweep_bytes_per_point)
 
 
 def test_the_sample_cap_is_the_boundary():
@@ -28,13 +30,25 @@ def test_the_memory_estimate_of_a_simulation_counts_every_stored_column():
                                               ]))
 
 
-def test_the_sweep_estimate_names_points_memory_and_limits():
-    check_sweep(1_000_000, 11, 2)  # 1e6 points of 13 floats, twice: 208 MB
-    with pytest.raises(ResourceError, match=r"1e9 points would need about 208 GB; the limit "
-                                            r"is 5e7 points and 2 GB"):
-        check_sweep(1e9, 11, 2)
-    with pytest.raises(ResourceError, match="with --json"):
-        check_sweep(4e6, 11, 2, as_json=True)
+def test_the_sweep_estimate_counts_only_what_is_held():
+    # streamed (the CLI without --plot): the rows are written and dropped, so the cap of
+    # 5e7 points is reached before any memory estimate: 5e7 points pass, 1 more does not
+    check_sweep(MAX_SWEEP_POINTS, 13, table=False)
+    assert sweep_bytes(MAX_SWEEP_POINTS, 13, table=False) == SWEEP_WORKING_SET
+    with pytest.raises(ResourceError, match=r"--grid: 1e9 points would need about 20 MB; the "
+                                            r"limit is 5e7 points and 2 GB"):
+        check_sweep(1e9, 13, table=False)
+    # a kept table: 8 bytes per cell (1e6 points of 13 columns: 104 MB + the working set)
+    assert sweep_bytes(1e6, 13) == SWEEP_WORKING_SET + 1e6 * 8 * 13
+    with pytest.raises(ResourceError, match=r"4.9e7 points would need about 5.12 GB keeping "
+                                            r"the table; the limit is 5e7 points and 2 GB"):
+        check_sweep(4.9e7, 13)
+    # a plot holds the verdict and margin grids and matplotlib's drawing of them
+    assert sweep_bytes_per_point(13, table=False, plot="png") == 9 + PLOT_BYTES_PER_POINT["png"]
+    check_sweep(6e6, 13, table=False, plot="png")  # 1.8 GB
+    with pytest.raises(ResourceError, match=r"3e6 points would need about 2.6 GB with --plot .svg"
+                                            r"; the limit"):
+        check_sweep(3e6, 13, table=False, plot="svg")
 
 
 def test_a_delay_and_pd_steps_past_their_caps_are_refused():

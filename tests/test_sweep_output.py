@@ -37,6 +37,7 @@ def synthetic(rows: int) -> SweepResult:
              ("impedance.inertia", "impedance.stiffness", "max_real_eig",
               "effective_stiffness")]
     table[:, flags] = rng.random((rows, len(flags))) > 0.4
+    table[4::17, flags[0]] = -0.0  # a 0/1 column with a signed zero: not a flag run
     table[::7, 3] = np.nan
     table[1::11, -1] = np.inf
     table[2::13, -1] = -np.inf

@@ -4,25 +4,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.sweep_summary import STABILITY_CHECKS, as_summary  # noqa: F401
+
 VERDICT_LABELS = ("unstable", "stable, a check fails", "all checks pass")
 VERDICT_COLOURS = ("#d9534f", "#f0ad4e", "#5cb85c")
-# "unstable" means any of these fails: rigid and continuous, sampled, on the plant, on the sensor
-STABILITY_CHECKS = ("stable", "sampled_stable", "plant_stable", "compliant_stable")
 
 
 def verdict_grid(result) -> np.ndarray:
     """0 unstable (any STABILITY_CHECKS fails), 1 stable with a failing check, 2 every check
-    passes; shape of the grid."""
-    columns = [result.columns.index(c) for c in result.check_names]
-    passed = np.all(result.table[:, columns] > 0, axis=1)
-    stability = [result.columns.index(c) for c in STABILITY_CHECKS if c in result.columns]
-    stable = np.all(result.table[:, stability] > 0, axis=1)
-    return np.where(passed, 2, np.where(stable, 1, 0)).reshape(result.shape)
+    passes; shape of the grid (a SweepResult or a SweepSummary kept with its grids)."""
+    return as_summary(result, grids=True).verdict_grid()
 
 
 def sweep_figure(result, boundaries: dict | None = None, title: str = ""):
     """Two panels: the verdict map and the largest real part of the eigenvalues.
 
+    ``result``: a SweepResult, or the SweepSummary of a sweep streamed with ``grids=True``.
     ``boundaries`` maps a label ("M_d = M") to a field on the grid whose zero level is drawn.
 
     Returns
@@ -33,9 +30,10 @@ def sweep_figure(result, boundaries: dict | None = None, title: str = ""):
 
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     verdict_ax, margin_ax = fig.subplots(1, 2)
-    verdict = verdict_grid(result)
-    sampled = "max_abs_z" in result.columns  # a sampled-data sweep: |z| - 1 is the margin
-    margin = result.column("max_abs_z") - 1.0 if sampled else result.column("max_real_eig")
+    result = as_summary(result, grids=True)
+    verdict = result.verdict_grid()
+    sampled = result.sampled  # a sampled-data sweep: |z| - 1 is the margin
+    margin = result.margin_grid() - 1.0 if sampled else result.margin_grid()
     label = ("largest |z| - 1 of the sampled loop" if sampled else
              "largest real part of the eigenvalues [1/s]")
     if len(result.axes) == 1:

@@ -1,0 +1,131 @@
+"""A streamed sweep (rows written chunk by chunk, no table kept) writes the bytes of the
+held-table route: np.savetxt of the table and json.dumps of its to_json_dict, whose head is
+recomputed here from the whole table (the pre-streaming formulas)."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from fts_analysis import sweep as sweeping
+from fts_analysis.case import load_case
+from fts_analysis.grid import grid_points
+from fts_analysis.sweep_output import CsvRows, JsonRows, write_json_spooled
+from fts_analysis.sweep_stream import chunk_points, stream_sweep
+from fts_analyze.cli import app
+
+# M_d = M = 1 kg exactly at the middle inertia: undefined points (NaN columns, every check 0);
+# the design (M_d = 5, K_d = 100) inside the grid, a log axis
+GRID = ["impedance.inertia=0.5:1.5:3", "impedance.stiffness=10:1e4:1500"]
+LOG = ["impedance.stiffness"]
+
+
+def held_texts(doc, axes, tmp_path, seconds: float) -> tuple[str, str]:
+    """(CSV, JSON) of the held table, by np.savetxt and json.dumps, at ``seconds``."""
+    from dataclasses import replace
+
+    held = replace(sweeping.with_design_verdict(sweeping.run_sweep(doc, axes), doc),
+                   compute_seconds=seconds)
+    np.savetxt(tmp_path / "held.csv", held.table, delimiter=",", fmt="%.17g",
+               header=",".join(held.columns), comments="")
+    return (tmp_path / "held.csv").read_text(encoding="latin-1"), json.dumps(
+        held.to_json_dict()) + "\n"
+
+
+def whole_table_head(result) -> dict:
+    """The JSON head's numbers from the whole table at once (the formulas before streaming)."""
+    table = result.table
+    passed = np.all(table[:, [result.columns.index(c) for c in result.check_names]] > 0, axis=1)
+    margin = table[:, result.columns.index("max_real_eig")]
+    failing = ~passed
+    scale = [(a, np.log10 if a.log else (lambda v: v)) for a in result.axes]
+    unit = np.column_stack([(f(table[failing, i]) - f(a.values[0])) / (f(a.values[-1]) -
+                                                                       f(a.values[0]))
+                            for i, (a, f) in enumerate(scale)])
+    origin = np.array([(f(v) - f(a.values[0])) / (f(a.values[-1]) - f(a.values[0]))
+                       for (a, f), v in zip(scale, result.design)])
+    distances = np.linalg.norm(unit - origin, axis=1)
+    nearest = int(np.argmin(distances))
+    return {"points": table.shape[0], "stable_points": int(table[:, 2].sum()),
+            "passing_points": int(passed.sum()),
+            "max_real_eig_range": [float(np.nanmin(margin)), float(np.nanmax(margin))],
+            "distance": float(distances[nearest]),
+            "nearest_failure": [float(v) for v in table[failing][nearest, :len(result.axes)]]}
+
+
+def test_the_cli_streams_the_bytes_of_the_held_table(tmp_path, monkeypatch):
+    monkeypatch.setitem(sweeping.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
+    out = CliRunner().invoke(app, ["sweep", "one-dof", *[a for g in GRID for a in ("--grid", g)],
+                                   "--log", LOG[0], "--csv", str(tmp_path / "map.csv"),
+                                   "--json", "--quiet"])
+    assert out.exit_code == 0, out.output
+    streamed = json.loads(out.stdout)
+    doc = load_case("one-dof", []).document
+    axes = sweeping.parse_grids(GRID, doc, LOG)
+    csv_text, json_text = held_texts(doc, axes, tmp_path, streamed["compute_seconds"])
+    assert (tmp_path / "map.csv").read_text(encoding="latin-1") == csv_text
+    assert out.stdout == json_text
+    assert "null" in json_text and streamed["points"] == 4500
+    # the head against the whole table at once (M_d = 0.5 and 1 fail; M_d = 1.5 passes)
+    reference = whole_table_head(sweeping.run_sweep(doc, axes))
+    design = streamed["design"]
+    assert {k: streamed[k] for k in ("points", "stable_points", "passing_points",
+                                     "max_real_eig_range")} == {
+        k: reference[k] for k in ("points", "stable_points", "passing_points",
+                                  "max_real_eig_range")}
+    assert design["distance"] == reference["distance"]
+    assert list(design["nearest_failure"].values()) == reference["nearest_failure"]
+    assert streamed["stable_points"] == 1500 and streamed["passing_points"] > 0
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_streamed_planar_rows_come_in_grid_order(tmp_path, jobs):
+    """Several chunks of 64 points through a process pool: rows in the grid's order."""
+    doc = load_case("paper-L", []).document
+    axes = sweeping.parse_grids(["impedance.damping[0]=5:80:150"], doc)
+    csv, spool, text = io.BytesIO(), io.BytesIO(), io.StringIO()
+    summary = stream_sweep(doc, axes, [CsvRows(csv, sweeping.sweep_columns(doc, axes)[0]),
+                                       JsonRows(spool)], jobs=jobs)
+    write_json_spooled(summary, spool, text)
+    held = sweeping.run_sweep(doc, axes, jobs=1)
+    np.savetxt(tmp_path / "held.csv", held.table, delimiter=",", fmt="%.17g",
+               header=",".join(held.columns), comments="")
+    assert csv.getvalue() == (tmp_path / "held.csv").read_bytes()
+    from dataclasses import replace
+
+    assert text.getvalue() == json.dumps(replace(
+        held, compute_seconds=summary.compute_seconds).to_json_dict()) + "\n"
+
+
+def test_chunk_points_are_the_rows_of_the_whole_grid():
+    doc = load_case("one-dof", []).document
+    axes = sweeping.parse_grids(["impedance.inertia=0.5:3:7", "impedance.stiffness=10:1e4:11"],
+                                doc, ["impedance.stiffness"])
+    whole = grid_points(axes)
+    for first, stop in ((0, 77), (3, 4), (10, 60), (76, 77)):
+        np.testing.assert_array_equal(chunk_points(axes, first, stop), whole[first:stop])
+
+
+def test_a_streamed_sweep_keeps_grids_only_when_asked():
+    doc = load_case("one-dof", ["admittance.variant=compensated"]).document
+    axes = sweeping.parse_grids(["impedance.stiffness=10:1e4:50",
+                                 "position_controller.p=100:1e4:40"], doc)
+    bare, kept = stream_sweep(doc, axes), stream_sweep(doc, axes, grids=True)
+    assert bare.verdict is None and bare.margin is None
+    with pytest.raises(ValueError, match="grids=True"):
+        bare.verdict_grid()
+    from fts_analysis.plotting.sweep import verdict_grid
+
+    held = sweeping.run_sweep(doc, axes)
+    np.testing.assert_array_equal(kept.verdict_grid(), verdict_grid(held))
+    np.testing.assert_array_equal(kept.margin_grid(), held.column("max_real_eig"))
+    # the paper's boundary K_d = P from the axes alone equals it from the whole grid
+    boundary = sweeping.analytic_boundaries(kept, doc)["K_d = P"]
+    points = grid_points(axes)
+    np.testing.assert_array_equal(boundary, (points[:, 1] - points[:, 0]).reshape(50, 40))
+    assert math.prod(boundary.shape) == kept.points == 2000
