@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from itertools import chain
 from typing import BinaryIO, Callable, Iterator, TextIO
 
 import numpy as np
@@ -49,42 +50,65 @@ def _flag_texts(block: np.ndarray, zero: str, one: str, separator: str) -> list[
     unique, index = np.unique(codes, return_inverse=True)
     texts = [separator.join(one if (code >> j) & 1 else zero for j in range(width))
              for code in unique.tolist()]
-    return [texts[i] for i in index.ravel().tolist()]
+    return np.array(texts, dtype=object)[index.ravel()].tolist()
 
 
-def _number_texts(values: np.ndarray, number: Callable[[float], str],
-                  null: str | None) -> list[str]:
-    """The text of each value; a column of few distinct values (a grid axis) formats each
-    distinct value once. Zeros take the direct route (np.unique merges 0.0 and -0.0)."""
+def _few_texts(values: np.ndarray, number: Callable[[float], str],
+               null: str | None) -> list[str] | None:
+    """The text of each value of a column of few distinct values (a grid axis), each
+    distinct value formatted once; None for any other column. Zeros are never looked up
+    (np.unique merges 0.0 and -0.0)."""
     unique, index = np.unique(values, return_inverse=True)
-    few = unique.size * 4 <= values.size and not np.any(values == 0.0)
-    source = unique if few else values
-    texts = list(map(number, source.tolist()))
+    if unique.size * 4 > values.size or np.any(values == 0.0):
+        return None
+    texts = list(map(number, unique.tolist()))
     if null is not None:
-        for i in np.flatnonzero(~np.isfinite(source)).tolist():
+        for i in np.flatnonzero(~np.isfinite(unique)).tolist():
             texts[i] = null
-    return [texts[i] for i in index.ravel().tolist()] if few else texts
+    return np.array(texts, dtype=object)[index.ravel()].tolist()
 
 
-def _format_rows(chunk: np.ndarray, number: Callable[[float], str], null: str | None,
-                 zero: str, one: str, separator: str, row_template: str) -> list[str]:
-    """Row texts of a chunk; ``null`` replaces non-finite values where given (JSON)."""
-    pieces = []
+def _chunk_text(chunk: np.ndarray, spec: str, null: str | None, zero: str, one: str,
+                separator: str, row_template: str, row_separator: str) -> str:
+    """The text of a chunk's rows, joined by ``row_separator``, in one ``%`` formatting.
+
+    ``spec`` formats a number ("%r": repr, as json.dumps; "%.17g", as np.savetxt); ``null``
+    replaces non-finite values where given (JSON). Looked-up texts (0/1 runs, few distinct
+    values) enter as "%s"; any other column enters as its floats, formatted by ``spec``
+    itself, unless it holds a value that ``null`` replaces.
+    """
+    if not chunk.shape[0]:
+        return ""
+    number = spec.__mod__
+    fields, sources = [], []
     for start, stop, flags in _column_runs(chunk):
         if flags:
-            pieces.append(_flag_texts(chunk[:, start:stop], zero, one, separator))
+            fields.append("%s")
+            sources.append(_flag_texts(chunk[:, start:stop], zero, one, separator))
             continue
-        pieces.append(_number_texts(chunk[:, start], number, null))
-    template = row_template % separator.join(["%s"] * len(pieces))
-    return [template % row for row in zip(*pieces)]
+        values = chunk[:, start]
+        texts = _few_texts(values, number, null)
+        if texts is not None:
+            fields.append("%s")
+            sources.append(texts)
+        elif null is None or np.isfinite(values).all():
+            fields.append(spec)
+            sources.append(values.tolist())
+        else:
+            fields.append("%s")
+            texts = list(map(number, values.tolist()))
+            for i in np.flatnonzero(~np.isfinite(values)).tolist():
+                texts[i] = null
+            sources.append(texts)
+    template = row_separator.join([row_template % separator.join(fields)] * chunk.shape[0])
+    return template % tuple(chain.from_iterable(zip(*sources)))
 
 
 def json_row_chunks(table: np.ndarray) -> Iterator[str]:
     """The rows of ``table`` as JSON text, one string per chunk (to be joined with ", ")."""
     for first in range(0, table.shape[0], CHUNK_ROWS):
-        rows = _format_rows(table[first:first + CHUNK_ROWS], float.__repr__, "null", "0.0",
-                            "1.0", ", ", "[%s]")
-        yield ", ".join(rows)
+        yield _chunk_text(table[first:first + CHUNK_ROWS], "%r", "null", "0.0", "1.0", ", ",
+                          "[%s]", ", ")
 
 
 def write_json(result, stream: TextIO) -> None:
@@ -110,11 +134,10 @@ class CsvRows:
         handle.write((",".join(columns) + "\n").encode("latin-1"))
 
     def __call__(self, table: np.ndarray) -> None:
-        number = "%.17g".__mod__
         for first in range(0, table.shape[0], CHUNK_ROWS):
-            rows = _format_rows(table[first:first + CHUNK_ROWS], number, None, "0", "1", ",",
-                                "%s\n")
-            self.handle.write("".join(rows).encode("latin-1"))
+            text = _chunk_text(table[first:first + CHUNK_ROWS], "%.17g", None, "0", "1", ",",
+                               "%s\n", "")
+            self.handle.write(text.encode("latin-1"))
 
 
 class JsonRows:
