@@ -170,3 +170,25 @@ def test_a_diverging_run_is_decided_by_solve_ivp_as_before(monkeypatch):
     assert handed.message == reference.message and "diverged at t = " in handed.message
     assert handed.diverged_at == reference.diverged_at and handed.n_rhs == reference.n_rhs
     np.testing.assert_array_equal(handed.states, reference.states)
+
+
+@pytest.mark.parametrize("variant", ["basic", "compensated"])
+def test_the_controller_step_equals_the_general_route(variant):
+    """AdmittanceController on the fused loop (its admittance and set-points) and on the
+    general one: the same set-points, step by step, from the same filtered, delayed readings."""
+    from fts_analysis.controller import AdmittanceController
+
+    case = load_case("paper-L", [f"admittance.variant={variant}", "implementation.delay=1",
+                                 "implementation.sample_time=0.001",
+                                 "implementation.filter_cutoff=100.0"])
+    loop = closed_loop(case)
+    general = dataclasses.replace(loop, fused_evaluation=False)
+    fused_step = AdmittanceController(loop, case.implementation)
+    general_step = AdmittanceController(general, case.implementation)
+    rest = general.measured_wrench(loop.rest_state(), np.zeros(3))
+    rng = np.random.default_rng(3)
+    for wrench in rest + rng.normal(size=(300, 3)) * np.array([2.0, 2.0, 0.5]):
+        _close(fused_step.step(wrench), general_step.step(wrench))
+        for name in ("x_d", "dx_d", "dq_d"):
+            _close(getattr(fused_step, name), getattr(general_step, name))
+    assert np.abs(fused_step.x_d - loop.x0).max() > 1e-3  # the readings moved it
