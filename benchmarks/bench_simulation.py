@@ -123,7 +123,7 @@ def main() -> None:
                 env = {k: v for k, v in os.environ.items() if k not in THREAD_VARIABLES}
                 if threads != "shipped":
                     env["OPENBLAS_NUM_THREADS"] = "1"
-                uptime = subprocess.run(["uptime"], capture_output=True, text=True).stdout
+                uptime = subprocess.run(["uptime"], capture_output=True, text=True, check=False).stdout
                 print(f"{load}, threads {threads} ({uptime.strip()})", flush=True)
                 subprocess.run([sys.executable, str(HERE), "--inner", "--repeat",
                                 str(args.repeat), "--variant", args.variant], env=env,

@@ -84,17 +84,41 @@ def test_every_fused_evaluation_equals_the_general_loop(name):
     _close(loop.rhs(0.0, rest + 0.01, zero), general.rhs(0.0, rest + 0.01, zero))
 
 
-def test_sampled_outputs_equal_the_general_loop():
-    loop = VARIANTS["contact on link 2"]
+@pytest.mark.parametrize("name", ["basic (24)", "contact on link 2", "contact on link 1 (28)",
+                                  "given D", "full P", "inertias and gravity"])
+def test_sampled_outputs_equal_the_general_loop(name):
+    """The batched outputs (loops/planar3_batch.py) and the per-sample fused route, against
+    the general loop's pose, setpoint and measured_wrench per sample (1e-12 of each column)."""
+    from fts_analysis.loops.planar3_batch import batched_outputs
+
+    loop = VARIANTS[name]
     general = dataclasses.replace(loop, fused_evaluation=False)
     rng = np.random.default_rng(5)
     states = loop.rest_state() + rng.normal(size=(40, 12)) * SCALES
     forces = np.repeat(rng.normal(size=(1, 3)), 40, axis=0)
     forces[:7] = 0.0
-    pose, setpoint, wrench = loop.fused.sample_outputs(states, forces)
-    _close(pose, [general.pose(z) for z in states])
-    _close(setpoint, [general.setpoint(z) for z in states])
-    _close(wrench, [general.measured_wrench(z, f) for z, f in zip(states, forces)])
+    expected = (np.array([general.pose(z) for z in states]),
+                np.array([general.setpoint(z) for z in states]),
+                np.array([general.measured_wrench(z, f) for z, f in zip(states, forces)]))
+    batched = batched_outputs(loop.fused, states, forces)
+    assert batched is not None
+    for outputs in (batched, loop.fused.sample_outputs(states, forces)):
+        for got, want in zip(outputs, expected):
+            error = np.abs(got - want) / np.maximum(np.abs(want).max(axis=0), 1e-300)
+            assert error.max() <= RTOL, f"{error.max():.3g} of the column's size"
+
+
+def test_sampled_outputs_out_of_reach_raise_the_general_error():
+    loop = VARIANTS["basic (24)"]
+    general = dataclasses.replace(loop, fused_evaluation=False)
+    states = np.tile(loop.rest_state(), (5, 1))
+    states[3, 6:9] = [2.0, 0.0, 0.0]
+    forces = np.zeros((5, 3))
+    with pytest.raises(ConfigurationError) as expected:
+        sim._sample_outputs(general, states, forces)
+    with pytest.raises(ConfigurationError) as fused:
+        sim._sample_outputs(loop, states, forces)
+    assert str(fused.value) == str(expected.value)
 
 
 def test_configurations_outside_the_fused_code_run_the_general_loop():

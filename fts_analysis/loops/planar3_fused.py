@@ -340,7 +340,13 @@ class FusedPlanar3:
         return self._plant(z[0:3], z[3:6], q_d, dq_d, f)[1]
 
     def sample_outputs(self, states: np.ndarray, forces: np.ndarray):
-        """(pose, x_d, F_b), each (N, 3), of the sampled states (N, 12) under forces (N, 3)."""
+        """(pose, x_d, F_b), each (N, 3), of the sampled states (N, 12) under forces (N, 3):
+        batched over the samples (loops/planar3_batch.py), else sample by sample."""
+        from fts_analysis.loops.planar3_batch import batched_outputs
+
+        batched = batched_outputs(self, states, forces)
+        if batched is not None:
+            return batched
         rows, loads = states.tolist(), forces.tolist()
         lengths = self.lengths
         poses = np.array([planar3_kinematics(*z[0:3], *lengths)[:3] for z in rows])
