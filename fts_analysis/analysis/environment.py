@@ -45,6 +45,9 @@ class CoupledLinear:
     eigenvalues_with: Callable[[Environment], np.ndarray]
     sampled: bool
     m: int
+    # continuous only: direction -> (A_0, Delta) with A(k) = A_0 + k Delta for the spring
+    # k n n^T (the coupled matrix is linear in a massless spring's k), or None
+    spring_line: Callable[[np.ndarray], tuple | None] | None = None
 
     def stable_with(self, environment: Environment) -> bool:
         lam = self.eigenvalues_with(environment)
@@ -65,8 +68,18 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
         return couple_blocks(blocks, rows), rows
 
     if implementation is None:
+        def matrix(environment):
+            return loop.state_matrices(coupled(environment)[0])[0]
+
         def eigenvalues(environment):
-            return np.linalg.eigvals(loop.state_matrices(coupled(environment)[0])[0])
+            return np.linalg.eigvals(matrix(environment))
+
+        free = matrix(Environment(np.zeros((loop.m, loop.m)), np.zeros((loop.m, loop.m)), 0.0))
+
+        def spring_line(direction):
+            return _spring_line(matrix, free, direction, loop.m)
+
+        return CoupledLinear(eigenvalues, False, loop.m, spring_line)
     else:
         from fts_analysis.analysis.sampled import discrete_system, pd_pieces
 
@@ -83,6 +96,23 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
             phi = discrete_system(loop, implementation, new_blocks, rows[:, :2 * n], pieces)[0]
             return np.linalg.eigvals(phi)
     return CoupledLinear(eigenvalues, implementation is not None, loop.m)
+
+
+LINE_CHECK = 1e4  # [N/m]: the spring at which A(k) = A_0 + k Delta is checked
+LINE_TOLERANCE = 1e-10  # relative to the largest entry of A(LINE_CHECK)
+
+
+def _spring_line(matrix, free: np.ndarray, direction: np.ndarray, m: int):
+    """(A_0, Delta) of A(k) = A_0 + k Delta for the spring k n n^T: Delta = A(1) - A(0),
+    checked against A(LINE_CHECK) itself; None where the check fails (not linear)."""
+    def spring(k):
+        return Environment(spring_along(direction, k, m), np.zeros((m, m)), 0.0)
+
+    delta = matrix(spring(1.0)) - free
+    check = matrix(spring(LINE_CHECK))
+    if np.abs(free + LINE_CHECK * delta - check).max() > LINE_TOLERANCE * np.abs(check).max():
+        return None
+    return free, delta
 
 
 def directions(m: int, count: int | None = None) -> np.ndarray:
@@ -106,8 +136,15 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environme
                   ratio: float = SCAN_RATIO) -> float | None:
     """The largest k such that every spring k' n n^T up to it keeps the loop stable; None
     where every spring up to MARGIN_CAP does. 0.0 where even MARGIN_START destabilizes."""
-    def stable(k: float) -> bool:
-        return coupled.stable_with(_spring(base, direction, k, coupled.m))
+    line = coupled.spring_line(direction) if coupled.spring_line is not None else None
+    if line is not None:  # the same test on A_0 + k Delta: no re-assembly per spring
+        free, delta = line
+
+        def stable(k: float) -> bool:
+            return is_hurwitz(np.linalg.eigvals(free + k * delta))
+    else:
+        def stable(k: float) -> bool:
+            return coupled.stable_with(_spring(base, direction, k, coupled.m))
 
     if not stable(MARGIN_START):
         return 0.0

@@ -25,6 +25,8 @@ EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration 
 EXACT_MAX_ITERATIONS = 50
 CONTINUATION_SMALLEST = 1e-4  # the smallest load fraction the continuation tries to add
 NEWTON_HALVINGS = 12  # step halvings of the damped Newton before it gives up
+SECANT_MAX_ITERATIONS = 40  # Broyden steps of the equilibrium before load continuation
+SECANT_FD_STEP = 1e-6  # central-difference step of its first Jacobian, as linearize
 FUSED_METHODS = ("rhs", "setpoints", "plant", "admittance", "measured_wrench")
 
 
@@ -347,16 +349,26 @@ class CartesianLoop:
 
     def equilibrium(self, f_ext: np.ndarray, step_tolerance: float = 1e-12,
                     max_iterations: int = 30) -> np.ndarray:
-        """The static equilibrium state under a constant wrench, by load continuation.
+        """The static equilibrium state under a constant wrench.
 
         Unknowns (q, x_d) with all velocities zero; the equations are q'' = 0 and x_d'' = 0 of
         the full nonlinear loop, i.e. P (q_d - q) + tau_ext,m = 0 and the static admittance.
-        The load is ramped from zero (the whole load first; a fraction that fails is cut in
-        four, one that succeeds doubles the next increment) and each Newton solve
-        (``_solve``: full steps, damped where they fail) starts from the last equilibrium. Returns the state z (2 n + 2 m,).
-        Raises ConfigurationError only when the continuation itself fails, naming the
-        fraction of the load it reached.
+        First Broyden's method from the rest linearization's prediction (``_secant``: about
+        2 (n + m) + 10 loop evaluations); where it does not converge, load continuation: the load is ramped from zero (the whole load first; a fraction
+        that fails is cut in four, one that succeeds doubles the next increment) and each
+        Newton solve (``_solve``: full steps, damped where they fail) starts from the last
+        equilibrium. Returns the state z (2 n + 2 m,). Raises ConfigurationError only when
+        the continuation itself fails, naming the fraction of the load it reached.
         """
+        f_ext = np.asarray(f_ext, dtype=float)
+        try:
+            return self._secant(f_ext, step_tolerance)
+        except (FtsError, np.linalg.LinAlgError, FloatingPointError):
+            return self.continuation(f_ext, step_tolerance, max_iterations)
+
+    def continuation(self, f_ext: np.ndarray, step_tolerance: float = 1e-12,
+                     max_iterations: int = 30) -> np.ndarray:
+        """The equilibrium by load continuation alone (see ``equilibrium``)."""
         f_ext = np.asarray(f_ext, dtype=float)
         z, reached, increment = self.rest_state(), 0.0, 1.0
         while reached < 1.0:
@@ -372,6 +384,53 @@ class CartesianLoop:
                         f"continuation stopped at {reached:.4g} of the load (a further "
                         f"{increment * 4:.2g} of it failed: {err})") from None
         return z
+
+    def _secant(self, f_ext: np.ndarray, step_tolerance: float) -> np.ndarray:
+        """The equilibrium near the rest linearization's prediction, by Broyden's method.
+
+        z_1 = rest - J_0^-1 r(rest) with J_0 the static equations' Jacobian at rest in closed
+        form (linearize_at_rest); at z_1 the Jacobian J_1 by central differences over the
+        positions (q, x_d) (the load's geometric stiffness, which J_0 lacks); then steps
+        z <- z - H r(z) with H ~ J^-1 updated by Broyden's rank-one secant formula, until the
+        step is below ``step_tolerance`` (superlinear: 5-10 steps on the presets). Raises
+        ConfigurationError (the caller's continuation takes over) after SECANT_MAX_ITERATIONS
+        steps, or when the root wanders from z_1 by more than z_1 from rest.
+        """
+        n, m = self.n, self.m
+        positions = np.r_[0:n, 2 * n:2 * n + m]
+        accelerations = np.r_[n:2 * n, 2 * n + m:2 * n + 2 * m]
+        a, _ = self.linearize_at_rest()
+        rest = self.rest_state()
+        z = rest.copy()
+        z[positions] -= np.linalg.solve(a[np.ix_(accelerations, positions)],
+                                        self.rhs(0.0, rest, f_ext)[accelerations])
+        predicted, reach = z.copy(), float(np.max(np.abs(z - rest)))
+        columns = []
+        for k in positions:
+            up, down = z.copy(), z.copy()
+            up[k] += SECANT_FD_STEP
+            down[k] -= SECANT_FD_STEP
+            columns.append((self.rhs(0.0, up, f_ext) - self.rhs(0.0, down, f_ext))[accelerations]
+                           / (2.0 * SECANT_FD_STEP))
+        inverse = np.linalg.inv(np.column_stack(columns))
+        residual = self.rhs(0.0, z, f_ext)[accelerations]
+        for _ in range(SECANT_MAX_ITERATIONS):
+            step = inverse @ residual
+            z = z.copy()
+            z[positions] -= step
+            if not np.max(np.abs(z - predicted)) <= reach:  # also NaN
+                break
+            if np.max(np.abs(step)) < step_tolerance:
+                return z
+            new = self.rhs(0.0, z, f_ext)[accelerations]
+            change = inverse @ (new - residual)  # Broyden: H += (dz - H dr) dz^T H / dz^T H dr
+            scale = float(-step @ change)
+            if not np.all(np.isfinite(new)) or scale == 0.0:
+                break
+            inverse += np.outer(-step - change, -step @ inverse) / scale
+            residual = new
+        raise ConfigurationError("the secant iteration from the rest linearization's "
+                                 "prediction did not converge under this load")
 
     def _solve(self, z, f_ext, step_tolerance, max_iterations) -> np.ndarray:
         """Newton's method from ``z`` with full steps, then, where that fails, damped."""
