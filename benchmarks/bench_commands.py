@@ -31,6 +31,7 @@ THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"
 COMMANDS = {  # name: (arguments, what the issue asks)
     "analyze one-dof": (["analyze", "one-dof"], "start-up: about a second"),
     "check paper-L": (["check", "paper-L"], "start-up"),
+    "check arm6": (["check", "arm6"], "about 0.8 s (environment margin, requirements)"),
     "simulate one-dof": (["simulate", "one-dof", "--json"], "post-processing"),
     "simulate paper-L": (["simulate", "paper-L", "--json"], "integration <= 20 ms"),
     "simulate arm6": (["simulate", "arm6", "--json"], "integration <= 60 ms"),
