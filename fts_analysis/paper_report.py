@@ -19,12 +19,13 @@ OVERLAYS = (("overlay-24-28", "Figs. 6 and 7: admittance (24) against (28), gain
              ((2, "(24), L (Fig. 6)"), (3, "(28), L (Fig. 7)"))),
             ("overlay-L-H", "Figs. 7 and 8: gains L against H, admittance (28)",
              ((3, "(28), L (Fig. 7)"), (4, "(28), H (Fig. 8)"))))
-# The pool's tasks (section index, part), longest first as measured (CPU seconds, 2026-12-13):
-# Fig. 8's run 1.2, the three contact maps 0.6-0.9, the L runs and the analyses 0.5-0.6,
-# the 1-DOF parts 0.2-0.3. The overlays follow as soon as their two runs exist.
-ORDER = ((4, "run"), (4, "contacts"), (3, "contacts"), (2, "contacts"), (3, "run"),
-         (2, "run"), (4, "analysis"), (3, "analysis"), (2, "analysis"), (0, "analysis"),
-         (1, "analysis"), (0, "run"), (1, "run"))
+# The pool's tasks (section index, part), longest first as measured (CPU seconds, 2026-12-13,
+# after the fused planar loop): the three contact maps 0.6, the planar runs and analyses
+# 0.3-0.35, the 1-DOF runs 0.2 and analyses 0.13. The overlays (0.3 each) go next in line as
+# soon as their two runs exist.
+ORDER = ((4, "contacts"), (3, "contacts"), (2, "contacts"), (4, "run"), (2, "run"),
+         (4, "analysis"), (3, "analysis"), (2, "analysis"), (3, "run"), (0, "run"),
+         (1, "run"), (0, "analysis"), (1, "analysis"))
 
 
 def overlay(index: int, runs: dict) -> dict:

@@ -212,14 +212,20 @@ def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None
 
 
 def _in_pool(specs, tasks, workers, progress, followups):
+    """The pool's loop: at most ``workers`` + 1 tasks handed over at a time, so that a
+    follow-up whose runs are in goes before the parts still waiting (the pool itself would
+    take its tasks first come, first served)."""
     import concurrent.futures
 
     preload({s.case.kind for s in specs})
+    waiting = [(compute_part, (specs[i], part), (i, part)) for i, part in tasks]
     found = {i: {} for i in range(len(specs))}
-    sections, results, started = {}, {}, set()
+    sections, results, started, pending = {}, {}, set(), {}
     with concurrent.futures.ProcessPoolExecutor(workers) as pool:
-        pending = {pool.submit(compute_part, specs[i], part): (i, part) for i, part in tasks}
-        while pending:
+        while waiting or pending:
+            while waiting and len(pending) <= workers:
+                function, args, what = waiting.pop(0)
+                pending[pool.submit(function, *args)] = what
             ready, _ = concurrent.futures.wait(pending, return_when="FIRST_COMPLETED")
             for future in ready:
                 what = pending.pop(future)
@@ -238,7 +244,7 @@ def _in_pool(specs, tasks, workers, progress, followups):
                 if key not in started and all(r is not None for r in runs.values()):
                     started.add(key)
                     if all(r is not False for r in runs.values()):
-                        pending[pool.submit(fn, runs)] = ("followup", key)
+                        waiting.insert(0, (fn, (runs,), ("followup", key)))
     return [sections[i] for i in range(len(specs))], results
 
 
