@@ -370,7 +370,8 @@ def report(
         from fts_analysis.paper_report import compute_paper, paper_claims
 
         title = "fts-analyze: reproduction of Ott & Nakamura"
-        sections, overlays = compute_paper(progress=progress)
+        sections, overlays = compute_paper(
+            progress=progress, meanwhile=lambda: reporting.prepare_rendering(__version__))
         claims = paper_claims(sections, overlays)
     else:
         from fts_analysis.case import simulation_samples
@@ -381,7 +382,8 @@ def report(
         from fts_analysis.report_parts import SectionSpec, compute_sections
 
         # its analysis, run and contact map side by side (one process per core)
-        sections = compute_sections([SectionSpec(loaded, source=case)], progress=progress)[0]
+        sections = compute_sections([SectionSpec(loaded, source=case)], progress=progress,
+                                    meanwhile=lambda: reporting.prepare_rendering(__version__))[0]
     progress.finish()
     import shlex
 

@@ -54,10 +54,11 @@ def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
     return compute_paper(jobs, progress, overlays=False)[0]
 
 
-def compute_paper(jobs: int = 0, progress=None, overlays: bool = True):
+def compute_paper(jobs: int = 0, progress=None, overlays: bool = True, meanwhile=None):
     """The five sections and the overlays, their parts over ``jobs`` processes (0: one per
     core; 1: in this process; report_parts.compute_sections). Each overlay starts as soon as
-    its two runs exist. ``progress(done, total, title)`` is called as each section is ready.
+    its two runs exist. ``progress(done, total, title)`` is called as each section is ready;
+    ``meanwhile()`` once while the pool computes.
 
     Returns
     -------
@@ -67,7 +68,8 @@ def compute_paper(jobs: int = 0, progress=None, overlays: bool = True):
 
     followups = tuple((tuple(i for i, _ in members), functools.partial(overlay_of_sections, k), k)
                       for k, (_, _, members) in enumerate(OVERLAYS)) if overlays else ()
-    sections, figures = compute_sections(paper_specs(), jobs, list(ORDER), progress, followups)
+    sections, figures = compute_sections(paper_specs(), jobs, list(ORDER), progress, followups,
+                                         meanwhile)
     return sections, [figures[k] for k in sorted(figures)]
 
 

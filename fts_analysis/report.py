@@ -6,6 +6,7 @@ the three Cartesian runs of Figs. 6-8. Figures are inline SVG, so the file is se
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -357,19 +358,36 @@ def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
     return compute(jobs, progress)
 
 
-def render_report(title: str, sections: list[ReportSection], command: str, version: str,
-                  timestamp: str, claims: dict | None = None) -> str:
-    """The HTML text of a report (templates/report.html.j2, autoescaped)."""
+@functools.lru_cache(maxsize=None)
+def _template():
     import jinja2
-
-    from fts_analysis.provenance import environment_rows
-    from fts_analysis.report_summary import table_of_contents
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("fts_analyze", "templates"),
                              autoescape=True, undefined=jinja2.StrictUndefined,
                              keep_trailing_newline=True)
+    return env.get_template("report.html.j2")
+
+
+@functools.lru_cache(maxsize=None)
+def _environment(version: str) -> tuple:
+    from fts_analysis.provenance import environment_rows
+
+    return tuple(environment_rows(version))
+
+
+def prepare_rendering(version: str) -> None:
+    """Load the template and the versions now (about 0.1 s), e.g. while a pool computes."""
+    _template()
+    _environment(version)
+
+
+def render_report(title: str, sections: list[ReportSection], command: str, version: str,
+                  timestamp: str, claims: dict | None = None) -> str:
+    """The HTML text of a report (templates/report.html.j2, autoescaped)."""
+    from fts_analysis.report_summary import table_of_contents
+
     failed = [s for s in sections if not s.passed]
-    return env.get_template("report.html.j2").render(
+    return _template().render(
         title=title, sections=sections, failed=failed, command=command, version=version,
-        timestamp=timestamp, claims=claims, environment=environment_rows(version),
+        timestamp=timestamp, claims=claims, environment=list(_environment(version)),
         contents=table_of_contents(sections, claims))

@@ -180,12 +180,14 @@ def preload(kinds: set) -> None:
 
 
 def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None = None,
-                     progress: Callable | None = None, followups: tuple = ()):
+                     progress: Callable | None = None, followups: tuple = (),
+                     meanwhile: Callable | None = None):
     """Every section of ``specs``, its parts spread over ``jobs`` processes (0: one per core;
     1: here, serially). ``order``: the (section index, part) tasks, longest first (default:
     section by section). ``followups``: (members, function, key); ``function(runs)``, with
     ``runs`` mapping each member index to its SimulationResult, runs in the pool as soon as
-    those runs exist. ``progress(done, total, title)`` is called as each section is ready.
+    those runs exist. ``progress(done, total, title)`` is called as each section is ready;
+    ``meanwhile()`` once, here, while the pool computes (or first, without a pool).
 
     Returns
     -------
@@ -199,6 +201,8 @@ def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None
     if progress:
         progress(0, total, f"{total} section(s) in {workers} process(es)")
     if workers <= 1:
+        if meanwhile:
+            meanwhile()
         sections = []
         for i, spec in enumerate(specs):
             sections.append(serial_section(spec))
@@ -208,10 +212,10 @@ def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None
         return sections, {key: fn({i: runs[i] for i in members})
                           for members, fn, key in followups
                           if all(runs[i] is not None for i in members)}
-    return _in_pool(specs, tasks, workers, progress, followups)
+    return _in_pool(specs, tasks, workers, progress, followups, meanwhile)
 
 
-def _in_pool(specs, tasks, workers, progress, followups):
+def _in_pool(specs, tasks, workers, progress, followups, meanwhile):
     """The pool's loop: at most ``workers`` + 1 tasks handed over at a time, so that a
     follow-up whose runs are in goes before the parts still waiting (the pool itself would
     take its tasks first come, first served)."""
@@ -226,6 +230,9 @@ def _in_pool(specs, tasks, workers, progress, followups):
             while waiting and len(pending) <= workers:
                 function, args, what = waiting.pop(0)
                 pending[pool.submit(function, *args)] = what
+            if meanwhile:
+                meanwhile()
+                meanwhile = None
             ready, _ = concurrent.futures.wait(pending, return_when="FIRST_COMPLETED")
             for future in ready:
                 what = pending.pop(future)
