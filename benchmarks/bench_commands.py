@@ -48,6 +48,7 @@ COMMANDS = {  # name: (arguments, what the issue asks)
          "impedance.inertia=0.2:5:1000", "--grid", "impedance.stiffness=10:1e4:1000"],
         ">= 1e6 rows/s, memory < 2x output"),
     "report paper": (["report", "paper", "-o", "{tmp}/paper.html"], "<= 5 s (issue 16)"),
+    "report arm6": (["report", "arm6", "-o", "{tmp}/paper.html"], "a URDF case's report"),
 }
 
 
