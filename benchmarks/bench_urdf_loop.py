@@ -42,9 +42,12 @@ def main() -> None:
     parser.add_argument("--preset", default="arm6")
     args = parser.parse_args()
     case = load_case(args.preset)
-    loop = api.closed_loop(case)
-    if args.general:
-        loop = dataclasses.replace(loop, fused_evaluation=False)
+
+    def fresh_loop():  # as api.simulate: a new loop (and warm start) per run
+        loop = api.closed_loop(case)
+        return dataclasses.replace(loop, fused_evaluation=False) if args.general else loop
+
+    loop = fresh_loop()
     load = sim.LoadStep(np.asarray(case.load.force, dtype=float), case.load.step_time,
                         case.load.duration)
     with one_blas_thread():
@@ -53,10 +56,10 @@ def main() -> None:
             clock = sim.time.perf_counter
             sim.time.perf_counter = time.process_time  # the same span, in CPU time
             try:
-                cpu.append(sim.simulate(loop, load, case.axes).compute_seconds)
+                cpu.append(sim.simulate(fresh_loop(), load, case.axes).compute_seconds)
             finally:
                 sim.time.perf_counter = clock
-            result = sim.simulate(loop, load, case.axes)
+            result = sim.simulate(fresh_loop(), load, case.axes)
             wall.append(result.compute_seconds)
         rng = np.random.default_rng(0)
         z = loop.rest_state() + 1e-3 * rng.normal(size=loop.rest_state().size)

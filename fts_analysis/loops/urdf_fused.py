@@ -33,7 +33,13 @@ import numpy as np
 from scipy.linalg.lapack import dgesv, dgetrf, dgetrs, dsygv
 
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.models.base import Kinematics
+from fts_analysis.models.urdf_arm import (
+    IK_MAX_ITERATIONS,
+    IK_MAX_STEP,
+    IK_TOLERANCE,
+    UrdfArm,
+    _inverse_left_jacobian_rate,
+)
 
 PLANAR_ROWS = [0, 1, 5]
 TWO_PI = 2.0 * math.pi
@@ -42,8 +48,6 @@ TWO_PI = 2.0 * math.pi
 def fused_urdf(loop) -> "FusedUrdf | None":
     """The fused steps of ``loop``, or None where they do not cover it (UrdfArm.fused_loop,
     which CartesianLoop asks)."""
-    from fts_analysis.models.urdf_arm import UrdfArm
-
     model = loop.model
     if (not isinstance(model, UrdfArm) or loop.plant_model is not None
             or loop.setpoint_map is not None or model.n_joints != model.task_dim
@@ -61,13 +65,25 @@ def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 class _Pose:
     """One kinematics pass at q: x (m,), J (m, n), the task rows of the frame Jacobian (m, 6)
-    before the sensor map, the raw angular rows (3, n) and the rotation-vector map A (3, 3)."""
+    before the sensor map, the raw angular rows (3, n) and the rotation-vector map A (3, 3).
 
-    __slots__ = ("q", "x", "jacobian", "base_rows", "angular", "r", "a", "lu", "base")
+    Read as a Kinematics (x, jacobian, base_jacobian, jdot_qdot = 0) where UrdfArm keeps it as
+    its inverse kinematics' warm start."""
 
-    def __init__(self, q, x, jacobian, base_rows, angular, r, a):
+    __slots__ = ("q", "x", "jacobian", "base_rows", "angular", "r", "a", "lu", "base", "owner")
+
+    def __init__(self, q, x, jacobian, base_rows, angular, r, a, owner):
         self.q, self.x, self.jacobian, self.base_rows = q, x, jacobian, base_rows
         self.angular, self.r, self.a, self.lu, self.base = angular, r, a, None, None
+        self.owner = owner
+
+    @property
+    def base_jacobian(self) -> np.ndarray:
+        return self.owner._base_jacobian(self)
+
+    @property
+    def jdot_qdot(self) -> np.ndarray:
+        return np.zeros(self.x.size)
 
 
 class FusedUrdf:
@@ -85,6 +101,9 @@ class FusedUrdf:
         self.adjoint = arm.sensor_adjoint
         self.frame = arm._pin.LOCAL_WORLD_ALIGNED
         self.p, self.d, self.two_zeta = loop.p, loop.d, 2.0 * loop.damping_ratio
+        diagonal = np.diag(np.diag(loop.p))
+        self.p_diagonal = np.diag(loop.p).copy() if np.array_equal(diagonal, loop.p) else None
+        self._moment = (None, True)  # (F as bytes, F has a moment): the tip load's last check
         imp = loop.impedance
         self.inertia_d, self.damping_d, self.stiffness = imp.inertia, imp.damping, imp.stiffness
         self.x0 = loop.x0
@@ -106,13 +125,13 @@ class FusedUrdf:
             a = pin.Jlog3(relative) @ relative.T
             rows = np.concatenate((frame[:3], a @ frame[3:]))  # the task matrix T @ frame
             return _Pose(q, np.concatenate((translation, r)), rows[:, 6:], rows[:, :6],
-                         frame[3:, 6:], r, a)
+                         frame[3:, 6:], r, a, self)
         ref = self.arm._phi_ref
         phi = math.atan2(rotation[1, 0], rotation[0, 0])
         phi = ref + (phi - ref + math.pi) % TWO_PI - math.pi
         rows = frame[PLANAR_ROWS]
         return _Pose(q, np.array([translation[0], translation[1], phi]), rows[:, 6:],
-                     rows[:, :6], None, None, None)
+                     rows[:, :6], None, None, None, self)
 
     def _base_jacobian(self, pose: _Pose) -> np.ndarray:
         if pose.base is None:
@@ -127,9 +146,6 @@ class FusedUrdf:
                 raise np.linalg.LinAlgError("Singular matrix")
             pose.lu = (lu, piv)
         return pose.lu
-
-    def _kinematics(self, pose: _Pose) -> Kinematics:
-        return Kinematics(pose.x, pose.jacobian, self._base_jacobian(pose), np.zeros(self.m))
 
     # -- the loop's evaluations (CartesianLoop's FUSED_METHODS) -------------------------------
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
@@ -165,8 +181,6 @@ class FusedUrdf:
     def inverse_kinematics(self, x: np.ndarray) -> _Pose:
         """UrdfArm.inverse_kinematics from its warm start; the converged pass is returned and
         left as the arm's warm start."""
-        from fts_analysis.models.urdf_arm import IK_MAX_ITERATIONS, IK_MAX_STEP, IK_TOLERANCE
-
         arm = self.arm
         solved, last = arm._solved, self._last
         if solved is None:
@@ -184,7 +198,7 @@ class FusedUrdf:
                 error[2] = (error[2] + math.pi) % TWO_PI - math.pi
             if abs(error).max() < IK_TOLERANCE:
                 pose.q = q.copy()
-                arm._solved = (pose.q, self._kinematics(pose))
+                arm._solved = (pose.q, pose)  # read as its Kinematics
                 return pose
             jac = pose.jacobian
             try:
@@ -236,8 +250,6 @@ class FusedUrdf:
         acc = pin.getFrameClassicalAcceleration(model, data, self.frame_id, self.frame).vector
         if not self.spatial:
             return acc[PLANAR_ROWS]
-        from fts_analysis.models.urdf_arm import _inverse_left_jacobian_rate
-
         rotational = pose.a @ acc[3:] + _inverse_left_jacobian_rate(pose.r, pose.angular @ dq,
                                                                     pose.a)
         return np.concatenate((acc[:3], rotational))
@@ -271,7 +283,8 @@ class FusedUrdf:
             damped = scaled @ (self.two_zeta * np.sqrt(values) * ((dq_d - dq) @ scaled))
         else:
             vectors, damped = None, self.d @ (dq_d - dq)
-        torque = self.p @ (q_d - q) + damped - bias
+        torque = (self.p_diagonal * (q_d - q) if self.p_diagonal is not None
+                  else self.p @ (q_d - q)) + damped - bias
         tau_root = tau_b = None
         if f_ext.any():
             tau_root, tau_b, tau_m = self._load(q, f_ext)
@@ -293,15 +306,24 @@ class FusedUrdf:
         pin, model, data = self.pin, self.model, self.data
         pin.updateFramePlacement(model, data, self.frame_id)
         frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)
-        if self.spatial:
+        if self.spatial and self._has_moment(f_ext):
             relative = data.oMf[self.frame_id].rotation @ self.arm._rotation_ref_t
             a = pin.Jlog3(relative) @ relative.T
             wrench = np.concatenate((f_ext[:3], a.T @ f_ext[3:]))  # T^T F
+        elif self.spatial:  # a pure force: T^T F = F
+            wrench = f_ext
         else:
             wrench = np.zeros(6)
             wrench[PLANAR_ROWS] = f_ext
         generalized = frame.T @ wrench
         return generalized[:6], None, generalized[6:]
+
+    def _has_moment(self, f_ext: np.ndarray) -> bool:
+        """Whether the task wrench has a moment part (memoized on the wrench's bytes)."""
+        key = f_ext.tobytes()
+        if key != self._moment[0]:
+            self._moment = (key, bool(f_ext[3:].any()))
+        return self._moment[1]
 
 
 def damping_of(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
