@@ -162,10 +162,10 @@ class FusedPlanar3:
     def _setpoints(self, px, py, phi, vx, vy, vphi):
         """(q_d, q_d', kinematics at q_d): q_d = f^-1(x_d), q_d' = J^-1(q_d) x_d'."""
         q_d = self._inverse_kinematics(px, py, phi)
-        kin = self._kinematics(q_d)
-        i0, i1, i2, i3, i4, i5, i6, i7, i8 = kin[3]
+        x, y, _, *jac = planar3_kinematics(*q_d, *self.lengths)
+        inverse = i0, i1, i2, i3, i4, i5, i6, i7, i8 = _inverse(*jac)
         return q_d, (i0 * vx + i1 * vy + i2 * vphi, i3 * vx + i4 * vy + i5 * vphi,
-                     i6 * vx + i7 * vy + i8 * vphi), kin
+                     i6 * vx + i7 * vy + i8 * vphi), (x, y, jac, inverse)
 
     def _external(self, q, x, y, jac, f0, f1, f2):
         """(tau_ext,b, tau_ext,m) of (2) at the tip (position (x, y), J) or the contact."""
@@ -203,17 +203,24 @@ class FusedPlanar3:
         else:
             a, b, c = damping_factors(*_congruence(self.root, inverse))
         p0, p1, p2, p3, p4, p5, p6, p7, p8 = self.p
-        u0 = p0 * v0 + p1 * v1 + p2 * v2
-        u1 = p3 * v0 + p4 * v1 + p5 * v2
-        u2 = p6 * v0 + p7 * v1 + p8 * v2
-        w0 = i0 * u0 + i1 * u1 + i2 * u2
-        w1 = i1 * u0 + i4 * u1 + i5 * u2
-        w2 = i2 * u0 + i5 * u1 + i8 * u2
-        w0, w1, w2 = c * w0, c * w1, c * w2
+        if self.root_diagonal:  # P diagonal
+            u0, u1, u2 = p0 * v0, p4 * v1, p8 * v2
+        else:
+            u0 = p0 * v0 + p1 * v1 + p2 * v2
+            u1 = p3 * v0 + p4 * v1 + p5 * v2
+            u2 = p6 * v0 + p7 * v1 + p8 * v2
+        w0 = c * (i0 * u0 + i1 * u1 + i2 * u2)
+        w1 = c * (i1 * u0 + i4 * u1 + i5 * u2)
+        w2 = c * (i2 * u0 + i5 * u1 + i8 * u2)
+        if self.root_diagonal:
+            w0, w1, w2 = p0 * w0, p4 * w1, p8 * w2
+        else:
+            w0, w1, w2 = (p0 * w0 + p1 * w1 + p2 * w2, p3 * w0 + p4 * w1 + p5 * w2,
+                          p6 * w0 + p7 * w1 + p8 * w2)
         k = self.two_zeta
-        return (k * (a * (m0 * v0 + m1 * v1 + m2 * v2) + b * u0 - (p0 * w0 + p1 * w1 + p2 * w2)),
-                k * (a * (m1 * v0 + m4 * v1 + m5 * v2) + b * u1 - (p3 * w0 + p4 * w1 + p5 * w2)),
-                k * (a * (m2 * v0 + m5 * v1 + m8 * v2) + b * u2 - (p6 * w0 + p7 * w1 + p8 * w2)))
+        return (k * (a * (m0 * v0 + m1 * v1 + m2 * v2) + b * u0 - w0),
+                k * (a * (m1 * v0 + m4 * v1 + m5 * v2) + b * u1 - w1),
+                k * (a * (m2 * v0 + m5 * v1 + m8 * v2) + b * u2 - w2))
 
     def _plant(self, q, dq, q_d, dq_d, f):
         """(q'' of (4) under (25), F_b of (5)) as tuples."""
@@ -227,9 +234,13 @@ class FusedPlanar3:
                                             dq_d[1] - dq[1], dq_d[2] - dq[2])
         (tb0, tb1, tb2), (tm0, tm1, tm2) = self._external(
             q, x, y, (j0, j1, j2, j3, j4, j5, j6, j7, j8), *f)
-        u0 = (p0 * e0 + p1 * e1 + p2 * e2) + dv0 + g0 + tm0 - h0 - g0
-        u1 = (p3 * e0 + p4 * e1 + p5 * e2) + dv1 + g1 + tm1 - h1 - g1
-        u2 = (p6 * e0 + p7 * e1 + p8 * e2) + dv2 + g2 + tm2 - h2 - g2
+        if self.root_diagonal:  # P diagonal
+            u0, u1, u2 = p0 * e0 + dv0, p4 * e1 + dv1, p8 * e2 + dv2
+        else:
+            u0 = (p0 * e0 + p1 * e1 + p2 * e2) + dv0
+            u1 = (p3 * e0 + p4 * e1 + p5 * e2) + dv1
+            u2 = (p6 * e0 + p7 * e1 + p8 * e2) + dv2
+        u0, u1, u2 = u0 + g0 + tm0 - h0 - g0, u1 + g1 + tm1 - h1 - g1, u2 + g2 + tm2 - h2 - g2
         a0 = i0 * u0 + i1 * u1 + i2 * u2
         a1 = i1 * u0 + i4 * u1 + i5 * u2
         a2 = i2 * u0 + i5 * u1 + i8 * u2
@@ -327,7 +338,8 @@ class FusedPlanar3:
         """z' (12,) as CartesianLoop.rhs."""
         q1, q2, q3, w1, w2, w3, px, py, phi, vx, vy, vphi = z.tolist()
         q_d, dq_d, kin = self._setpoints(px, py, phi, vx, vy, vphi)
-        ddq, f_b = self._plant((q1, q2, q3), (w1, w2, w3), q_d, dq_d, _floats(f_ext))
+        f = f_ext.tolist() if isinstance(f_ext, np.ndarray) else _floats(f_ext)
+        ddq, f_b = self._plant((q1, q2, q3), (w1, w2, w3), q_d, dq_d, f)
         ddx = self._admittance((px, py, phi), (vx, vy, vphi), q_d, dq_d, f_b, kin)
         return np.array((w1, w2, w3, *ddq, vx, vy, vphi, *ddx))
 
