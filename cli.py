@@ -264,7 +264,7 @@ def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
         sinks = ([CsvRows(handle, columns)] if handle is not None else []) + (
             [JsonRows(spool)] if spool is not None else [])
         done.append(sweeping.stream_sweep(loaded.document, axes, sinks, grids=grids,
-                                          **options))
+                                          overlap=bool(sinks), **options))
 
     if csv_target is not None:
         _write(csv_target, run)
@@ -289,7 +289,8 @@ def sweep(
     scheduler: Annotated[Optional[str], typer.Option(
         help="Dask scheduler address, with --executor dask.")] = None,
     jobs: Annotated[int, typer.Option(
-        help="Local worker processes for planar points; 0: every core.")] = 0,
+        help="Local worker processes; 0: every core for planar grids, one beside the "
+             "writer for large 1-DOF grids to --csv/--json.")] = 0,
 ) -> None:
     """Feasibility map: stability, every check and the effective stiffness over a grid."""
     from fts_analysis import sweep as sweeping

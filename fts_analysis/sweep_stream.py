@@ -39,14 +39,17 @@ def chunk_size(doc: dict, axes: tuple) -> int:
 def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], None]] = (),
                  executor: str = "local", scheduler: str | None = None,
                  progress: Callable[[int, int], None] | None = None, jobs: int = 0,
-                 grids: bool = False) -> SweepSummary:
+                 grids: bool = False, overlap: bool = False) -> SweepSummary:
     """Evaluate every grid point of a validated case document; each chunk's rows go to every
     sink in grid order, then are dropped.
 
     ``executor``, ``scheduler``, ``jobs`` and ``progress`` as in sweep.run_sweep; ``grids``
-    keeps the verdict and margin grids (for the plot). ``compute_seconds`` is the wall time of
-    the sweep less the time this process spent in the tally and the sinks (writing), and
-    excludes the one-time derivation of the 1-DOF closed forms.
+    keeps the verdict and margin grids (for the plot). ``overlap`` (sinks that write text):
+    with ``jobs`` = 0 a 1-DOF grid of more than four chunks is computed in one worker process
+    while this one writes, on a machine of two cores or more. ``compute_seconds``: in this
+    process, the time spent computing (not in the tally and the sinks); with worker processes
+    or Dask, the sweep's wall time (their computing overlaps the writing here). Neither
+    includes the one-time derivation of the 1-DOF closed forms.
     """
     from fts_analysis.grid import value_at
     from fts_analysis.sweep import sweep_columns
@@ -57,14 +60,15 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     total = math.prod(a.values.size for a in axes)
     step = chunk_size(doc, axes)
     bounds = ((first, min(first + step, total)) for first in range(0, total, step))
-    chunks = -(-total // step)
     if doc["kind"] == "one-dof":
         from fts_analysis.analysis.one_dof_batch import prepare
 
         prepare(doc["admittance"]["variant"])  # one-time symbolic derivation, not timed
     sinks = list(sinks)
+    parts, elsewhere = _ordered_parts(doc, axes, bounds, -(-total // step), executor,
+                                      scheduler, jobs, overlap)
     start, handling, done = time.perf_counter(), 0.0, 0
-    for rows in _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs):
+    for rows in parts:
         begin = time.perf_counter()
         tally.add(rows)
         for sink in sinks:
@@ -73,22 +77,30 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
         done += rows.shape[0]
         if progress:
             progress(done, total)
-    return tally.summary(time.perf_counter() - start - handling)
+    seconds = time.perf_counter() - start
+    return tally.summary(seconds if elsewhere else seconds - handling)
 
 
-def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs) -> Iterator[np.ndarray]:
-    """The chunks' rows in grid order; ``bounds`` yields (first, stop) of each of ``chunks``."""
+def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
+                   overlap) -> tuple[Iterator[np.ndarray], bool]:
+    """(the chunks' rows in grid order, whether they are computed in other processes);
+    ``bounds`` yields (first, stop) of each of ``chunks``."""
     import os
 
     from fts_analysis.sweep import evaluate_chunk
 
     if executor == "dask":
-        return _on_dask(doc, axes, bounds, scheduler)
+        return _on_dask(doc, axes, bounds, scheduler), True
+    cores = os.cpu_count() or 1
+    if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: one worker, to overlap writing
+        if overlap and chunks > 4 and cores > 1:
+            return _in_pool(doc, axes, bounds, 1), True
+        jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
-        jobs = (os.cpu_count() or 1) if doc["kind"] != "one-dof" and chunks > 4 else 1
+        jobs = cores if chunks > 4 else 1
     if jobs <= 1 or chunks <= 1:
-        return (evaluate_chunk(doc, axes, chunk_points(axes, *b)) for b in bounds)
-    return _in_pool(doc, axes, bounds, jobs)
+        return (evaluate_chunk(doc, axes, chunk_points(axes, *b)) for b in bounds), False
+    return _in_pool(doc, axes, bounds, jobs), True
 
 
 def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.ndarray]:

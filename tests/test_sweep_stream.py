@@ -129,3 +129,22 @@ def test_a_streamed_sweep_keeps_grids_only_when_asked():
     points = grid_points(axes)
     np.testing.assert_array_equal(boundary, (points[:, 1] - points[:, 0]).reshape(50, 40))
     assert math.prod(boundary.shape) == kept.points == 2000
+
+
+@pytest.mark.skipif((__import__("os").cpu_count() or 1) < 2, reason="one core: no worker")
+def test_a_large_one_dof_grid_with_outputs_is_computed_beside_the_writer(monkeypatch):
+    """overlap: one worker process computes while this one writes (the CLI test above runs
+    that route for its bytes); without outputs, or with --jobs 1, it stays in this process."""
+    from fts_analysis.sweep_stream import _ordered_parts
+
+    doc = load_case("one-dof", []).document
+    axes = sweeping.parse_grids(GRID, doc, LOG)
+    bounds = [(0, 1000), (1000, 2000), (2000, 3000), (3000, 4000), (4000, 4500)]
+    routes = {(jobs, overlap): _ordered_parts(doc, axes, iter(bounds), 5, "local", None, jobs,
+                                              overlap)
+              for jobs, overlap in ((0, True), (0, False), (1, True))}
+    assert {key: elsewhere for key, (_, elsewhere) in routes.items()} == {
+        (0, True): True, (0, False): False, (1, True): False}
+    tables = {key: np.concatenate(list(parts)) for key, (parts, _) in routes.items()}
+    np.testing.assert_array_equal(tables[0, True], tables[0, False])
+    np.testing.assert_array_equal(tables[0, True], sweeping.run_sweep(doc, axes).table)
