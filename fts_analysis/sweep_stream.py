@@ -10,6 +10,8 @@ end is what SweepTally keeps, plus whatever a sink keeps.
 from __future__ import annotations
 
 import math
+import pickle
+import sys
 import time
 from collections import deque
 from typing import Callable, Iterable, Iterator
@@ -93,14 +95,67 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
         return _on_dask(doc, axes, bounds, scheduler), True
     cores = os.cpu_count() or 1
     if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: one worker, to overlap writing
-        if overlap and chunks > 4 and cores > 1:
-            return _in_pool(doc, axes, bounds, 1), True
+        if overlap and chunks > 4 and cores > 1 and sys.platform == "linux":
+            return _beside(doc, axes, bounds), True
         jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
         jobs = cores if chunks > 4 else 1
     if jobs <= 1 or chunks <= 1:
         return (evaluate_chunk(doc, axes, chunk_points(axes, *b)) for b in bounds), False
     return _in_pool(doc, axes, bounds, jobs), True
+
+
+def _beside(doc, axes, bounds) -> Iterator[np.ndarray]:
+    """The chunks computed by one forked child process and sent back through a pipe, in grid
+    order. The pipe's buffer bounds what is in flight (the child waits while this process
+    writes), and unlike a process pool this adds no threads here (each would reserve a
+    malloc arena and a stack: about 116 MB of address space, measured)."""
+    import multiprocessing
+
+    from fts_analysis.sweep import sweep_columns
+
+    width = len(sweep_columns(doc, axes)[0])
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(target=_compute_into, args=(doc, axes, bounds, send), daemon=True)
+    child.start()
+    send.close()
+    try:
+        while True:
+            try:
+                message = receive.recv_bytes()
+            except EOFError:
+                raise RuntimeError(f"the sweep's worker process ended unexpectedly (exit code "
+                                   f"{child.join(5) or child.exitcode})") from None
+            if message[:8] == _END:
+                return
+            if message[:8] == _FAILED:
+                raise pickle.loads(message[8:])
+            yield np.frombuffer(message, offset=8).reshape(-1, width)
+    finally:  # also when a sink fails: the child stops
+        if child.is_alive():
+            child.kill()
+        child.join()
+        receive.close()
+
+
+_ROWS, _END, _FAILED = b"rows....", b"end.....", b"failed.."  # 8 bytes: rows stay aligned
+
+
+def _compute_into(doc, axes, bounds, send) -> None:
+    """The child of _beside: every chunk's rows into ``send``, then the end (or the error)."""
+    from fts_analysis.sweep import evaluate_chunk
+
+    try:
+        for first, stop in bounds:
+            rows = np.ascontiguousarray(evaluate_chunk(doc, axes, chunk_points(axes, first,
+                                                                               stop)))
+            send.send_bytes(_ROWS + rows.tobytes())
+        send.send_bytes(_END)
+    except Exception as err:  # noqa: BLE001  (handed to the parent, raised there)
+        send.send_bytes(_FAILED + pickle.dumps(err))
+    finally:
+        send.close()
 
 
 def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.ndarray]:

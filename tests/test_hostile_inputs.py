@@ -195,14 +195,13 @@ CORPUS = [
     Hostile("grid-1e9", ["sweep", "one-dof", "--grid", "impedance.inertia=2:5:40000", "--grid",
                          "impedance.stiffness=10:100:25000"], says=("1e9 points", "5e7")),
     # a 4.9e7-point sweep to CSV or JSON now runs (rows streamed; measured by hand: see
-    # README, "Limits"); here 1e6 points under a 400 MB address space, which a held table
-    # exceeds (before streaming: 444 MB to CSV, 435 MB with --json; streamed: 272 MB)
-    Hostile("grid-1M-csv-bounded", ["sweep", "one-dof", "--quiet", "--csv", "{tmp}/map.csv",
-                                    *GRID_1M], code=0, memory=STREAMED_MEMORY,
-            check=lambda tmp, run: _rows(tmp / "map.csv", b"\n") == 1_000_001),
-    Hostile("grid-1M-json-bounded", ["sweep", "one-dof", "--quiet", "--json", *GRID_1M], code=0,
-            memory=STREAMED_MEMORY, stdout_file="map.json",
-            check=lambda tmp, run: _rows(tmp / "map.json", b"], [") == 999_999),
+    # README, "Limits"); here 1e6 points to both under a 400 MB address space, which a held
+    # table exceeds (before streaming: 444 MB to CSV, 435 MB with --json; streamed: 240 MB)
+    Hostile("grid-1M-csv-json-bounded", ["sweep", "one-dof", "--quiet", "--csv",
+                                         "{tmp}/map.csv", "--json", *GRID_1M], code=0,
+            memory=STREAMED_MEMORY, stdout_file="map.json", check=lambda tmp, run: (
+                _rows(tmp / "map.csv", b"\n"), _rows(tmp / "map.json", b"], [")) == (
+                1_000_001, 999_999)),
     Hostile("grid-49M-plot", ["sweep", "one-dof", "--plot", "{tmp}/map.png", "--grid",
                               "impedance.inertia=2:5:7000", "--grid",
                               "impedance.stiffness=10:100:7000"],
