@@ -135,10 +135,11 @@ class _HandOver(Exception):
     """The odeint pass leaves its window to solve_ivp."""
 
 
-def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
+def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, ends: np.ndarray,
                  f: np.ndarray, rtol: float, atol: float, jac,
                  rest: np.ndarray) -> np.ndarray | None:
-    """States (len(inside), N) of one window by one odeint call; None: solve_ivp decides.
+    """States (len(ends), N) at the times ``ends`` of one window (its samples and its end), by
+    one odeint call; None: solve_ivp decides.
 
     Every state the integrator asks about must be finite and inside the divergence bound
     (in the 2-norm, which bounds the max-norm of the event), the loop must evaluate without
@@ -150,7 +151,7 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
 
     from scipy.integrate import odeint
 
-    if inside.size == 0:
+    if ends.size == 0:
         return None
     loop, start, limit = rhs.loop, rhs.count, min(MAX_RHS, rhs.count + FAST_RHS_BUDGET)
 
@@ -166,7 +167,7 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, inside: np.ndarray,
         except FtsError:
             raise _HandOver from None
 
-    times = np.concatenate([[t0], inside])
+    times = np.concatenate([[t0], ends])
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -288,20 +289,22 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
             continue
         f = force if loaded else np.zeros_like(force)
         inside = times[(times > t0) & (times <= t1)]
+        # the window ends at t1 itself, a sample or not (a load step between two samples)
+        ends = inside if inside.size and inside[-1] == t1 else np.append(inside, t1)
         jac, spent = load_path_jacobian(loop, a_rest, b_rest, f)  # the Newton matrix
         rhs.count += spent
-        fast = _fast_window(rhs, z, t0, inside, f, rtol, atol, jac, rest)
+        fast = _fast_window(rhs, z, t0, ends, f, rtol, atol, jac, rest)
         if fast is not None:
             stamps.extend(inside)
-            states.extend(fast)
+            states.extend(fast[:inside.size])
             z = fast[-1]
             continue
-        sol = solve_ivp(rhs, (t0, t1), z, method="LSODA", t_eval=inside, args=(f,),
+        sol = solve_ivp(rhs, (t0, t1), z, method="LSODA", t_eval=ends, args=(f,),
                         rtol=rtol, atol=atol, jac=jac, events=event)
         # with t_eval and no sample reached, SciPy returns t and y as empty lists
         sol_t = np.asarray(sol.t, dtype=float)
         sol_y = np.asarray(sol.y, dtype=float).reshape(z.size, sol_t.size)
-        good = np.all(np.isfinite(sol_y), axis=0)
+        good = np.all(np.isfinite(sol_y), axis=0) & (np.arange(sol_t.size) < inside.size)
         stamps.extend(sol_t[good])
         states.extend(sol_y.T[good])
         if sol.status != 0 or rhs.failure is not None:  # NaN from a guard may pass LSODA

@@ -151,3 +151,21 @@ def test_csv_and_json_contracts(tmp_path):
 def test_bad_simulation_options_exit_2(args, message, tmp_path):
     result = runner.invoke(app, ["simulate", "one-dof", *args])
     assert result.exit_code == 2 and message in result.stderr
+
+
+@pytest.mark.parametrize("step_time", [0.0005, 0.2505])
+def test_a_load_step_between_samples_starts_the_loaded_window_at_the_step(step_time):
+    """The unloaded window ends at the step itself (0.0005 s raised IndexError before: no
+    sample inside it); the 1 ms samples equal those of a 0.5 ms grid on which the step lies."""
+    from fts_analysis import simulation as sim
+
+    case = load_case("paper-L", [f"load.step_time={step_time}", "load.duration=0.6"])
+    loop = closed_loop(case)
+    load = sim.LoadStep(np.asarray(case.load.force, dtype=float), step_time, 0.6)
+    coarse = sim.simulate(loop, load, case.axes)
+    fine = sim.simulate(loop, load, case.axes, sample_time=5e-4)
+    assert coarse.success and coarse.t.size == 601 and fine.t.size == 1201
+    np.testing.assert_allclose(fine.t[::2], coarse.t, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fine.pose[::2], coarse.pose, rtol=0, atol=2e-8)
+    loaded = coarse.t >= step_time
+    assert np.all(coarse.base_wrench[loaded][:1] != coarse.base_wrench[0])
