@@ -96,16 +96,17 @@ def positive_real_test(a, b, c, d, eigenvalues: np.ndarray, refine: bool = True)
     i = int(np.argmin(values))
     worst, at = float(values[i]), float(points[i])
     if refine and at > 0:
-        from scipy.optimize import minimize_scalar
+        from fts_analysis.analysis.bounded_minimum import bounded_minimum
 
         neighbours = np.sort(points)
         k = int(np.searchsorted(neighbours, at))
         lo = np.log10(neighbours[max(k - 1, 1)]) if k > 1 else np.log10(at) - 1.0
         hi = np.log10(neighbours[min(k + 1, neighbours.size - 1)])
-        best = minimize_scalar(lambda s: hermitian_eigs(10.0**s)[0, 0], bounds=(lo, max(hi, lo)),
-                               method="bounded")
-        if best.fun < worst:
-            worst, at = float(best.fun), float(10.0**best.x)
+        # scipy.optimize.minimize_scalar(method="bounded") without importing scipy.optimize
+        best_x, best_fun = bounded_minimum(lambda s: hermitian_eigs(10.0**s)[0, 0], lo,
+                                           max(hi, lo))
+        if best_fun < worst:
+            worst, at = float(best_fun), float(10.0**best_x)
     static = np.linalg.eigvalsh((d + d.T) / 2)[0] if d.size else 0.0
     worst = min(worst, float(static))
     return PassivityTest(stable and worst >= -tolerance, stable, worst, at, tolerance)
