@@ -382,7 +382,7 @@ def report(
         title = f"fts-analyze report: {loaded.name or case}"
         from fts_analysis.report_parts import SectionSpec, compute_sections
 
-        # its analysis, run and contact map side by side (one process per core)
+        # its analysis, run and contact map side by side (report_parts.workers_for)
         sections = compute_sections([SectionSpec(loaded, source=case)], progress=progress,
                                     meanwhile=lambda: reporting.prepare_rendering(__version__))[0]
     progress.finish()

@@ -55,7 +55,7 @@ def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
 
 
 def compute_paper(jobs: int = 0, progress=None, overlays: bool = True, meanwhile=None):
-    """The five sections and the overlays, their parts over ``jobs`` processes (0: one per
+    """The five sections and the overlays, their parts over ``jobs`` processes (0: two per
     core; 1: in this process; report_parts.compute_sections). Each overlay starts as soon as
     its two runs exist. ``progress(done, total, title)`` is called as each section is ready;
     ``meanwhile()`` once while the pool computes.

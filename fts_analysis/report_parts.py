@@ -151,9 +151,18 @@ def serial_section(spec: SectionSpec):
     return assemble(spec, found)
 
 
+PROCESSES_PER_CORE = 2  # see workers_for
+
+
 def workers_for(jobs: int, tasks: int) -> int:
-    """Processes for ``tasks`` parts: ``jobs`` (0: one per core), at most one per part."""
-    return max(1, min(tasks, jobs or os.cpu_count() or 1))
+    """Processes for ``tasks`` parts: ``jobs`` (0: two per core), at most one per part.
+
+    Two per core: on a machine that other busy processes share, the scheduler gives every
+    runnable process an equal share, so two busy loops beside two workers leave the report one
+    of two cores and beside four workers 1.33; on an idle machine the extra workers cost their
+    own start (about 0.1 s of CPU each), measured within the noise of the whole report.
+    """
+    return max(1, min(tasks, jobs or PROCESSES_PER_CORE * (os.cpu_count() or 1)))
 
 
 def preload(kinds: set) -> None:
@@ -182,7 +191,7 @@ def preload(kinds: set) -> None:
 def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None = None,
                      progress: Callable | None = None, followups: tuple = (),
                      meanwhile: Callable | None = None):
-    """Every section of ``specs``, its parts spread over ``jobs`` processes (0: one per core;
+    """Every section of ``specs``, its parts spread over ``jobs`` processes (0: two per core;
     1: here, serially). ``order``: the (section index, part) tasks, longest first (default:
     section by section). ``followups``: (members, function, key); ``function(runs)``, with
     ``runs`` mapping each member index to its SimulationResult, runs in the pool as soon as
