@@ -66,3 +66,16 @@ def test_a_failing_run_raises_its_own_error_on_both_routes(jobs, monkeypatch):
     monkeypatch.setattr(api, "simulate", refuse)  # forked workers inherit it
     with pytest.raises(CaseError, match="refused by the test"):
         compute_sections([SectionSpec(load_case("one-dof"))], jobs=jobs)
+
+
+def test_an_error_in_a_worker_reaches_the_caller_with_its_key(monkeypatch):
+    from fts_analysis import api
+    from fts_analysis.errors import CaseError
+
+    def refuse(case, *args, **kwargs):
+        raise CaseError("impedance.inertia: refused by the test", "impedance.inertia")
+
+    monkeypatch.setattr(api, "analyze", refuse)
+    with pytest.raises(CaseError, match="refused by the test") as raised:
+        compute_sections([SectionSpec(load_case("one-dof"))], jobs=2)
+    assert raised.value.key == "impedance.inertia"
