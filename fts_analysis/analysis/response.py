@@ -158,9 +158,9 @@ def sampled_frequency_response(model: LinearModel, points: int = 400) -> Frequen
     rates = np.abs(desired_model(model.impedance).eigenvalues)
     omega = np.logspace(np.log10(rates.min()) - 2.0, np.log10(nyquist), points)
     z = np.exp(1j * omega * period)
-    size = model.a.shape[0]
-    pencils = z[:, None, None] * np.eye(size) - model.a
-    g = model.c @ np.linalg.solve(pencils, np.broadcast_to(model.b, (omega.size, *model.b.shape)))
+    from fts_analysis.analysis.shift_reduction import discrete_response
+
+    g = discrete_response(model.a, model.b, model.c, z)  # the delay line eliminated exactly
     imp = model.impedance
     s = 1j * omega[:, None, None]
     desired = np.linalg.inv(np.atleast_2d(imp.inertia) * s**2 + np.atleast_2d(imp.damping) * s
