@@ -51,6 +51,12 @@ def _lapack_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _symmetric_eigenvalues3(s: list) -> tuple[float, float, float]:
     """Eigenvalues of a symmetric 3x3 matrix (trigonometric solution of its characteristic cubic)."""
     (a, d, e), (_, b, f), (_, _, c) = s
+    return symmetric_eigenvalues3(a, d, e, b, f, c)
+
+
+def symmetric_eigenvalues3(a: float, d: float, e: float, b: float, f: float,
+                           c: float) -> tuple[float, float, float]:
+    """(largest, middle, smallest) eigenvalue of [[a, d, e], [d, b, f], [e, f, c]]."""
     p1 = d * d + e * e + f * f
     mean = (a + b + c) / 3.0
     p2 = (a - mean) ** 2 + (b - mean) ** 2 + (c - mean) ** 2 + 2.0 * p1

@@ -26,8 +26,8 @@ from fts_analysis.models.planar3_terms import (
     planar3_terms,
 )
 from fts_analysis.models.planar_arm import SINGULAR_SINE
-from fts_analysis.small import _symmetric_eigenvalues3
 from fts_analysis.small import sqrtm_spd as _sqrtm_spd
+from fts_analysis.small import symmetric_eigenvalues3
 
 
 def fused_loop(loop) -> FusedPlanar3 | None:
@@ -103,7 +103,7 @@ def damping_factors(s0, s1, s2, s4, s5, s8) -> tuple[float, float, float]:
     - sigma3), sigma_k the elementary symmetric functions of the square roots of the
     eigenvalues; L S L^T = P and L S^2 L^T = P M^-1 P give the form above.
     """
-    largest, middle, smallest = _symmetric_eigenvalues3(((s0, s1, s2), (s1, s4, s5), (s2, s5, s8)))
+    largest, middle, smallest = symmetric_eigenvalues3(s0, s1, s2, s4, s5, s8)
     r1, r2, r3 = sqrt(max(largest, 0.0)), sqrt(max(middle, 0.0)), sqrt(max(smallest, 0.0))
     sigma1, sigma2, sigma3 = r1 + r2 + r3, r1 * r2 + r1 * r3 + r2 * r3, r1 * r2 * r3
     c = 1.0 / (sigma1 * sigma2 - sigma3)
@@ -232,8 +232,14 @@ class FusedPlanar3:
         e0, e1, e2 = q_d[0] - q[0], q_d[1] - q[1], q_d[2] - q[2]
         dv0, dv1, dv2 = self._damping_times((m0, m1, m2, m4, m5, m8), inverse, dq_d[0] - dq[0],
                                             dq_d[1] - dq[1], dq_d[2] - dq[2])
-        (tb0, tb1, tb2), (tm0, tm1, tm2) = self._external(
-            q, x, y, (j0, j1, j2, j3, j4, j5, j6, j7, j8), *f)
+        f0, f1, f2 = f
+        if self.contact is None and (f0 or f1 or f2):  # at the tip: (J_b^T F, J^T F)
+            tb0, tb1, tb2 = f0, f1, -y * f0 + x * f1 + f2
+            tm0, tm1, tm2 = (j0 * f0 + j3 * f1 + j6 * f2, j1 * f0 + j4 * f1 + j7 * f2,
+                             j2 * f0 + j5 * f1 + j8 * f2)
+        else:
+            (tb0, tb1, tb2), (tm0, tm1, tm2) = self._external(
+                q, x, y, (j0, j1, j2, j3, j4, j5, j6, j7, j8), f0, f1, f2)
         if self.root_diagonal:  # P diagonal
             u0, u1, u2 = p0 * e0 + dv0, p4 * e1 + dv1, p8 * e2 + dv2
         else:
