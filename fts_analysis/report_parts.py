@@ -225,12 +225,25 @@ def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None
 
 
 def _in_pool(specs, tasks, workers, progress, followups, meanwhile):
-    """The pool's loop: at most ``workers`` + 1 tasks handed over at a time, so that a
-    follow-up whose runs are in goes before the parts still waiting (the pool itself would
-    take its tasks first come, first served)."""
-    import concurrent.futures
+    """The parts in a pool of ``workers`` forked processes that share this one's imports."""
+    import gc
 
     preload({s.case.kind for s in specs})
+    # Keep the collector of the forked workers off the objects they inherit: a collection
+    # touches every tracked object and so copies its memory page (copy-on-write). Measured,
+    # each part in a fresh worker: 4.85-4.88 s CPU for the paper's 15 tasks, 4.03-4.58 frozen.
+    gc.freeze()
+    try:
+        return _pool_loop(specs, tasks, workers, progress, followups, meanwhile)
+    finally:
+        gc.unfreeze()
+
+
+def _pool_loop(specs, tasks, workers, progress, followups, meanwhile):
+    """At most ``workers`` + 1 tasks handed over at a time, so that a follow-up whose runs are
+    in goes before the parts still waiting (the pool takes its tasks first come, first served)."""
+    import concurrent.futures
+
     waiting = [(compute_part, (specs[i], part), (i, part)) for i, part in tasks]
     found = {i: {} for i in range(len(specs))}
     sections, results, started, pending = {}, {}, set(), {}
