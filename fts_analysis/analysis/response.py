@@ -11,6 +11,7 @@ discretization over the output spacing (one matrix exponential, not one per samp
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -46,9 +47,13 @@ class LinearModel:
     def m(self) -> int:
         return self.c.shape[0]
 
-    @property
+    @cached_property
     def eigenvalues(self) -> np.ndarray:
-        return np.linalg.eigvals(self.a)
+        """Eigenvalues of ``a``, computed once per model (read-only: the checks, the views
+        and the decay rates all read them; a sampled map with a long delay line is 200 states)."""
+        values = np.linalg.eigvals(self.a)
+        values.setflags(write=False)
+        return values
 
     @property
     def stable(self) -> bool:
