@@ -52,10 +52,12 @@ def _drop_file_privileges() -> None:
 
 def run_cli(args: list[str], cwd: Path, file_size: int | None = None,
             unprivileged: bool = False, memory: int = MEMORY_LIMIT,
-            stdout_file: Path | None = None) -> Run:
+            stdout_file: Path | None = None, pycache: Path | None = None) -> Run:
     """``fts-analyze ARGS`` in a subprocess (see the module docstring); ``unprivileged``: file
     modes apply even when the tests run as root; ``memory``: the address-space limit [bytes];
-    ``stdout_file``: stdout is written there (Run.stdout is then empty)."""
+    ``stdout_file``: stdout is written there (Run.stdout is then empty); ``pycache``: a
+    folder the runs share for compiled modules (PYTHONPYCACHEPREFIX), so that each run does
+    not compile the package again (0.03-0.08 s of CPU a run where no .pyc may be written)."""
 
     def limits() -> None:
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
@@ -66,6 +68,9 @@ def run_cli(args: list[str], cwd: Path, file_size: int | None = None,
 
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1",
                PYTHONDONTWRITEBYTECODE="1", COLUMNS="80")
+    if pycache is not None:
+        del env["PYTHONDONTWRITEBYTECODE"]
+        env["PYTHONPYCACHEPREFIX"] = str(pycache)
     started = time.perf_counter()
     out = open(stdout_file, "wb") if stdout_file else subprocess.PIPE
     try:
@@ -100,7 +105,8 @@ class Hostile:
             self.prepare(tmp)
         args = [a.replace("{tmp}", str(tmp)) for a in self.args]
         return run_cli(args, tmp, self.file_size, self.unprivileged, self.memory,
-                       tmp / self.stdout_file if self.stdout_file else None)
+                       tmp / self.stdout_file if self.stdout_file else None,
+                       tmp.parent / "pycache")  # the corpus's folder, shared by its cases
 
 
 def leftover_temporary_files(*folders: Path) -> list[Path]:
