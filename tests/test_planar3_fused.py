@@ -6,6 +6,7 @@ the fused code covers; whole simulations must agree to the integration tolerance
 """
 
 import dataclasses
+import zlib
 
 import numpy as np
 import pytest
@@ -64,7 +65,7 @@ def test_every_fused_evaluation_equals_the_general_loop(name):
     loop = VARIANTS[name]
     general = dataclasses.replace(loop, fused_evaluation=False)
     assert loop.fused is not None and general.fused is None
-    rng = np.random.default_rng(abs(hash(name)) % 2**32)
+    rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same seed in every process
     rest = loop.rest_state()
     for _ in range(60):
         z = rest + rng.normal(size=12) * SCALES
