@@ -48,7 +48,7 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     ``executor``, ``scheduler``, ``jobs`` and ``progress`` as in sweep.run_sweep; ``grids``
     keeps the verdict and margin grids (for the plot). ``overlap`` (sinks that write text):
     with ``jobs`` = 0 a 1-DOF grid of more than four chunks is computed in one worker process
-    while this one writes, on a machine of two cores or more. ``compute_seconds``: in this
+    while this one writes, where a core is free (_free_core). ``compute_seconds``: in this
     process, the time spent computing (not in the tally and the sinks); with worker processes
     or Dask, the sweep's wall time (their computing overlaps the writing here). Neither
     includes the one-time derivation of the 1-DOF closed forms.
@@ -95,7 +95,7 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
         return _on_dask(doc, axes, bounds, scheduler), True
     cores = os.cpu_count() or 1
     if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: one worker, to overlap writing
-        if overlap and chunks > 4 and cores > 1 and sys.platform == "linux":
+        if overlap and chunks > 4 and sys.platform == "linux" and _free_core(cores):
             return _beside(doc, axes, bounds), True
         jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
@@ -103,6 +103,14 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     if jobs <= 1 or chunks <= 1:
         return (evaluate_chunk(doc, axes, chunk_points(axes, *b)) for b in bounds), False
     return _in_pool(doc, axes, bounds, jobs), True
+
+
+def _free_core(cores: int) -> bool:
+    """More than one core and a load average that leaves one free: only then does a worker
+    beside the writer pay (measured at load 6-12 on 2 cores: 7-20 % more CPU, no wall gain)."""
+    import os
+
+    return cores > 1 and os.getloadavg()[0] <= cores - 1
 
 
 def _beside(doc, axes, bounds) -> Iterator[np.ndarray]:
