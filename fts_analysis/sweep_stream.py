@@ -48,7 +48,7 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     ``executor``, ``scheduler``, ``jobs`` and ``progress`` as in sweep.run_sweep; ``grids``
     keeps the verdict and margin grids (for the plot). ``overlap`` (sinks that write text):
     with ``jobs`` = 0 a 1-DOF grid of more than four chunks is computed in one worker process
-    while this one writes, where a core is free (_free_core). ``compute_seconds``: in this
+    while this one writes, where the machine is not busy (_free_core). ``compute_seconds``: in this
     process, the time spent computing (not in the tally and the sinks); with worker processes
     or Dask, the sweep's wall time (their computing overlaps the writing here). Neither
     includes the one-time derivation of the 1-DOF closed forms.
@@ -106,11 +106,13 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
 
 
 def _free_core(cores: int) -> bool:
-    """More than one core and a load average that leaves one free: only then does a worker
-    beside the writer pay (measured at load 6-12 on 2 cores: 7-20 % more CPU, no wall gain)."""
+    """More than one core and a load average below twice their number: only then does a
+    worker beside the writer pay. Measured on 2 cores, 1e6 rows to CSV in process: at load 3
+    1.4x faster (1.36-1.43 s wall against 1.90-1.99 s, 16 % more CPU); at load 6.4-12.5
+    slower (7-20 % more CPU, 0.3 s more wall)."""
     import os
 
-    return cores > 1 and os.getloadavg()[0] <= cores - 1
+    return cores > 1 and os.getloadavg()[0] < 2 * cores
 
 
 def _beside(doc, axes, bounds) -> Iterator[np.ndarray]:

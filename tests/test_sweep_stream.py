@@ -152,5 +152,5 @@ def test_a_large_one_dof_grid_with_outputs_is_computed_beside_the_writer(monkeyp
     tables = {key: np.concatenate(list(parts)) for key, (parts, _) in routes.items()}
     np.testing.assert_array_equal(tables[0, True], tables[0, False])
     np.testing.assert_array_equal(tables[0, True], sweeping.run_sweep(doc, axes).table)
-    monkeypatch.setattr("os.getloadavg", lambda: (float(__import__("os").cpu_count()), 0, 0))
+    monkeypatch.setattr("os.getloadavg", lambda: (2.0 * __import__("os").cpu_count(), 0, 0))
     assert _ordered_parts(doc, axes, iter(bounds), 5, "local", None, 0, True)[1] is False
