@@ -25,6 +25,7 @@ import numpy as np
 from fts_analysis.errors import FtsError
 from fts_analysis.limits import MAX_SIMULATION_SECONDS
 from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.load_jacobian import load_path_jacobian
 
 DEFAULT_RTOL = 1e-7  # with DEFAULT_ATOL, positions are accurate to about 3e-9 on paper-L
 DEFAULT_ATOL = 1e-10
@@ -274,8 +275,6 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
     from scipy.integrate import solve_ivp
 
     rest = loop.rest_state()
-    from fts_analysis.loops.load_jacobian import load_path_jacobian
-
     a_rest, b_rest = loop.linearize_at_rest()
     rhs = _CountedRhs(loop, seconds)
     count = int(round(load.duration / sample_time))

@@ -40,16 +40,24 @@ def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float
     return 2.0 * ratio * chol @ small.sqrtm_spd(chol_inv @ p @ chol_inv.T) @ chol.T
 
 
+def state_jacobian(rhs, z: np.ndarray, f_ext: np.ndarray, step: float,
+                   columns=None) -> np.ndarray:
+    """d rhs/dz (N, k) of rhs(t, z, F) at (z, f_ext) by central differences, over the state
+    entries ``columns`` (all of them by default)."""
+    out = []
+    for k in range(z.size) if columns is None else columns:
+        up, down = z.copy(), z.copy()
+        up[k] += step
+        down[k] -= step
+        out.append((rhs(0.0, up, f_ext) - rhs(0.0, down, f_ext)) / (2 * step))
+    return np.column_stack(out)
+
+
 def central_differences(rhs, z: np.ndarray, f_ext: np.ndarray, step: float):
     """(A, B) = (d rhs/dz, d rhs/dF) of rhs(t, z, F) at (z, f_ext), by central differences."""
-    def column(direction_z, direction_f):
-        up = rhs(0.0, z + step * direction_z, f_ext + step * direction_f)
-        down = rhs(0.0, z - step * direction_z, f_ext - step * direction_f)
-        return (up - down) / (2 * step)
-
-    zeros_z, zeros_f = np.zeros(z.size), np.zeros(f_ext.size)
-    a = np.column_stack([column(e, zeros_f) for e in np.eye(z.size)])
-    b = np.column_stack([column(zeros_z, e) for e in np.eye(f_ext.size)])
+    a = state_jacobian(rhs, z, f_ext, step)
+    b = np.column_stack([(rhs(0.0, z, f_ext + step * e) - rhs(0.0, z, f_ext - step * e))
+                         / (2 * step) for e in np.eye(f_ext.size)])
     return a, b
 
 
@@ -405,14 +413,8 @@ class CartesianLoop:
         z[positions] -= np.linalg.solve(a[np.ix_(accelerations, positions)],
                                         self.rhs(0.0, rest, f_ext)[accelerations])
         predicted, reach = z.copy(), float(np.max(np.abs(z - rest)))
-        columns = []
-        for k in positions:
-            up, down = z.copy(), z.copy()
-            up[k] += SECANT_FD_STEP
-            down[k] -= SECANT_FD_STEP
-            columns.append((self.rhs(0.0, up, f_ext) - self.rhs(0.0, down, f_ext))[accelerations]
-                           / (2.0 * SECANT_FD_STEP))
-        inverse = np.linalg.inv(np.column_stack(columns))
+        inverse = np.linalg.inv(
+            state_jacobian(self.rhs, z, f_ext, SECANT_FD_STEP, positions)[accelerations])
         residual = self.rhs(0.0, z, f_ext)[accelerations]
         for _ in range(SECANT_MAX_ITERATIONS):
             step = inverse @ residual

@@ -20,6 +20,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.errors import FtsError
+from fts_analysis.loops.cartesian import CartesianLoop, state_jacobian
+
 FD_STEP = 1e-6  # central-difference step [state units], as CartesianLoop.linearize
 S_MIN, S_MAX = -1.0, 3.0  # how far along (and beyond) the predicted path A(y) extrapolates
 
@@ -41,21 +44,11 @@ class LoadPathJacobian:
         self.path = -np.linalg.solve(a_rest, b_rest @ force)  # z_1 - z_0
         self.scale = float(self.path @ self.path)
         loaded = rest + self.path
-        self.delta = _jacobian(rhs, loaded, force) - a_rest
+        self.delta = state_jacobian(rhs, loaded, force, FD_STEP) - a_rest
 
     def __call__(self, t: float, y: np.ndarray, *args) -> np.ndarray:
         s = float((y - self.rest) @ self.path) / self.scale
         return self.a_rest + min(S_MAX, max(S_MIN, s)) * self.delta
-
-
-def _jacobian(rhs, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
-    columns = []
-    for k in range(z.size):
-        up, down = z.copy(), z.copy()
-        up[k] += FD_STEP
-        down[k] -= FD_STEP
-        columns.append((rhs(0.0, up, f_ext) - rhs(0.0, down, f_ext)) / (2.0 * FD_STEP))
-    return np.column_stack(columns)
 
 
 def load_path_jacobian(loop, a_rest: np.ndarray, b_rest: np.ndarray | None,
@@ -64,9 +57,6 @@ def load_path_jacobian(loop, a_rest: np.ndarray, b_rest: np.ndarray | None,
     continuous loop of an arm (CartesianLoop, n > 1, where it was measured) under a load;
     else (the linear 1-DOF loop, composed loops), or where the
     prediction cannot be made, the constant rest matrix. Returns (jac, right-hand sides spent)."""
-    from fts_analysis.errors import FtsError
-    from fts_analysis.loops.cartesian import CartesianLoop
-
     constant = lambda t, y, *args: a_rest  # noqa: E731
     if (not isinstance(loop, CartesianLoop) or loop.n == 1 or b_rest is None
             or not np.any(force)):  # the 1-DOF loop is linear: its rest matrix is exact
