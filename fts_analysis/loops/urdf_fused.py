@@ -105,8 +105,7 @@ class FusedUrdf:
         self.p_diagonal = np.diag(loop.p).copy() if np.array_equal(diagonal, loop.p) else None
         self._moment = (None, True)  # (F as bytes, F has a moment): the tip load's last check
         imp = loop.impedance
-        self.inertia_d, self.damping_d, self.stiffness = imp.inertia, imp.damping, imp.stiffness
-        self.x0 = loop.x0
+        self.inertia_d, self.damping_d = imp.inertia, imp.damping
         self.eye = np.eye(self.m)
         self._last = None  # (_Pose at q_d, q_d' (n,)) of the last set-points: a cache
 
@@ -237,7 +236,7 @@ class FusedUrdf:
         base_t = self._base_jacobian(pose).T
         inertia = base_t @ self.inertia_d - coupling
         rhs = f_b + root - coupling @ jdot_qdot - base_t @ (
-            self.damping_d @ dx_d + self._stiffness_term(x_d, q_d, pose))
+            self.damping_d @ dx_d + self.loop.stiffness_term(x_d, q_d, pose.jacobian))
         return _solve(inertia, rhs)
 
     def _jdot_qdot(self, pose: _Pose, dq: np.ndarray) -> np.ndarray:
@@ -253,16 +252,6 @@ class FusedUrdf:
         rotational = pose.a @ acc[3:] + _inverse_left_jacobian_rate(pose.r, pose.angular @ dq,
                                                                     pose.a)
         return np.concatenate((acc[:3], rotational))
-
-    def _stiffness_term(self, x_d, q_d, pose: _Pose) -> np.ndarray:
-        """CartesianLoop.stiffness_term with J(q_d) from the pass."""
-        loop = self.loop
-        if loop.variant == "basic":
-            return self.stiffness @ (x_d - self.x0)
-        if loop.solver == "first-order":
-            return self.stiffness @ (x_d - self.x0 + pose.jacobian
-                                     @ loop.first_order_offset(x_d, pose.jacobian))
-        return self.stiffness @ (self.arm.kinematics(loop.exact_q_hat(q_d)).x - self.x0)
 
     # -- plant -------------------------------------------------------------------------------
     def plant(self, q, dq, q_d, dq_d, f_ext):
