@@ -167,15 +167,10 @@ class FusedPlanar3:
         return q_d, (i0 * vx + i1 * vy + i2 * vphi, i3 * vx + i4 * vy + i5 * vphi,
                      i6 * vx + i7 * vy + i8 * vphi), (x, y, jac, inverse)
 
-    def _external(self, q, x, y, jac, f0, f1, f2):
-        """(tau_ext,b, tau_ext,m) of (2) at the tip (position (x, y), J) or the contact."""
+    def _external(self, q, f0, f1, f2):
+        """(tau_ext,b, tau_ext,m) of (2) at the contact (the plant writes the tip's inline)."""
         if not (f0 or f1 or f2):
             return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        if self.contact is None:
-            j0, j1, j2, j3, j4, j5, j6, j7, j8 = jac
-            return ((f0, f1, -y * f0 + x * f1 + f2),
-                    (j0 * f0 + j3 * f1 + j6 * f2, j1 * f0 + j4 * f1 + j7 * f2,
-                     j2 * f0 + j5 * f1 + j8 * f2))
         link, distance = self.contact
         l1, l2, _ = self.lengths
         t1, t2 = q[0], q[0] + q[1]
@@ -238,8 +233,7 @@ class FusedPlanar3:
             tm0, tm1, tm2 = (j0 * f0 + j3 * f1 + j6 * f2, j1 * f0 + j4 * f1 + j7 * f2,
                              j2 * f0 + j5 * f1 + j8 * f2)
         else:
-            (tb0, tb1, tb2), (tm0, tm1, tm2) = self._external(
-                q, x, y, (j0, j1, j2, j3, j4, j5, j6, j7, j8), f0, f1, f2)
+            (tb0, tb1, tb2), (tm0, tm1, tm2) = self._external(q, f0, f1, f2)
         if self.root_diagonal:  # P diagonal
             u0, u1, u2 = p0 * e0 + dv0, p4 * e1 + dv1, p8 * e2 + dv2
         else:
