@@ -224,18 +224,24 @@ def linear_flow(a: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarr
     if h <= 0.0 or np.max(np.abs(t - (t[0] + h * np.arange(t.size)))) > GRID_TOLERANCE * h:
         out[positive] = expm(a[None] * t[:, None, None]) @ start
         return out
-    step = expm(a * h)
-    powers = [np.eye(a.shape[0])]
-    for _ in range(FLOW_BLOCK - 1):
-        powers.append(step @ powers[-1])
-    powers = np.array(powers)  # (B, n, n): exp(A h)^0 ... exp(A h)^(B-1)
-    advance = step @ powers[-1]  # exp(A h)^B
-    state, rows = expm(a * t[0]) @ start, []
-    for first in range(0, t.size, FLOW_BLOCK):
-        rows.append((powers @ state)[:min(FLOW_BLOCK, t.size - first)])
-        state = advance @ state
-    out[positive] = np.concatenate(rows)
+    out[positive] = blocked_orbit(expm(a * h), expm(a * t[0]) @ start, t.size)
     return out
+
+
+def blocked_orbit(step: np.ndarray, state: np.ndarray, count: int) -> np.ndarray:
+    """step^k state for k = 0 .. count - 1, rows (count, n): the powers step^0 ... step^(B-1),
+    B = min(FLOW_BLOCK, count), give a block of B states from its first by one product."""
+    block = min(FLOW_BLOCK, count)
+    powers = [np.eye(step.shape[0])]
+    for _ in range(block - 1):
+        powers.append(step @ powers[-1])
+    powers = np.array(powers)  # (B, n, n)
+    advance = step @ powers[-1]  # step^B
+    rows = []
+    for first in range(0, count, block):
+        rows.append((powers @ state)[:min(block, count - first)])
+        state = advance @ state
+    return np.concatenate(rows)
 
 
 def _sample_outputs(loop, states: np.ndarray, forces: np.ndarray):

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from fts_analysis.analysis.response import RECURRENCE_BLOCK, _recurrence
+from fts_analysis.analysis.response import _recurrence
+from fts_analysis.simulation import FLOW_BLOCK
 
 
 def step_by_step(phi, gamma, c, steps):
@@ -15,7 +16,7 @@ def step_by_step(phi, gamma, c, steps):
 
 
 @pytest.mark.parametrize("size, steps, radius", [
-    (4, 0, 0.9), (4, 1, 0.9), (6, RECURRENCE_BLOCK - 1, 0.99), (6, RECURRENCE_BLOCK, 0.99),
+    (4, 0, 0.9), (4, 1, 0.9), (6, FLOW_BLOCK - 1, 0.99), (6, FLOW_BLOCK, 0.99),
     (12, 4000, 0.999), (9, 20000, 0.9995), (5, 300, 1.002),  # the last grows: an unstable map
 ])
 def test_blocked_recurrence_matches_the_step_by_step_one(size, steps, radius):

@@ -18,11 +18,11 @@ import numpy as np
 from fts_analysis.analysis.linear import hurwitz_rows
 from fts_analysis.analysis.result import FrequencyResponse
 from fts_analysis.controller import zero_order_hold
+from fts_analysis.simulation import blocked_orbit
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
 STEP_SAMPLES = 4000  # output samples of a continuous step response over its horizon
 MAX_SAMPLED_POINTS = 20000  # a sampled response longer than this is output every s-th sample
-RECURRENCE_BLOCK = 64  # steps advanced per matrix product in _recurrence
 
 
 @dataclass(frozen=True)
@@ -99,25 +99,16 @@ class StepResponse:
 def _recurrence(phi: np.ndarray, gamma: np.ndarray, c: np.ndarray, steps: int) -> np.ndarray:
     """c X_k for k = 0..steps of X_{k+1} = phi X_k + gamma, X_0 = 0; shape (steps + 1, m).
 
-    On the augmented state (X, 1), whose map is [[phi, gamma], [0, 1]]: RECURRENCE_BLOCK
-    powers of that map give a block of states from its first one by one product (as
-    simulation.linear_flow); the same states as the step-by-step recurrence to round-off.
+    On the augmented state (X, 1), whose map is [[phi, gamma], [0, 1]], by
+    simulation.blocked_orbit (a block of states from its first by one product); the same
+    states as the step-by-step recurrence to round-off.
     """
     size = phi.shape[0]
     step = np.zeros((size + 1, size + 1))
     step[:size, :size], step[:size, size], step[size, size] = phi, gamma, 1.0
-    count = min(RECURRENCE_BLOCK, steps + 1)
-    powers = [np.eye(size + 1)]
-    for _ in range(count - 1):
-        powers.append(step @ powers[-1])
-    powers = np.array(powers)  # (B, size + 1, size + 1)
-    advance = step @ powers[-1]
-    state, rows = np.zeros(size + 1), []
+    state = np.zeros(size + 1)
     state[size] = 1.0
-    for first in range(0, steps + 1, count):
-        rows.append((powers @ state)[:min(count, steps + 1 - first), :size])
-        state = advance @ state
-    return np.concatenate(rows) @ c.T
+    return blocked_orbit(step, state, steps + 1)[:, :size] @ c.T
 
 
 def _strided(phi: np.ndarray, gamma: np.ndarray, stride: int):
