@@ -65,9 +65,7 @@ def shown(value, limit: int = 60) -> str:
         text = repr(value)
     except ValueError:  # an int past Python's digit limit
         text = f"<a whole number of more than {limit} digits>"
-    if len(text) <= limit:
-        return text
-    return f"{text[:limit - 20]}...({len(text)} characters)"
+    return clip(text, limit)
 
 
 def clip(text: str, limit: int = 80) -> str:
