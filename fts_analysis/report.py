@@ -12,10 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.case import Case, load_case
-from fts_analysis.plotting.style import UNITS as AXIS_UNITS
+from fts_analysis.plotting.style import STIFFNESS_UNITS, UNITS as AXIS_UNITS
 from fts_analysis.schema import unit_of
 
-STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}
 
 SYMBOLS = {
     "robot.mass": "M", "robot.link_lengths": "l_i", "robot.link_masses": "m_i",

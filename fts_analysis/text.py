@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.result import AnalysisResult
+from fts_analysis.case import PLANAR_TASK, SPATIAL_TASK
+from fts_analysis.plotting.style import STIFFNESS_UNITS, UNITS as LENGTH_UNITS
 
-AXES = {1: ("x",), 3: ("x", "y", "phi"), 6: ("x", "y", "z", "rx", "ry", "rz")}
-LENGTH_UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
+AXES = {1: ("x",), 3: PLANAR_TASK, 6: SPATIAL_TASK}
 FORCE_UNITS = {"m": "N", "rad": "N m"}
-STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}
 
 
 def duration(seconds: float) -> str:

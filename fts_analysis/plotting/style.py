@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from fts_analysis.formulas import SUPERSCRIPTS
+
 FIGURE_WIDTH = 10.0  # [in]
 STYLE = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
          "xtick.labelsize": 9.0, "ytick.labelsize": 9.0, "legend.fontsize": 8.5,
@@ -20,8 +22,8 @@ STYLE = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
          "axes.titley": 1.0,  # a fixed title position: the automatic one costs a layout pass
          "xtick.minor.visible": False, "ytick.minor.visible": False}
 UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
+STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}  # K_d's unit by its axis's unit
 PREFIXES = ((1.0, ""), (1e-3, "m"), (1e-6, "µ"), (1e-9, "n"))
-SUPERSCRIPTS = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
 
 
 def styled(function):
