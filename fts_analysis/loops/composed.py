@@ -87,7 +87,7 @@ class CompliantBase:
         if self._maps is None:
             self._maps = self.loop.wrench_maps(self.loop.q0)[0].T
         m, n = self.m, self.n
-        rest = self.compliant.rest_state()[:m]
+        rest = self.compliant._sag  # xi_0, the first m entries of its rest state
         return self._maps @ (y[:m] - rest), self._maps @ y[m + n:2 * m + n]
 
 

@@ -171,8 +171,12 @@ def wall_depth(environment: Environment, motion: PointMotion, q, extra_p=0.0) ->
     """How far the point is inside the wall [m] (<= 0: apart); 0 for a spring."""
     if environment.kind != "wall":
         return 0.0
+    return _depth(environment, motion, motion.displacement(q) + extra_p)
+
+
+def _depth(environment: Environment, motion: PointMotion, p: np.ndarray) -> float:
+    """wall_depth of the point displaced by ``p`` (m,) from its rest."""
     rows = translation_rows(environment.m)
-    p = motion.displacement(q) + extra_p
     wall = np.zeros(len(rows)) if environment.position is None else (
         environment.position - motion.rest[rows])
     return float(environment.normal @ (wall - p[rows]))
@@ -187,7 +191,7 @@ def environment_wrench(environment: Environment, motion: PointMotion, q, dq, ext
         return -environment.stiffness @ p - environment.damping @ v
     rows = translation_rows(environment.m)
     n = environment.normal
-    depth = wall_depth(environment, motion, q, extra_p)
+    depth = _depth(environment, motion, p)  # p as wall_depth computes it, once
     out = np.zeros(environment.m)
     if depth <= 0.0:
         return out
