@@ -45,14 +45,13 @@ def analyze(case: Case, environment_margin: bool = True) -> AnalysisResult:
 
 
 def _analyze(case: Case, environment_margin: bool) -> AnalysisResult:
-    options = {} if environment_margin else {"environment_margin": False}
     if case.kind != "one-dof":
         from fts_analysis.analysis.cartesian import analyze_cartesian
 
-        return analyze_cartesian(case, **options)
+        return analyze_cartesian(case, environment_margin)
     from fts_analysis.analysis.one_dof import analyze_one_dof
 
-    return analyze_one_dof(case, **options)
+    return analyze_one_dof(case, environment_margin)
 
 
 def closed_loop(case: Case) -> CartesianLoop:
