@@ -265,9 +265,7 @@ class FusedUrdf:
         root_mass, root_nle = full_mass[:6, 6:].copy(), nle[:6].copy()
         bias = nle[6:] - pin.computeGeneralizedGravity(model, data, config)[6:]  # C q'
         if self.d is None:  # V^T M V = I, P V = M V diag(lambda): M^-1 = V V^T, and D
-            values, vectors, info = dsygv(self.p, mass)
-            if info != 0:
-                raise np.linalg.LinAlgError("the mass matrix is not positive definite")
+            values, vectors = _generalized_eigen(self.p, mass)
             scaled = mass @ vectors  # D = 2 zeta (M V) diag(lambda^1/2) (M V)^T
             damped = scaled @ (self.two_zeta * np.sqrt(values) * ((dq_d - dq) @ scaled))
         else:
@@ -318,8 +316,15 @@ class FusedUrdf:
 def damping_of(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
     """The double-diagonalization D for (M, P) by one generalized eigenproblem (see module):
     P V = M V diag(lambda), V^T M V = I, D = 2 zeta (M V) diag(lambda^1/2) (M V)^T."""
+    values, vectors = _generalized_eigen(p, mass)
+    scaled = mass @ vectors
+    return (2.0 * ratio) * (scaled * np.sqrt(values)) @ scaled.T
+
+
+def _generalized_eigen(p: np.ndarray, mass: np.ndarray):
+    """(lambda, V) of P V = M V diag(lambda) with V^T M V = I (LAPACK dsygv), the pair the
+    plant's damping and ``damping_of`` both read."""
     values, vectors, info = dsygv(p, mass)
     if info != 0:
         raise np.linalg.LinAlgError("the mass matrix is not positive definite")
-    scaled = mass @ vectors
-    return (2.0 * ratio) * (scaled * np.sqrt(values)) @ scaled.T
+    return values, vectors
