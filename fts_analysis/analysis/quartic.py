@@ -11,11 +11,25 @@ from __future__ import annotations
 import numpy as np
 
 
+def _discriminant(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """q^2/4 + p^3/27, exact (with p**3) where it is positive or near zero; elsewhere a value
+    of the same (negative) sign, which is all the cubic reads there. NumPy's p**3 of a negative
+    p is ~100 ns per entry (AVX-512 pow takes a slow path), p * p * p ~1 ns; the two differ by a
+    few ulp, so the sign is trusted only 1e-14 of p^3/27 away from zero."""
+    cube = p * p * p / 27.0
+    disc = q * q / 4.0 + cube
+    exact = ~(disc < -1e-14 * np.abs(cube))  # also NaN
+    if exact.any():
+        p, q = p[exact], q[exact]
+        disc[exact] = q * q / 4.0 + p**3 / 27.0
+    return disc
+
+
 def _largest_real_cubic_root(b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Largest real root of t^3 + b t^2 + c t + d = 0 (real coefficients), per entry."""
     p = c - b * b / 3.0
     q = 2.0 * b**3 / 27.0 - b * c / 3.0 + d
-    disc = q * q / 4.0 + p**3 / 27.0
+    disc = _discriminant(p, q)
     root_disc = np.sqrt(np.maximum(disc, 0.0))
     one_real = np.cbrt(-q / 2.0 + root_disc) + np.cbrt(-q / 2.0 - root_disc)
     scale = np.sqrt(np.maximum(-p / 3.0, 0.0))
@@ -35,12 +49,9 @@ def _quadratic_roots(beta: np.ndarray, gamma: np.ndarray):
             np.where(real, 0.0, root / 2.0))
 
 
-def quartic_root_parts(a4, a3, a2, a1, a0) -> tuple[np.ndarray, np.ndarray]:
-    """Real parts and moduli of the four roots of a4 s^4 + a3 s^3 + a2 s^2 + a1 s + a0.
-
-    Every a4 must be non-zero. Returns two arrays of shape (N, 4), matched root by root.
-    """
-    a4, a3, a2, a1, a0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
+def _ferrari_split(a4, a3, a2, a1, a0):
+    """(shift, the two quadratics' (beta, gamma)): the quartic's roots are y - shift over the
+    roots y of y^2 + beta y + gamma."""
     b, c, d, e = a3 / a4, a2 / a4, a1 / a4, a0 / a4
     shift = b / 4.0
     # depressed quartic y^4 + p y^2 + q y + r, with s = y - b/4
@@ -53,13 +64,41 @@ def quartic_root_parts(a4, a3, a2, a1, a0) -> tuple[np.ndarray, np.ndarray]:
     # y^2 -+ w y + (m +- q / (2w)); w ~ 0 only where q ~ 0 (the biquadratic case)
     tiny = w <= 1e-9 * np.sqrt(np.abs(p) + np.sqrt(np.abs(r)) + 1e-300)
     half_q_w = np.where(tiny, 0.0, q / (2.0 * np.where(tiny, 1.0, w)))
-    real, modulus = [], []
-    for beta, gamma in ((-w, m + half_q_w), (w, m - half_q_w)):
+    return shift, ((-w, m + half_q_w), (w, m - half_q_w))
+
+
+def _roots_of_split(a4, a3, a2, a1, a0):
+    """(real part, modulus) of each of the four roots, in quartic_root_parts' order."""
+    shift, quadratics = _ferrari_split(a4, a3, a2, a1, a0)
+    for beta, gamma in quadratics:
         re1, re2, imag = _quadratic_roots(beta, gamma)
-        for re in (re1, re2):
-            real.append(re - shift)
-            modulus.append(np.hypot(re - shift, imag))
+        for re in (re1 - shift, re2 - shift):
+            yield re, np.hypot(re, imag)
+
+
+def quartic_root_parts(a4, a3, a2, a1, a0) -> tuple[np.ndarray, np.ndarray]:
+    """Real parts and moduli of the four roots of a4 s^4 + a3 s^3 + a2 s^2 + a1 s + a0.
+
+    Every a4 must be non-zero. Returns two arrays of shape (N, 4), matched root by root.
+    """
+    a4, a3, a2, a1, a0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
+    real, modulus = zip(*_roots_of_split(a4, a3, a2, a1, a0))
     return np.stack(real, axis=-1), np.stack(modulus, axis=-1)
+
+
+def _rightmost_parts(a4, a3, a2, a1, a0):
+    """(real part, modulus) of the root of largest real part (quartic_root_parts' first on
+    ties, NaN first, as np.argmax picks), and the largest modulus; per entry, without the
+    (N, 4) arrays."""
+    roots = _roots_of_split(a4, a3, a2, a1, a0)
+    best, best_modulus = next(roots)
+    largest = best_modulus
+    for re, modulus in roots:
+        take = (re > best) | (np.isnan(re) & ~np.isnan(best))
+        best = np.where(take, re, best)
+        best_modulus = np.where(take, modulus, best_modulus)
+        largest = np.maximum(largest, modulus)
+    return best, best_modulus, largest
 
 
 def rightmost_root(a4, a3, a2, a1, a0, steps: int = 3) -> np.ndarray:
@@ -67,26 +106,27 @@ def rightmost_root(a4, a3, a2, a1, a0, steps: int = 3) -> np.ndarray:
 
     Ferrari's split loses accuracy when the roots spread over many decades and can then pick
     the wrong root, so the pick is polished by Newton steps on the undepressed polynomial and
-    certified: its residual must be 1e-10 of the terms' size, and the quartic shifted right by the pick's real part plus 1e-7 of the largest root
-    modulus must pass Routh-Hurwitz (no root further right). Quartics that fail go to LAPACK's
-    balanced companion-matrix eigenvalues.
+    certified: its residual must be 1e-10 of the terms' size, and the quartic shifted right by
+    the pick's real part plus 1e-7 of the largest root modulus must pass Routh-Hurwitz (no root
+    further right). Quartics that fail go to LAPACK's balanced companion-matrix eigenvalues.
     """
     k4, k3, k2, k1, k0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
-    real, modulus = quartic_root_parts(k4, k3, k2, k1, k0)
-    pick = np.argmax(real, axis=-1)[:, None]
-    re = np.take_along_axis(real, pick, axis=-1)[:, 0]
-    mod = np.take_along_axis(modulus, pick, axis=-1)[:, 0]
+    re, mod, largest = _rightmost_parts(k4, k3, k2, k1, k0)
     z = re + 1j * np.sqrt(np.maximum(mod * mod - re * re, 0.0))
+    # complex copies made once: NumPy casts a real operand of a complex product the same way
+    c4, c3, c2, c1, c0 = (k.astype(complex) for k in (k4, k3, k2, k1, k0))
+    d4, d3, d2 = ((f * k).astype(complex) for f, k in ((4.0, k4), (3.0, k3), (2.0, k2)))
     for _ in range(steps):
-        value = (((k4 * z + k3) * z + k2) * z + k1) * z + k0
-        slope = ((4.0 * k4 * z + 3.0 * k3) * z + 2.0 * k2) * z + k1
+        value = (((c4 * z + c3) * z + c2) * z + c1) * z + c0
+        slope = ((d4 * z + d3) * z + d2) * z + c1
         usable = slope != 0
         z = z - np.where(usable, value / np.where(usable, slope, 1.0), 0.0)
-    margin = 1e-7 * np.maximum(modulus.max(axis=-1), 1e-300)
-    size = (((np.abs(k4) * np.abs(z) + np.abs(k3)) * np.abs(z) + np.abs(k2)) * np.abs(z)
-            + np.abs(k1)) * np.abs(z) + np.abs(k0)
-    residual = np.abs((((k4 * z + k3) * z + k2) * z + k1) * z + k0)
+    size_z = np.abs(z)
+    size = (((np.abs(k4) * size_z + np.abs(k3)) * size_z + np.abs(k2)) * size_z
+            + np.abs(k1)) * size_z + np.abs(k0)
+    residual = np.abs((((c4 * z + c3) * z + c2) * z + c1) * z + c0)
     bad = ~(residual <= 1e-10 * size)  # z is a root (also catches NaN) ...
+    margin = 1e-7 * np.maximum(largest, 1e-300)
     bad |= ~routh_hurwitz(*shifted_quartic(k4, k3, k2, k1, k0, z.real + margin))  # ... rightmost
     if bad.any():
         companions = np.zeros((int(bad.sum()), 4, 4))
