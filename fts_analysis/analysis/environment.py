@@ -11,13 +11,14 @@ The spring is pure (no damping, no mass); the loop is the free one, continuous a
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
 
-from fts_analysis.analysis.linear import is_hurwitz
+from fts_analysis.analysis.linear import hurwitz_rows, is_hurwitz
 from fts_analysis.analysis.margins import first_loss
+from fts_analysis.analysis.sampled import UNIT_CIRCLE_TOLERANCE
 from fts_analysis.analysis.ports import contact_jacobian, port_rows
 from fts_analysis.loops.environment import (
     Environment,
@@ -48,12 +49,20 @@ class CoupledLinear:
     # continuous only: direction -> (A_0, Delta) with A(k) = A_0 + k Delta for the spring
     # k n n^T (the coupled matrix is linear in a massless spring's k), or None
     spring_line: Callable[[np.ndarray], tuple | None] | None = None
+    # direction -> a batched test (springs k (j,) -> stable (j,) bools) that answers as
+    # stable_with does, or None; None here: every spring is tested on its own
+    spring_tests: Callable[[np.ndarray], Callable | None] | None = None
 
     def stable_with(self, environment: Environment) -> bool:
         lam = self.eigenvalues_with(environment)
         if self.sampled:
-            return bool(np.abs(lam).max() < 1.0 - 1e-9)
+            return bool(np.abs(lam).max() < 1.0 - UNIT_CIRCLE_TOLERANCE)
         return is_hurwitz(lam)
+
+    def reference(self) -> "CoupledLinear":
+        """The same coupling testing every spring on its own, re-assembled (the reference
+        of the batched and the A_0 + k Delta routes)."""
+        return replace(self, spring_line=None, spring_tests=None)
 
 
 def rigid_coupling(loop, implementation=None) -> CoupledLinear:
@@ -79,23 +88,56 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
         def spring_line(direction):
             return _spring_line(matrix, free, direction, loop.m)
 
-        return CoupledLinear(eigenvalues, False, loop.m, spring_line)
-    else:
-        from fts_analysis.analysis.sampled import discrete_system, pd_pieces
+        return CoupledLinear(eigenvalues, False, loop.m, spring_line, _line_tests(spring_line))
+    from fts_analysis.analysis.sampled import discrete_system, pd_pieces
 
-        sampled_pd = implementation.pd_sample_time is not None
-        pieces = pd_pieces(loop) if sampled_pd else None
+    sampled_pd = implementation.pd_sample_time is not None
+    pieces = pd_pieces(loop) if sampled_pd else None
 
-        def eigenvalues(environment):
-            if sampled_pd and environment.mass:
-                from fts_analysis.errors import CaseError
+    def one_period(environment):
+        if sampled_pd and environment.mass:
+            from fts_analysis.errors import CaseError
 
-                raise CaseError("environment.mass with implementation.pd_sample_time: the "
-                                "mass couples to the held torque; not composed yet")
-            new_blocks, rows = coupled(environment)
-            phi = discrete_system(loop, implementation, new_blocks, rows[:, :2 * n], pieces)[0]
-            return np.linalg.eigvals(phi)
-    return CoupledLinear(eigenvalues, implementation is not None, loop.m)
+            raise CaseError("environment.mass with implementation.pd_sample_time: the "
+                            "mass couples to the held torque; not composed yet")
+        new_blocks, rows = coupled(environment)
+        return discrete_system(loop, implementation, new_blocks, rows[:, :2 * n], pieces)[0]
+
+    def eigenvalues(environment):
+        return np.linalg.eigvals(one_period(environment))
+
+    result = CoupledLinear(eigenvalues, True, loop.m)
+    if sampled_pd:
+        return result
+    return replace(result, spring_tests=_sampled_tests(loop, implementation, result, one_period,
+                                                       lambda e: coupled(e)[1]))
+
+
+def _line_tests(spring_line):
+    """The continuous batched test: the eigenvalues of A_0 + k Delta for every k at once
+    (the same matrices as the one-by-one test, so the same answers)."""
+    def tests(direction):
+        line = spring_line(direction)
+        if line is None:
+            return None
+        free, delta = line
+        return lambda ks: hurwitz_rows(np.linalg.eigvals(free + ks[:, None, None] * delta))
+    return tests
+
+
+def _sampled_tests(loop, implementation, coupled: CoupledLinear, one_period, rows_of):
+    """The sampled batched test (analysis/spring_scan.py) around the reference one_period."""
+    from fts_analysis.analysis.spring_scan import SampledSpringLine
+
+    m = loop.m
+
+    def spring(direction, k):
+        return _spring(None, direction, k, m)
+
+    line = SampledSpringLine(loop, implementation, lambda d: rows_of(spring(d, 1.0)),
+                             lambda d, k: one_period(spring(d, k)),
+                             lambda d, k: coupled.stable_with(spring(d, k)))
+    return line.tests
 
 
 LINE_CHECK = 1e4  # [N/m]: the spring at which A(k) = A_0 + k Delta is checked
@@ -136,8 +178,12 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environme
                   ratio: float = SCAN_RATIO) -> float | None:
     """The largest k such that every spring k' n n^T up to it keeps the loop stable; None
     where every spring up to MARGIN_CAP does. 0.0 where even MARGIN_START destabilizes."""
+    many = coupled.spring_tests(direction) if coupled.spring_tests is not None else None
     line = coupled.spring_line(direction) if coupled.spring_line is not None else None
-    if line is not None:  # the same test on A_0 + k Delta: no re-assembly per spring
+    if many is not None:  # the scan's steps in batches; bisection one spring at a time
+        def stable(k: float) -> bool:
+            return bool(many(np.array([k]))[0])
+    elif line is not None:  # the same test on A_0 + k Delta: no re-assembly per spring
         free, delta = line
 
         def stable(k: float) -> bool:
@@ -148,7 +194,7 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environme
 
     if not stable(MARGIN_START):
         return 0.0
-    return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3)
+    return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3, many)
 
 
 def _spring(base: Environment, direction, k: float, m: int) -> Environment:
@@ -244,7 +290,7 @@ def _coupled_check(loop, environment, implementation, values: dict):
         radius = float(np.abs(z).max())
         values["sampled_coupled_eigenvalues"] = complex_pairs(z)
         values["sampled_max_abs_eigenvalue"] = radius
-        stable = stable and radius < 1.0 - 1e-9
+        stable = stable and radius < 1.0 - UNIT_CIRCLE_TOLERANCE
         detail += f"; sampled, largest |z| = {radius:.6g}"
     values["coupled_stable"] = bool(stable)
     return Check("coupled_stable", bool(stable), detail,
