@@ -13,7 +13,7 @@ import pytest
 from fts_analysis import api
 from fts_analysis.case import load_case
 from fts_analysis.loops.cartesian import double_diagonalization_damping
-from fts_analysis.loops.urdf_fused import damping_of, fused_urdf
+from fts_analysis.loops.urdf_fused import damped_acceleration, fused_urdf
 from tests.test_urdf_arm import paper_case, planar_file  # noqa: F401 (fixture)
 
 pytest.importorskip("pinocchio")
@@ -108,15 +108,38 @@ def test_the_admittance_outside_the_set_point_cache_and_at_rest():
     close(fast.rhs(0.0, rest, np.zeros(6)), np.zeros(rest.size), scale=1e3)
 
 
-def test_double_diagonalization_by_one_generalized_eigenproblem():
+def test_the_right_hand_side_does_not_depend_on_the_last_set_point():
+    """The inverse kinematics starts from the last set-point; q'' must not carry where it
+    started (fused.PREDICTOR_TOLERANCE). At the general IK_TOLERANCE alone the spread over
+    such histories was ~1.6e-10 of |q''| on arm6 (3e-6 of 1.9e4 1/s^2), now round-off."""
+    loop = api.closed_loop(load_case("arm6"))
+    rng = np.random.default_rng(11)
+    n, m = loop.n, loop.m
+    force = np.array([10.0, -5.0, 8.0, 0.5, 0.2, -0.3])
+    for z in random_states(loop, rng, 3, spread=0.2):
+        outputs = []
+        for _ in range(12):
+            before = z.copy()  # a neighbouring set-point, 1e-7..3e-5 m away, as LSODA asks
+            before[2 * n:2 * n + m] += 10 ** rng.uniform(-7, -4.5) * rng.normal(size=m)
+            loop.rhs(0.0, before, force)
+            outputs.append(loop.rhs(0.0, z, force))
+        outputs = np.array(outputs)
+        spread = outputs.max(axis=0) - outputs.min(axis=0)
+        assert spread.max() <= 1e-13 * np.abs(outputs).max(), spread.max()
+
+
+def test_the_damped_acceleration_by_one_generalized_eigenproblem():
+    """M^-1 (tau + D e) against the general loop's D (double_diagonalization_damping)."""
     rng = np.random.default_rng(5)
     for n in (2, 3, 6, 7):
         root = rng.normal(size=(n, n))
         mass = root @ root.T + n * np.eye(n)
         p = np.diag(rng.uniform(10.0, 1e4, size=n))
-        want = double_diagonalization_damping(mass, p, 0.7)
-        np.testing.assert_allclose(damping_of(mass, p, 0.7), want, rtol=0,
-                                   atol=1e-12 * np.abs(want).max())
+        torque, rate_error = rng.normal(size=n), rng.normal(size=n)
+        damping = double_diagonalization_damping(mass, p, 0.7)
+        want = np.linalg.solve(mass, torque + damping @ rate_error)
+        np.testing.assert_allclose(damped_acceleration(mass, p, 1.4, torque, rate_error), want,
+                                   rtol=0, atol=1e-12 * np.abs(want).max())
 
 
 def test_loops_the_fused_steps_do_not_cover_run_the_general_code():

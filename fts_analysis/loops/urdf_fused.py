@@ -6,7 +6,8 @@ costs 25-60 us, mostly in building arrays Pinocchio has already computed. Here t
 equations run on the Pinocchio data directly:
 
 - set-points: the inverse kinematics of UrdfArm (same predictor, iteration, tolerance and warm
-  start ``arm._solved``), each iterate one kinematics pass; the converged pass leaves J(q_d),
+  start ``arm._solved``; the predictor's q is kept only below PREDICTOR_TOLERANCE), each
+  iterate one kinematics pass; the converged pass leaves J(q_d),
   J_b(q_d), the rotation-vector map and the LU of J, and q_d' = J^-1 x_d' uses that LU;
 - admittance (24)/(28) at (q_d, q_d'): one crba and one nonLinearEffects at q_d (only their
   base rows: M_c and C_1 q_d' + g_b, the sum the law needs) and the classical acceleration for
@@ -14,7 +15,13 @@ equations run on the Pinocchio data directly:
 - plant (4) under (25) and F_b (5): one computeAllTerms and one gravity at (q, q'), the tip
   load's J^T F from the same pass, the double-diagonalization damping from one generalized
   symmetric eigenproblem P v = lambda M v (LAPACK dsygv): with V^T M V = I,
-  D = 2 zeta (M V) diag(lambda^1/2) (M V)^T, the same D as M = Q^T Q, P = Q^T K0 Q.
+  D = 2 zeta (M V) diag(lambda^1/2) (M V)^T, the same D as M = Q^T Q, P = Q^T K0 Q, applied
+  as q'' = V (V^T tau + 2 zeta lambda^1/2 V^T M (q_d' - q')) (``damped_acceleration``);
+- a spatial task's F_b and admittance work about the root (see FusedUrdf.__init__), so the
+  right-hand side never maps a wrench to the sensor; only ``plant`` and ``admittance`` do.
+
+Every product is ndarray.dot: on these 3- to 12-sized arrays NumPy's ``@`` costs twice as much
+(0.62 against 0.31 us), and the right-hand side makes about 20 of them.
 
 Covered: a UrdfArm with n = m (spatial or planar task) as the controller's model and the plant
 (no [plant]), the load at the tip or at a contact (the contact's torques through the model),
@@ -38,11 +45,17 @@ from fts_analysis.models.urdf_arm import (
     IK_MAX_STEP,
     IK_TOLERANCE,
     UrdfArm,
-    _inverse_left_jacobian_rate,
+    inverse_left_jacobian_rate,
 )
 
 PLANAR_ROWS = [0, 1, 5]
 TWO_PI = 2.0 * math.pi
+# The predictor's q is kept only where f(q) is this close to x_d; after a Newton step the
+# general IK_TOLERANCE holds. At 1e-12 the kept q depends, within the tolerance, on where the
+# iteration started (the last set-point): the PD's P M^-1 (up to 1e8 1/s^2 on arm6's wrist)
+# turned that into noise of ~3e-6 in q'' (2e-10 at 1e-14, tests/test_urdf_fused.py), and
+# LSODA spent ~15 % more right-hand sides on average for it (benchmarks/bench_urdf_loop.py).
+PREDICTOR_TOLERANCE = 1e-14
 
 
 def fused_urdf(loop) -> "FusedUrdf | None":
@@ -98,14 +111,22 @@ class FusedUrdf:
         self.config, self.velocity = arm._config, np.zeros(arm.model.nv)
         self.zero = np.zeros(arm.model.nv)
         self.dual = arm._dual  # X^T or None (sensor at the root)
+        # wrench coordinates W of the plant's F_b and the admittance: a spatial task's in the
+        # root's (J_b^T = X^T B^T, B the frame Jacobian's root columns, so (24) times J_b^T
+        # carries X^T on every term and is solved without it); a planar task's the sensor's rows
+        self.undual = (np.linalg.inv(self.dual) if self.spatial and self.dual is not None
+                       else None)
         self.adjoint = arm.sensor_adjoint
         self.frame = arm._pin.LOCAL_WORLD_ALIGNED
         self.p, self.d, self.two_zeta = loop.p, loop.d, 2.0 * loop.damping_ratio
         diagonal = np.diag(np.diag(loop.p))
         self.p_diagonal = np.diag(loop.p).copy() if np.array_equal(diagonal, loop.p) else None
-        self._moment = (None, True)  # (F as bytes, F has a moment): the tip load's last check
+        self._load_flags = (None, False, False)  # (F as bytes, F != 0, F has a moment)
         imp = loop.impedance
         self.inertia_d, self.damping_d = imp.inertia, imp.damping
+        # (24): D_d x_d' + K_d (x_d - x_0) = [K_d D_d] ((x_d, x_d') - (x_0, 0)), one product
+        self.spring = np.hstack([imp.stiffness, imp.damping]) if loop.variant == "basic" else None
+        self.spring_origin = np.concatenate([loop.x0, np.zeros(self.m)])
         self.eye = np.eye(self.m)
         self._last = None  # (_Pose at q_d, q_d' (n,)) of the last set-points: a cache
 
@@ -119,10 +140,11 @@ class FusedUrdf:
         placement = data.oMf[self.frame_id].homogeneous  # set by computeFrameJacobian
         rotation, translation = placement[:3, :3], placement[:3, 3]
         if self.spatial:
-            relative = rotation @ self.arm._rotation_ref_t
+            relative = rotation.dot(self.arm._rotation_ref_t)
             r = pin.log3(relative)
-            a = pin.Jlog3(relative) @ relative.T
-            rows = np.concatenate((frame[:3], a @ frame[3:]))  # the task matrix T @ frame
+            # A = Jlog3(R) R^T = Jr^-1(r) R^T = Jl^-1(r) = Jr^-1(r)^T: the transpose, no product
+            a = pin.Jlog3(relative).T
+            rows = np.concatenate((frame[:3], a.dot(frame[3:])))  # the task matrix T @ frame
             return _Pose(q, np.concatenate((translation, r)), rows[:, 6:], rows[:, :6],
                          frame[3:, 6:], r, a, self)
         ref = self.arm._phi_ref
@@ -134,7 +156,7 @@ class FusedUrdf:
 
     def _base_jacobian(self, pose: _Pose) -> np.ndarray:
         if pose.base is None:
-            base = pose.base_rows if self.dual is None else pose.base_rows @ self.adjoint
+            base = pose.base_rows if self.dual is None else pose.base_rows.dot(self.adjoint)
             pose.base = base if self.spatial else base[:, PLANAR_ROWS]
         return pose.base
 
@@ -146,14 +168,22 @@ class FusedUrdf:
             pose.lu = (lu, piv)
         return pose.lu
 
+    def _in_w(self, rows: np.ndarray) -> np.ndarray:
+        """Root rows (6, ...) in the wrench coordinates W (see __init__)."""
+        if self.spatial:
+            return rows
+        return (rows if self.dual is None else self.dual.dot(rows))[PLANAR_ROWS]
+
     # -- the loop's evaluations (CartesianLoop's FUSED_METHODS) -------------------------------
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         """z' of the closed loop, as CartesianLoop.rhs."""
         n, m = self.n, self.m
-        q, dq, x_d, dx_d = z[:n], z[n:2 * n], z[2 * n:2 * n + m], z[2 * n + m:]
-        q_d, dq_d = self.setpoints(x_d, dx_d)
-        ddq, f_b = self.plant(q, dq, q_d, dq_d, f_ext)
-        return np.concatenate((dq, ddq, dx_d, self.admittance(x_d, dx_d, q_d, dq_d, f_b)))
+        q, dq, desired = z[:n], z[n:2 * n], z[2 * n:]  # desired = (x_d, x_d')
+        pose, dq_d = self._setpoints(desired[:m], desired[m:])
+        ddq, wrench = self._plant(q, dq, pose.q, dq_d, f_ext)
+        spring = (self.spring.dot(desired - self.spring_origin) if self.spring is not None
+                  else self._spring(desired[:m], desired[m:], pose))
+        return np.concatenate((dq, ddq, desired[m:], self._admit(pose, dq_d, wrench, spring)))
 
     def measured_wrench(self, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         """F_b (m,) in state z, as CartesianLoop.measured_wrench."""
@@ -171,11 +201,16 @@ class FusedUrdf:
     # -- set-points --------------------------------------------------------------------------
     def setpoints(self, x_d: np.ndarray, dx_d: np.ndarray):
         """(q_d, q_d') as CartesianLoop.setpoints: UrdfArm.inverse_kinematics, then J^-1 x_d'."""
+        pose, dq_d = self._setpoints(x_d, dx_d)
+        return pose.q, dq_d
+
+    def _setpoints(self, x_d: np.ndarray, dx_d: np.ndarray):
+        """(the inverse kinematics' last pass, at q_d; q_d' = J^-1 x_d' by its LU)."""
         pose = self.inverse_kinematics(x_d)
         lu, piv = self._factor(pose)
         dq_d = dgetrs(lu, piv, dx_d)[0]
         self._last = (pose, dq_d)
-        return pose.q, dq_d
+        return pose, dq_d
 
     def inverse_kinematics(self, x: np.ndarray) -> _Pose:
         """UrdfArm.inverse_kinematics from its warm start; the converged pass is returned and
@@ -189,14 +224,14 @@ class FusedUrdf:
             q = pose.q + dgetrs(*self._factor(pose), x - pose.x)[0]
         else:
             q = solved[0] + _solve(solved[1].jacobian, x - solved[1].x)
-        for _ in range(IK_MAX_ITERATIONS):
+        tolerance = PREDICTOR_TOLERANCE
+        for _ in range(IK_MAX_ITERATIONS):  # every q here is a fresh array, which the pose keeps
             arm._solved = None
             pose = self._pose(q)
             error = pose.x - x
             if not self.spatial:
                 error[2] = (error[2] + math.pi) % TWO_PI - math.pi
-            if abs(error).max() < IK_TOLERANCE:
-                pose.q = q.copy()
+            if abs(error).max() < tolerance:
                 arm._solved = (pose.q, pose)  # read as its Kinematics
                 return pose
             jac = pose.jacobian
@@ -206,7 +241,7 @@ class FusedUrdf:
                 step = None
             if step is None or abs(step).max() > IK_MAX_STEP:  # near a singularity: damp
                 step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * self.eye, error)
-            q = q - step
+            q, tolerance = q - step, IK_TOLERANCE
         raise ConfigurationError(
             f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
             f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
@@ -219,112 +254,107 @@ class FusedUrdf:
             pose = last[0]
         else:
             pose = self._pose(np.array(q_d, dtype=float))
-        pin, model, data, config, velocity = (self.pin, self.model, self.data, self.config,
-                                              self.velocity)
-        config[7:], velocity[6:] = q_d, dq_d
-        mass = pin.crba(model, data, config)[:6, 6:]
-        root = pin.nonLinearEffects(model, data, config, velocity)[:6]  # C_1 q' + g_b, root
-        mass, root = ((mass.copy(), root.copy()) if self.dual is None
-                      else (self.dual @ mass, self.dual @ root))
-        if not self.spatial:
-            mass, root = mass[PLANAR_ROWS], root[PLANAR_ROWS]
+        wrench = f_b if self.undual is None else self.undual.dot(f_b)
+        return self._admit(pose, np.asarray(dq_d, dtype=float), wrench,
+                           self._spring(x_d, dx_d, pose))
+
+    def _spring(self, x_d, dx_d, pose: _Pose) -> np.ndarray:
+        """D_d x_d' plus the stiffness term of (24) or (28)."""
+        return self.damping_d.dot(dx_d) + self.loop.stiffness_term(x_d, pose.q, pose.jacobian)
+
+    def _admit(self, pose: _Pose, dq_d, wrench, spring) -> np.ndarray:
+        """x_d'' of (24) times J_b^T, in W (see __init__): with Lambda_c = M_c J^-1,
+        (J_b^T Lambda_d - Lambda_c) x_d'' = F_b + C_1 q_d' + g_b - Lambda_c J' q_d'
+        - J_b^T (D_d x_d' + stiffness term)."""
+        pin, model, data, config = self.pin, self.model, self.data, self.config
+        config[7:], self.velocity[6:] = pose.q, dq_d
+        # views of Pinocchio's M and nle: no later call here writes them
+        mass = self._in_w(pin.crba(model, data, config)[:6, 6:])
+        root = self._in_w(pin.nonLinearEffects(model, data, config, self.velocity)[:6])
         jdot_qdot = self._jdot_qdot(pose, dq_d)
         lu, piv = self._factor(pose)
         coupling = dgetrs(lu, piv, mass.T, trans=1)[0].T  # Lambda_c = M_c J^-1
-        # (24) times J_b^T: (J_b^T Lambda_d - Lambda_c) x_d'' = F_b + C_1 q_d' + g_b
-        #   - Lambda_c J' q_d' - J_b^T (D_d x_d' + stiffness term)
-        base_t = self._base_jacobian(pose).T
-        inertia = base_t @ self.inertia_d - coupling
-        rhs = f_b + root - coupling @ jdot_qdot - base_t @ (
-            self.damping_d @ dx_d + self.loop.stiffness_term(x_d, q_d, pose.jacobian))
+        base_t = pose.base_rows.T if self.spatial else self._base_jacobian(pose).T
+        inertia = base_t.dot(self.inertia_d) - coupling
+        rhs = wrench + root - coupling.dot(jdot_qdot) - base_t.dot(spring)
         return _solve(inertia, rhs)
 
     def _jdot_qdot(self, pose: _Pose, dq: np.ndarray) -> np.ndarray:
-        """J'(q, q') q' in task coordinates (UrdfArm._kinematics_from_data with dq)."""
-        if not dq.any():
-            return np.zeros(self.m)
+        """J'(q, q') q' in task coordinates (UrdfArm._kinematics_from_data with dq), at the
+        configuration and velocity ``_admit`` set."""
         pin, model, data = self.pin, self.model, self.data
-        self.velocity[6:] = dq
         pin.forwardKinematics(model, data, self.config, self.velocity, self.zero)
         acc = pin.getFrameClassicalAcceleration(model, data, self.frame_id, self.frame).vector
         if not self.spatial:
             return acc[PLANAR_ROWS]
-        rotational = pose.a @ acc[3:] + _inverse_left_jacobian_rate(pose.r, pose.angular @ dq,
-                                                                    pose.a)
-        return np.concatenate((acc[:3], rotational))
+        omega = pose.angular.dot(dq)
+        rate = inverse_left_jacobian_rate(pose.r.tolist(), omega.tolist(),
+                                          pose.a.dot(omega).tolist())
+        ax, ay, az, *_ = acc.tolist()
+        wx, wy, wz = pose.a.dot(acc[3:]).tolist()  # A w' + A' w: the rotation vector's rows
+        return np.array([ax, ay, az, wx + rate[0], wy + rate[1], wz + rate[2]])
 
     # -- plant -------------------------------------------------------------------------------
     def plant(self, q, dq, q_d, dq_d, f_ext):
         """(q'' (n,), F_b (m,)) as CartesianLoop.plant: (4) under (25), and (5)."""
+        ddq, wrench = self._plant(q, dq, q_d, dq_d, f_ext)
+        return ddq, (wrench if self.undual is None else self.dual.dot(wrench))
+
+    def _plant(self, q, dq, q_d, dq_d, f_ext):
+        """(q'', F_b in W): M q'' = P (q_d - q) + D (q_d' - q') + g - (C q' + g) + tau_ext,m."""
         pin, model, data, config, velocity = (self.pin, self.model, self.data, self.config,
                                               self.velocity)
         config[7:], velocity[6:] = q, dq
         pin.computeAllTerms(model, data, config, velocity)  # M, nle, joint Jacobians
-        full_mass, nle = data.M, data.nle
-        mass = full_mass[6:, 6:].copy()
-        root_mass, root_nle = full_mass[:6, 6:].copy(), nle[:6].copy()
-        bias = nle[6:] - pin.computeGeneralizedGravity(model, data, config)[6:]  # C q'
-        if self.d is None:  # V^T M V = I, P V = M V diag(lambda): M^-1 = V V^T, and D
-            values, vectors = _generalized_eigen(self.p, mass)
-            scaled = mass @ vectors  # D = 2 zeta (M V) diag(lambda^1/2) (M V)^T
-            damped = scaled @ (self.two_zeta * np.sqrt(values) * ((dq_d - dq) @ scaled))
-        else:
-            vectors, damped = None, self.d @ (dq_d - dq)
-        torque = (self.p_diagonal * (q_d - q) if self.p_diagonal is not None
-                  else self.p @ (q_d - q)) + damped - bias
-        tau_root = tau_b = None
-        if f_ext.any():
-            tau_root, tau_b, tau_m = self._load(q, f_ext)
+        full_mass, nle = data.M, data.nle  # views: no later call here writes them
+        mass = full_mass[6:, 6:]
+        torque = (pin.computeGeneralizedGravity(model, data, config) - nle)[6:] + (
+            self.p_diagonal * (q_d - q) if self.p_diagonal is not None else self.p.dot(q_d - q))
+        flags, key = self._load_flags, f_ext.tobytes()
+        if key != flags[0]:
+            flags = self._load_flags = (key, bool(f_ext.any()), bool(f_ext[3:].any()))
+        _, loaded, moment = flags
+        if loaded:
+            tau_root, tau_m = self._load(q, f_ext, moment)
             torque = torque + tau_m
-        ddq = _solve(mass, torque) if vectors is None else vectors @ (torque @ vectors)
-        root = root_mass @ ddq + root_nle  # M_c q'' + C_1 q' + g_b about the root, root axes
-        if tau_root is not None:
-            root = root - tau_root
-        wrench = root if self.dual is None else self.dual @ root
-        if not self.spatial:
-            wrench = wrench[PLANAR_ROWS]
-        return ddq, (-wrench if tau_b is None else tau_b - wrench)
+        if self.d is None:
+            ddq = damped_acceleration(mass, self.p, self.two_zeta, torque, dq_d - dq)
+        else:
+            ddq = _solve(mass, torque + self.d.dot(dq_d - dq))
+        root = full_mass[:6, 6:].dot(ddq) + nle[:6]  # M_c q'' + C_1 q' + g_b, root axes
+        return ddq, self._in_w(tau_root - root if loaded else -root)  # (5)
 
-    def _load(self, q, f_ext):
-        """(tau_ext,b about the root (6,), None, tau_ext,m (n,)) of the wrench at the tip, from
-        the pass at q; at the loop's contact (None, tau_ext,b (m,), tau_ext,m) by the model."""
+    def _load(self, q, f_ext, moment: bool):
+        """tau_ext (root rows (6,), joints (n,)) of the wrench at the tip, from the pass at q, or
+        at the loop's contact by the model."""
         if self.loop.contact is not None:
-            return (None, *self.arm.external_torques(q, f_ext, self.loop.contact))
+            generalized = self.arm.contact_torques(q, f_ext, self.loop.contact)
+            return generalized[:6], generalized[6:]
         pin, model, data = self.pin, self.model, self.data
-        pin.updateFramePlacement(model, data, self.frame_id)
-        frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)
-        if self.spatial and self._has_moment(f_ext):
-            relative = data.oMf[self.frame_id].rotation @ self.arm._rotation_ref_t
-            a = pin.Jlog3(relative) @ relative.T
-            wrench = np.concatenate((f_ext[:3], a.T @ f_ext[3:]))  # T^T F
+        frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)  # sets oMf too
+        if self.spatial and moment:
+            relative = data.oMf[self.frame_id].rotation.dot(self.arm._rotation_ref_t)
+            wrench = np.concatenate((f_ext[:3], pin.Jlog3(relative).dot(f_ext[3:])))  # T^T F
         elif self.spatial:  # a pure force: T^T F = F
             wrench = f_ext
         else:
             wrench = np.zeros(6)
             wrench[PLANAR_ROWS] = f_ext
-        generalized = frame.T @ wrench
-        return generalized[:6], None, generalized[6:]
-
-    def _has_moment(self, f_ext: np.ndarray) -> bool:
-        """Whether the task wrench has a moment part (memoized on the wrench's bytes)."""
-        key = f_ext.tobytes()
-        if key != self._moment[0]:
-            self._moment = (key, bool(f_ext[3:].any()))
-        return self._moment[1]
+        generalized = frame.T.dot(wrench)
+        return generalized[:6], generalized[6:]
 
 
-def damping_of(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
-    """The double-diagonalization D for (M, P) by one generalized eigenproblem (see module):
-    P V = M V diag(lambda), V^T M V = I, D = 2 zeta (M V) diag(lambda^1/2) (M V)^T."""
-    values, vectors = _generalized_eigen(p, mass)
-    scaled = mass @ vectors
-    return (2.0 * ratio) * (scaled * np.sqrt(values)) @ scaled.T
+def damped_acceleration(mass: np.ndarray, p: np.ndarray, two_zeta: float, torque: np.ndarray,
+                        rate_error: np.ndarray) -> np.ndarray:
+    """M^-1 (tau + D e) (n,) with D the double diagonalization of (M, P), e = q_d' - q'.
 
-
-def _generalized_eigen(p: np.ndarray, mass: np.ndarray):
-    """(lambda, V) of P V = M V diag(lambda) with V^T M V = I (LAPACK dsygv), the pair the
-    plant's damping and ``damping_of`` both read."""
+    One generalized eigenproblem P V = M V diag(lambda), V^T M V = I (LAPACK dsygv): then
+    M^-1 = V V^T and D = 2 zeta (M V) diag(lambda^1/2) (M V)^T (the same D as M = Q^T Q,
+    P = Q^T K0 Q), so M^-1 (tau + D e) = V (V^T tau + 2 zeta lambda^1/2 V^T M e), with neither
+    D nor M^-1 formed.
+    """
     values, vectors, info = dsygv(p, mass)
     if info != 0:
         raise np.linalg.LinAlgError("the mass matrix is not positive definite")
-    return values, vectors
+    return vectors.dot(torque.dot(vectors)
+                       + (two_zeta * np.sqrt(values)) * mass.dot(rate_error).dot(vectors))

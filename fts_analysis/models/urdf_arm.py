@@ -228,6 +228,12 @@ class UrdfArm:
         if contact is None:
             kin = self.kinematics(q)
             return kin.base_jacobian.T @ f_ext, kin.jacobian.T @ f_ext
+        generalized = self.contact_torques(q, f_ext, contact)
+        return self._to_sensor(generalized[:6]), generalized[6:]
+
+    def contact_torques(self, q: np.ndarray, f_ext: np.ndarray, contact) -> np.ndarray:
+        """J_c^T F (6 + n,) of a wrench at a contact: the root's rows (about the root origin,
+        in its axes) then the joints'; ``f_ext`` as in ``external_torques``."""
         if isinstance(contact, Contact):  # a planar arm's contact, on the URDF planar_urdf writes
             contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
         pin, model, data = self._pin, self.model, self._data
@@ -239,8 +245,7 @@ class UrdfArm:
         jacobian[:3] -= _skew(offset) @ jacobian[3:]  # the point's velocity, not the origin's
         wrench = np.zeros(6)
         wrench[self._wrench_rows] = f_ext
-        generalized = jacobian.T @ wrench
-        return self._to_sensor(generalized[:6]), generalized[6:]
+        return jacobian.T @ wrench
 
     def joint_segments(self, q: np.ndarray) -> list:
         """Per arm joint: (its link's frame name, the joint's origin, the next joint's origin
@@ -321,15 +326,20 @@ class UrdfArm:
 
 
 def _inverse_left_jacobian_rate(r: np.ndarray, omega: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """(d/dt Jl^-1(r)) w for r' = Jl^-1(r) w, w the angular velocity in base axes.
+    """(d/dt Jl^-1(r)) w for r' = Jl^-1(r) w = A w, w the angular velocity in base axes."""
+    return np.array(inverse_left_jacobian_rate(r.tolist(), omega.tolist(), (a @ omega).tolist()))
+
+
+def inverse_left_jacobian_rate(r: list, omega: list, dr: list) -> tuple:
+    """(d/dt Jl^-1(r)) w as three floats, from r, w and r' = Jl^-1(r) w as lists of floats.
 
     Jl^-1(r) = I - [r]x / 2 + beta(t) [r]x^2, beta = 1/t^2 - (1 + cos t) / (2 t sin t), t = |r|,
     so A' w = -r' x w / 2 + beta' (r.r'/t) r x (r x w) + beta (r' x (r x w) + r x (r' x w)).
     In plain floats: this runs on every right-hand side.
     """
-    rx, ry, rz = r.tolist()
-    wx, wy, wz = omega.tolist()
-    dx, dy, dz = (a @ omega).tolist()  # r'
+    rx, ry, rz = r
+    wx, wy, wz = omega
+    dx, dy, dz = dr
     theta = math.sqrt(rx * rx + ry * ry + rz * rz)
     if theta < 1e-4:  # series: beta = 1/12 + t^2/720, beta'/t = 1/360
         beta, slope = 1.0 / 12.0 + theta * theta / 720.0, 1.0 / 360.0
@@ -346,9 +356,9 @@ def _inverse_left_jacobian_rate(r: np.ndarray, omega: np.ndarray, a: np.ndarray)
     dw = (dy * wz - dz * wy, dz * wx - dx * wz, dx * wy - dy * wx)
     daw = (dy * aw[2] - dz * aw[1], dz * aw[0] - dx * aw[2], dx * aw[1] - dy * aw[0])
     rdw = (ry * dw[2] - rz * dw[1], rz * dw[0] - rx * dw[2], rx * dw[1] - ry * dw[0])
-    return np.array([-0.5 * dw[0] + rate * raw[0] + beta * (daw[0] + rdw[0]),
-                     -0.5 * dw[1] + rate * raw[1] + beta * (daw[1] + rdw[1]),
-                     -0.5 * dw[2] + rate * raw[2] + beta * (daw[2] + rdw[2])])
+    return (-0.5 * dw[0] + rate * raw[0] + beta * (daw[0] + rdw[0]),
+            -0.5 * dw[1] + rate * raw[1] + beta * (daw[1] + rdw[1]),
+            -0.5 * dw[2] + rate * raw[2] + beta * (daw[2] + rdw[2]))
 
 
 def _frame_id(model, name: str) -> int:
