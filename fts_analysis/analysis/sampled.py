@@ -8,23 +8,28 @@ One period, exactly as the controller and the continuous plant run it:
   z_{k+1}  = Phi_p z_k + Gamma_p s_{k+1}       (plant + PD over T, set-point held: exact ZOH)
 The margins are the first loss of stability: the largest delay and the largest sample period
 such that every smaller one keeps every eigenvalue inside the unit circle (stability is not
-monotone in either: a scan, then bisection for the period).
+monotone in either: a scan, then bisection for the period). The scans decide a long delay
+line's maps by the winding count of analysis/delay_count.py (exact, from the 2 n + 2 m + filter
+core; the dense eigenvalues where it is undecided); the case's own map takes the eigenvalues.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from functools import lru_cache
+from typing import Callable
 
 import numpy as np
 
 from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.delay_count import delay_core, stable_at_delay
 from fts_analysis.analysis.margins import first_loss
 from fts_analysis.case import Implementation
 from fts_analysis.controller import admittance_matrices, filter_pole, zero_order_hold
 from fts_analysis.loops.cartesian import CartesianLoop
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
+COUNTED_FROM = 75  # states from which a scan counts windings (dense eigvals: 0.8 ms at 72, 4 ms at 96)
 MAX_DELAY = 200  # samples searched for the delay margin (eigenvalues of a matrix growing with it)
 MAX_PERIOD = 1.0  # [s] searched for the sample-period margin
 SCAN_RATIO = 1.02  # sample-period scan step: a stable pocket narrower than 2% may be missed
@@ -230,7 +235,39 @@ def spectral_radius(loop: CartesianLoop, implementation: Implementation,
 
 
 def is_stable(loop, implementation, parts: PeriodParts | None = None) -> bool:
+    """The dense route: every eigenvalue of the map inside the circle (the reference)."""
     return spectral_radius(loop, implementation, parts) < 1.0 - UNIT_CIRCLE_TOLERANCE
+
+
+def delay_test(loop: CartesianLoop, implementation: Implementation,
+               parts: PeriodParts) -> Callable[[int], bool]:
+    """d -> whether the map at a delay of d samples is stable, for the period of ``parts``.
+
+    Maps of COUNTED_FROM states or more are decided by delay_count.stable_at_delay from the
+    map at one sample of delay (built once, serving every d); smaller maps, and those the
+    count leaves undecided, by is_stable."""
+    core = []
+
+    def stable_at(delay: int) -> bool:
+        size = discrete_size(loop, implementation, parts) + loop.m * delay
+        if size >= COUNTED_FROM and delay >= 1:
+            if not core:
+                one = discrete_system(loop, replace(implementation, delay=1), parts=parts)[0]
+                core.append(delay_core(one, loop.m, 1.0 - UNIT_CIRCLE_TOLERANCE))
+            verdict = None if core[0] is None else stable_at_delay(core[0], delay)
+            if verdict is not None:
+                return verdict
+        return is_stable(loop, replace(implementation, delay=delay), parts)
+
+    return stable_at
+
+
+def discrete_size(loop: CartesianLoop, implementation: Implementation,
+                  parts: PeriodParts) -> int:
+    """States of the map without its delay line (discrete_system's order)."""
+    pd = loop.n if implementation.pd_sample_time is not None else 0
+    sections = implementation.filter_order if filter_pole(implementation) is not None else 0
+    return parts.phi_p.shape[0] + pd + 2 * loop.m + loop.m * sections
 
 
 def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
@@ -263,13 +300,13 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation,
                             "loop is unstable at the case's sample time"))
         return SampledVerdict(eigenvalues, False, None, None, tuple(checks))
     delay = largest_stable_delay(  # one discretization serves every delay
-        lambda d: is_stable(loop, replace(implementation, delay=d), parts), implementation.delay,
-        MAX_DELAY)
+        delay_test(loop, implementation, parts), implementation.delay, MAX_DELAY)
 
     def stable_at_period(t: float) -> bool:  # the rest blocks serve every period
         changed = replace(implementation, sample_time=t)
-        return is_stable(loop, changed, period_parts(loop, changed, parts.blocks, pieces=pieces,
-                                                     plant=plant))
+        return delay_test(loop, changed, period_parts(loop, changed, parts.blocks,
+                                                      pieces=pieces, plant=plant))(
+            implementation.delay)
 
     period = first_loss(stable_at_period, implementation.sample_time, MAX_PERIOD, SCAN_RATIO,
                         1e-4)
