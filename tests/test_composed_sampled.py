@@ -4,6 +4,7 @@ linearization (analysis/compliance.compliant_plant in sampled.discrete_system)."
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from fts_analysis import api
 from fts_analysis.analysis.compliance import compliant_plant
@@ -53,3 +54,27 @@ def test_sampled_on_a_stiff_sensor_approaches_the_rigid_sampled_loop():
     result = api.analyze(case)
     sampled = next(c for c in result.checks if c.name == "sampled_stable")
     assert sampled.passed and abs(sampled.values["max_abs_eigenvalue"] - compliant) < 1e-12
+
+
+def test_requirements_read_the_sampled_loop_on_the_compliant_sensor():
+    """With [sensor] and [implementation], the z table, the step response and the requirement
+    checks read the same discrete loop that sampled_stable decides on: its largest |z| is
+    sampled_stable's (they disagreed before: 0.99980 against 0.99894), and its DC compliance
+    C (I - Phi)^-1 Gamma is the continuous compliant loop's -C A^-1 B (a zero-order hold keeps
+    the DC gain; 1e-8 relative covers the central-difference plant)."""
+    from fts_analysis.analysis.response import loop_models
+
+    case = load_case("paper-L", [*SENSOR, "implementation.sample_time=0.001",
+                                 "implementation.delay=3"])
+    result = api.analyze(case)
+    radius = result.extra["sampled"]["max_abs_eigenvalue"]
+    assert np.abs(result.sampled_eigenvalues).max() == pytest.approx(radius, rel=1e-12)
+    loop = api.closed_loop(case)
+    _, running = loop_models(loop, case, *loop.linearize_at_rest())
+    size = running.a.shape[0]
+    sampled_dc = running.c @ np.linalg.solve(np.eye(size) - running.a, running.b)
+    continuous = load_case("paper-L", SENSOR)
+    c_loop = api.closed_loop(continuous)
+    _, on_sensor = loop_models(c_loop, continuous, *c_loop.linearize_at_rest())
+    continuous_dc = on_sensor.c @ -np.linalg.solve(on_sensor.a, on_sensor.b)
+    np.testing.assert_allclose(sampled_dc, continuous_dc, atol=1e-8 * np.abs(continuous_dc).max())

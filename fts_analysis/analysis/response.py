@@ -176,9 +176,10 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
     """(the continuous loop at rest, the loop as it runs) as LinearModels.
 
     As it runs: the exact discrete model with [implementation] (labelled "sampled loop"; the
-    first is then the "ideal continuous loop"), the loop on the compliant sensor with
-    [sensor], the loop on the plant at its own unloaded equilibrium with [plant], else the
-    continuous loop itself.
+    first is then the "ideal continuous loop"), on the compliant sensor's plant where there is
+    a [sensor] too (the plant hardware.py's sampled_stable decides on); the loop on the
+    compliant sensor with [sensor] alone, the loop on the plant at its own unloaded
+    equilibrium with [plant], else the continuous loop itself.
     """
     q0 = loop.q0
     jacobian = loop.model.kinematics(q0).jacobian
@@ -189,25 +190,17 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
     label = ("ideal continuous loop" if case.implementation is not None
              else "continuous loop")
     ideal = LinearModel(a, b, _pose_rows(jacobian, a.shape[0]), None, label, **common)
-    if case.implementation is not None:
-        from fts_analysis.analysis.sampled import discrete_system
-
-        phi, gamma = discrete_system(loop, case.implementation)
-        return ideal, LinearModel(phi, gamma, _pose_rows(jacobian, phi.shape[0]),
-                                  case.implementation.sample_time,
-                                  f"sampled loop (T = {case.implementation.sample_time:g} s)",
-                                  **common)
+    compliant = None
     if case.kind != "one-dof":
         from fts_analysis.loops.compliant import compliant_loop
 
         compliant = compliant_loop(case, loop)
-        if compliant is not None:
-            a_c, b_c = compliant.linearize_at_rest()
-            kin = loop.model.kinematics(q0)
-            c = _pose_rows(kin.jacobian, a_c.shape[0], offset=loop.m)
-            c[:, :loop.m] = kin.base_jacobian
-            return ideal, LinearModel(a_c, b_c, c, None, "loop on the compliant sensor",
-                                      **common)
+    if case.implementation is not None:
+        return ideal, _sampled_model(loop, case.implementation, compliant, common)
+    if compliant is not None:
+        a_c, b_c = compliant.linearize_at_rest()
+        return ideal, LinearModel(a_c, b_c, _compliant_rows(loop, a_c.shape[0]), None,
+                                  "loop on the compliant sensor", **common)
     if loop.plant_model is not None:
         zeros = np.zeros(loop.m)
         z_eq = loop.equilibrium(zeros)
@@ -215,3 +208,28 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
         c = _pose_rows(loop.model.kinematics(loop.split(z_eq)[0]).jacobian, a_p.shape[0])
         return ideal, LinearModel(a_p, b_p, c, None, "loop on the [plant]", **common)
     return ideal, ideal
+
+
+def _sampled_model(loop, implementation, compliant, common: dict) -> LinearModel:
+    """The exact discrete loop; on a compliant sensor its plant states (xi, q, xi', q') lead
+    the state, as sampled.discrete_system orders them."""
+    from fts_analysis.analysis.sampled import discrete_system
+
+    period = implementation.sample_time
+    if compliant is None:
+        phi, gamma = discrete_system(loop, implementation)
+        c = _pose_rows(loop.model.kinematics(loop.q0).jacobian, phi.shape[0])
+        return LinearModel(phi, gamma, c, period, f"sampled loop (T = {period:g} s)", **common)
+    from fts_analysis.analysis.compliance import compliant_plant
+
+    phi, gamma = discrete_system(loop, implementation, plant=compliant_plant(compliant))
+    return LinearModel(phi, gamma, _compliant_rows(loop, phi.shape[0]), period,
+                       f"sampled loop on the compliant sensor (T = {period:g} s)", **common)
+
+
+def _compliant_rows(loop, size: int) -> np.ndarray:
+    """C on (xi, q, ...): the pose moves with the base's deflection xi and with dq."""
+    kin = loop.model.kinematics(loop.q0)
+    c = _pose_rows(kin.jacobian, size, offset=loop.m)
+    c[:, :loop.m] = kin.base_jacobian
+    return c
