@@ -261,8 +261,8 @@ def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
     done = []
 
     def run(handle=None) -> None:
-        sinks = ([CsvRows(handle, columns)] if handle is not None else []) + (
-            [JsonRows(spool)] if spool is not None else [])
+        sinks = ([CsvRows(handle, columns, axes)] if handle is not None else []) + (
+            [JsonRows(spool, axes)] if spool is not None else [])
         done.append(sweeping.stream_sweep(loaded.document, axes, sinks, grids=grids,
                                           overlap=bool(sinks), **options))
 

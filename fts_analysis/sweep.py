@@ -212,7 +212,7 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
                                 "D_d": raw["impedance.damping"], "K_d": raw["impedance.stiffness"],
                                 "P": p, "D": d}, doc["admittance"]["variant"])
     columns, _ = sweep_columns(doc, axes)
-    table = np.empty((size, len(columns)))
+    table = np.empty((size, len(columns)), order="F")  # columns are written, then read
     table[:, :len(axes)] = points
     table[:, len(axes)] = verdict.stable
     table[:, len(axes) + 1] = verdict.max_real_eig

@@ -46,12 +46,14 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     sink in grid order, then are dropped.
 
     ``executor``, ``scheduler``, ``jobs`` and ``progress`` as in sweep.run_sweep; ``grids``
-    keeps the verdict and margin grids (for the plot). ``overlap`` (sinks that write text):
-    with ``jobs`` = 0 a 1-DOF grid of more than four chunks is computed in one worker process
-    while this one writes, where the machine is not busy (_free_core). ``compute_seconds``: in this
-    process, the time spent computing (not in the tally and the sinks); with worker processes
-    or Dask, the sweep's wall time (their computing overlaps the writing here). Neither
-    includes the one-time derivation of the 1-DOF closed forms.
+    keeps the verdict and margin grids (for the plot). A sink is a callable that takes a
+    chunk's rows, or a text sink (sweep_output.TextSink: ``text(rows, first)`` and
+    ``write``). ``overlap``: with ``jobs`` = 0 a 1-DOF grid of more than four chunks is
+    computed, and its text sinks' text formatted, in worker processes (_workers) while this
+    one writes. ``compute_seconds``: in this process, the time spent computing (not in the
+    tally and the sinks); with worker processes or Dask, the sweep's wall time (their
+    computing overlaps the writing here). Neither includes the one-time derivation of the
+    1-DOF closed forms.
     """
     from fts_analysis.grid import value_at
     from fts_analysis.sweep import sweep_columns
@@ -67,14 +69,19 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
 
         prepare(doc["admittance"]["variant"])  # one-time symbolic derivation, not timed
     sinks = list(sinks)
+    texts = [s for s in sinks if hasattr(s, "text")]
     parts, elsewhere = _ordered_parts(doc, axes, bounds, -(-total // step), executor,
-                                      scheduler, jobs, overlap)
+                                      scheduler, jobs, texts if overlap else None)
     start, handling, done = time.perf_counter(), 0.0, 0
-    for rows in parts:
+    for rows, made in parts:
         begin = time.perf_counter()
         tally.add(rows)
+        made = iter(made or [sink.text(rows, done) for sink in texts])
         for sink in sinks:
-            sink(rows)
+            if hasattr(sink, "text"):
+                sink.write(next(made))
+            else:
+                sink(rows)
         handling += time.perf_counter() - begin
         done += rows.shape[0]
         if progress:
@@ -84,84 +91,97 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
 
 
 def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
-                   overlap) -> tuple[Iterator[np.ndarray], bool]:
-    """(the chunks' rows in grid order, whether they are computed in other processes);
-    ``bounds`` yields (first, stop) of each of ``chunks``."""
+                   texts) -> tuple[Iterator[tuple], bool]:
+    """(the chunks' (rows, their text per text sink or None) in grid order, whether they are
+    computed in other processes); ``bounds`` yields (first, stop) of each of ``chunks``;
+    ``texts``: the text sinks that worker processes may format for, None: no overlap."""
     import os
 
     from fts_analysis.sweep import evaluate_chunk
 
     if executor == "dask":
-        return _on_dask(doc, axes, bounds, scheduler), True
+        return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler)), True
     cores = os.cpu_count() or 1
-    if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: one worker, to overlap writing
-        if overlap and chunks > 4 and sys.platform == "linux" and _free_core(cores):
-            return _beside(doc, axes, bounds), True
+    if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: workers beside the writer
+        workers = _workers(cores)
+        if texts is not None and chunks > 4 and sys.platform == "linux" and workers:
+            return _beside(doc, axes, bounds, texts, workers), True
         jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
         jobs = cores if chunks > 4 else 1
     if jobs <= 1 or chunks <= 1:
-        return (evaluate_chunk(doc, axes, chunk_points(axes, *b)) for b in bounds), False
-    return _in_pool(doc, axes, bounds, jobs), True
+        return ((evaluate_chunk(doc, axes, chunk_points(axes, *b)), None) for b in bounds), False
+    return ((rows, None) for rows in _in_pool(doc, axes, bounds, jobs)), True
 
 
-def _free_core(cores: int) -> bool:
-    """More than one core and a load average below twice their number: only then does a
-    worker beside the writer pay. Measured on 2 cores, 1e6 rows to CSV in process: at load 3
-    1.4x faster (1.36-1.43 s wall against 1.90-1.99 s, 16 % more CPU); at load 6.4-12.5
-    slower (7-20 % more CPU, 0.3 s more wall)."""
-    import os
-
-    return cores > 1 and os.getloadavg()[0] < 2 * cores
+def _workers(cores: int) -> int:
+    """Worker processes for a 1-DOF sweep with outputs: one per core (each computes its
+    chunks and formats their text; this process only tallies and writes), none on one core."""
+    return cores if cores > 1 else 0
 
 
-def _beside(doc, axes, bounds) -> Iterator[np.ndarray]:
-    """The chunks computed by one forked child process and sent back through a pipe, in grid
-    order. The pipe's buffer bounds what is in flight (the child waits while this process
-    writes), and unlike a process pool this adds no threads here (each would reserve a
-    malloc arena and a stack: about 116 MB of address space, measured)."""
+def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
+    """The chunks computed, and their text formatted, by ``workers`` forked child processes
+    (chunk i by child i % workers), sent back through one pipe each and taken in grid order.
+    The pipes' buffers bound what is in flight (a child waits while this process writes),
+    and unlike a process pool this adds no threads here (each would reserve a malloc arena
+    and a stack: about 116 MB of address space, measured)."""
     import multiprocessing
 
     from fts_analysis.sweep import sweep_columns
 
     width = len(sweep_columns(doc, axes)[0])
+    bounds = list(bounds)
     context = multiprocessing.get_context("fork")
-    receive, send = context.Pipe(duplex=False)
-    child = context.Process(target=_compute_into, args=(doc, axes, bounds, send), daemon=True)
-    child.start()
-    send.close()
+    children, pipes = [], []
     try:
-        while True:
-            try:
-                message = receive.recv_bytes()
-            except EOFError:
-                raise RuntimeError(f"the sweep's worker process ended unexpectedly (exit code "
-                                   f"{child.join(5) or child.exitcode})") from None
-            if message[:8] == _END:
-                return
-            if message[:8] == _FAILED:
-                raise pickle.loads(message[8:])
-            yield np.frombuffer(message, offset=8).reshape(-1, width)
-    finally:  # also when a sink fails: the child stops
-        if child.is_alive():
-            child.kill()
-        child.join()
-        receive.close()
+        for w in range(workers):
+            receive, send = context.Pipe(duplex=False)
+            child = context.Process(target=_compute_into, daemon=True,
+                                    args=(doc, axes, bounds[w::workers], texts, send))
+            child.start()
+            send.close()
+            children.append(child)
+            pipes.append(receive)
+        for i in range(len(bounds)):
+            rows = _receive(pipes[i % workers], children[i % workers])
+            yield (np.frombuffer(rows, offset=8).reshape(width, -1).T,
+                   [_receive(pipes[i % workers], children[i % workers]) for _ in texts])
+    finally:  # also when a sink fails: the children stop
+        for child in children:
+            if child.is_alive():
+                child.kill()
+            child.join()
+        for pipe in pipes:
+            pipe.close()
 
 
-_ROWS, _END, _FAILED = b"rows....", b"end.....", b"failed.."  # 8 bytes: rows stay aligned
+def _receive(pipe, child) -> bytes:
+    """The next message of a child of _beside; its error raised here."""
+    try:
+        message = pipe.recv_bytes()
+    except EOFError:
+        raise RuntimeError(f"the sweep's worker process ended unexpectedly (exit code "
+                           f"{child.join(5) or child.exitcode})") from None
+    if message[:8] == _FAILED:
+        raise pickle.loads(message[8:])
+    return message
 
 
-def _compute_into(doc, axes, bounds, send) -> None:
-    """The child of _beside: every chunk's rows into ``send``, then the end (or the error)."""
+_ROWS, _FAILED = b"rows....", b"failed.."  # 8 bytes: rows stay aligned
+
+
+def _compute_into(doc, axes, bounds, texts, send) -> None:
+    """A child of _beside: each of its chunks' rows (column by column) into ``send``, each
+    followed by its text for every text sink; or the error."""
     from fts_analysis.sweep import evaluate_chunk
 
     try:
         for first, stop in bounds:
-            rows = np.ascontiguousarray(evaluate_chunk(doc, axes, chunk_points(axes, first,
-                                                                               stop)))
-            send.send_bytes(_ROWS + rows.tobytes())
-        send.send_bytes(_END)
+            rows = evaluate_chunk(doc, axes, chunk_points(axes, first, stop))
+            send.send_bytes(_ROWS + np.ascontiguousarray(rows.T).tobytes())
+            for sink in texts:
+                send.send_bytes(sink.text(rows, first))
     except Exception as err:  # noqa: BLE001  (handed to the parent, raised there)
         send.send_bytes(_FAILED + pickle.dumps(err))
     finally:

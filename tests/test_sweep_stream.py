@@ -58,10 +58,10 @@ def whole_table_head(result) -> dict:
             "nearest_failure": [float(v) for v in table[failing][nearest, :len(result.axes)]]}
 
 
-@pytest.mark.parametrize("load", [0.0, 1e3], ids=["worker-beside", "one-process"])
-def test_the_cli_streams_the_bytes_of_the_held_table(tmp_path, monkeypatch, load):
+@pytest.mark.parametrize("workers", [2, 0], ids=["workers-beside", "one-process"])
+def test_the_cli_streams_the_bytes_of_the_held_table(tmp_path, monkeypatch, workers):
     monkeypatch.setitem(sweeping.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
-    monkeypatch.setattr("os.getloadavg", lambda: (load, load, load))
+    monkeypatch.setattr("fts_analysis.sweep_stream._workers", lambda cores: workers)
     out = CliRunner().invoke(app, ["sweep", "one-dof", *[a for g in GRID for a in ("--grid", g)],
                                    "--log", LOG[0], "--csv", str(tmp_path / "map.csv"),
                                    "--json", "--quiet"])
@@ -134,23 +134,26 @@ def test_a_streamed_sweep_keeps_grids_only_when_asked():
 
 
 @pytest.mark.skipif((__import__("os").cpu_count() or 1) < 2, reason="one core: no worker")
-def test_a_large_one_dof_grid_with_outputs_is_computed_beside_the_writer(monkeypatch):
-    """overlap: one worker process computes while this one writes where a core is free (the
-    CLI test above runs both routes for their bytes); without outputs, with --jobs 1 or on a
-    busy machine, it stays in this process."""
+def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_writer():
+    """overlap: worker processes compute and format while this one writes (the CLI test
+    above runs this route for its bytes); without outputs or with --jobs 1 it stays in this
+    process."""
     from fts_analysis.sweep_stream import _ordered_parts
 
-    monkeypatch.setattr("os.getloadavg", lambda: (0.0, 0.0, 0.0))  # a free core
     doc = load_case("one-dof", []).document
     axes = sweeping.parse_grids(GRID, doc, LOG)
+    columns = sweeping.sweep_columns(doc, axes)[0]
     bounds = [(0, 1000), (1000, 2000), (2000, 3000), (3000, 4000), (4000, 4500)]
+    texts = [CsvRows(io.BytesIO(), columns, axes), JsonRows(io.BytesIO(), axes)]
     routes = {(jobs, overlap): _ordered_parts(doc, axes, iter(bounds), 5, "local", None, jobs,
-                                              overlap)
+                                              texts if overlap else None)
               for jobs, overlap in ((0, True), (0, False), (1, True))}
     assert {key: elsewhere for key, (_, elsewhere) in routes.items()} == {
         (0, True): True, (0, False): False, (1, True): False}
-    tables = {key: np.concatenate(list(parts)) for key, (parts, _) in routes.items()}
-    np.testing.assert_array_equal(tables[0, True], tables[0, False])
-    np.testing.assert_array_equal(tables[0, True], sweeping.run_sweep(doc, axes).table)
-    monkeypatch.setattr("os.getloadavg", lambda: (2.0 * __import__("os").cpu_count(), 0, 0))
-    assert _ordered_parts(doc, axes, iter(bounds), 5, "local", None, 0, True)[1] is False
+    parts = {key: list(parts) for key, (parts, _) in routes.items()}
+    held = sweeping.run_sweep(doc, axes).table
+    for key, chunks in parts.items():
+        np.testing.assert_array_equal(np.concatenate([rows for rows, _ in chunks]), held)
+    made = [made for _, made in parts[0, True]]
+    assert [[sink.text(rows, first) for sink in texts] for (rows, _), (first, _) in
+            zip(parts[1, True], bounds)] == made
