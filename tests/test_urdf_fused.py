@@ -128,6 +128,29 @@ def test_the_right_hand_side_does_not_depend_on_the_last_set_point():
         assert spread.max() <= 1e-13 * np.abs(outputs).max(), spread.max()
 
 
+def test_the_second_order_predictor_is_third_order_along_the_set_point_rate():
+    """Along x(s) = f(q + s q'), q' = J^-1 x_d', the predictor left by a right-hand side misses
+    f^-1(x(s)) by O(s^3) (halving s divides it by ~8), the first-order one by O(s^2) (~4)."""
+    loop = api.closed_loop(load_case("arm6"))
+    fused, arm = loop.fused, loop.model
+    rng = np.random.default_rng(12)
+    z = random_states(loop, rng, 1, spread=0.1)[0]
+    n, m = loop.n, loop.m
+    loop.rhs(0.0, z, np.zeros(m))
+    pose = fused._last[0]
+    dq = np.linalg.solve(pose.jacobian, z[2 * n + m:])
+    misses = []
+    for s in (4e-3, 2e-3, 1e-3):
+        x = arm.kinematics(pose.q + s * dq).x
+        second = fused._predictor(pose, x)
+        first = pose.q + np.linalg.solve(pose.jacobian, x - pose.x)
+        misses.append([np.abs(q - (pose.q + s * dq)).max() for q in (second, first)])
+    misses = np.array(misses)
+    ratios = misses[:-1] / misses[1:]
+    assert np.all(ratios[:, 0] > 7.0) and np.all(ratios[:, 1] < 4.5), ratios
+    assert np.all(misses[:, 0] < 0.05 * misses[:, 1]), misses
+
+
 def test_the_damped_acceleration_by_one_generalized_eigenproblem():
     """M^-1 (tau + D e) against the general loop's D (double_diagonalization_damping)."""
     rng = np.random.default_rng(5)
