@@ -155,20 +155,37 @@ def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
 
 
 def _analysis_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
-    """One point through the full ``analyze`` (for the implementation, plant and sensor
-    checks); the effective stiffness is then the one at the loaded equilibrium."""
-    from fts_analysis.api import analyze
-
+    """One point through ``analyze`` (for the implementation, plant and sensor checks); the
+    effective stiffness is then the one at the loaded equilibrium. A Cartesian point stops
+    where the row's columns are known (analysis/cartesian.loop_verdict): the [requirements]
+    checks, the sampled views and the Bode data are in no column."""
     try:
-        result = analyze(build_case(validate_document(document_at(doc, axes, point))),
-                         environment_margin=False)
+        case = build_case(validate_document(document_at(doc, axes, point)))
+        if case.kind == "one-dof":
+            from fts_analysis.api import analyze
+
+            result = analyze(case, environment_margin=False)
+            parts = (result.checks, result.stable, result.eigenvalues,
+                     result.effective_stiffness, result.extra)
+        else:
+            parts = _cartesian_verdict(case)
     except (ConfigurationError, np.linalg.LinAlgError):
         return _row(columns, axes, point)
-    stiffness = (None if result.effective_stiffness is None else
-                 np.diag(np.atleast_2d(result.effective_stiffness)))
-    sampled = (result.extra or {}).get("sampled", {})
-    return _row(columns, axes, point, result.checks, result.stable, result.eigenvalues,
-                stiffness, sampled.get("max_abs_eigenvalue", np.nan))
+    checks, stable, eigenvalues, effective, extra = parts
+    stiffness = None if effective is None else np.diag(np.atleast_2d(effective))
+    sampled = (extra or {}).get("sampled", {})
+    return _row(columns, axes, point, checks, stable, eigenvalues, stiffness,
+                sampled.get("max_abs_eigenvalue", np.nan))
+
+
+def _cartesian_verdict(case) -> tuple:
+    """(checks, stable, eigenvalues, effective stiffness, extra) of a Cartesian case, as
+    analyze gives them (its numerical breakdowns as ConfigurationError too)."""
+    from fts_analysis.analysis.cartesian import loop_verdict
+    from fts_analysis.api import finite_numerics
+
+    head = finite_numerics(lambda: loop_verdict(case, environment_margin=False))
+    return head.checks, head.verdict.stable, head.verdict.eigenvalues, head.effective, head.extra
 
 
 def _row(columns: tuple, axes: tuple, point, checks=(), stable=False, eigenvalues=None,

@@ -230,3 +230,35 @@ def test_integer_keys_sweep_whole_numbers_only():
     out = runner.invoke(app, ["sweep", "paper-L", "--set", "implementation.sample_time=0.001",
                               "--grid", "implementation.delay=0:5:4"])
     assert out.exit_code == 2 and "takes whole numbers" in out.stderr
+
+
+@pytest.mark.parametrize("name, overrides, grid", [
+    ("paper-L", ["implementation.sample_time=0.0006"], "implementation.delay=0:60:3"),
+    ("paper-L", ["admittance.variant=compensated", "implementation.sample_time=0.001"],
+     "impedance.stiffness[0]=100:8000:3"),  # the last point's loop is not built
+    ("paper-L", ["implementation.sample_time=0.001", "sensor.stiffness=[1e7, 1e7, 1e6]",
+                 "sensor.base_mass=0.5", "sensor.base_inertia=0.01",
+                 "sensor.damping=[300.0, 300.0, 30.0]"], "implementation.delay=0:20:2"),
+    ("paper-L", ["plant.payload=0.5", "requirements.max_response_error=0.01"],
+     "implementation.sample_time=0.0005:0.0015:2"),
+])
+def test_sampled_sweep_rows_are_those_of_the_full_analysis(name, overrides, grid):
+    """A Cartesian sweep point stops at cartesian.loop_verdict; its row is the one the whole
+    analyze (requirements, sampled views, Bode data too) gives, to the bit."""
+    from fts_analysis.api import analyze
+    from fts_analysis.grid import document_at
+    from fts_analysis.sweep import _analysis_row, _row, sweep_columns
+    from fts_analysis.sweep_stream import chunk_points
+
+    doc = load_case(name, overrides).document
+    axes = parse_grids([grid], doc, [], table=False)
+    columns, _ = sweep_columns(doc, axes)
+    for point in chunk_points(axes, 0, axes[0].values.size):
+        result = analyze(build_case(validate_document(document_at(doc, axes, point))),
+                         environment_margin=False)
+        stiffness = (None if result.effective_stiffness is None else
+                     np.diag(np.atleast_2d(result.effective_stiffness)))
+        whole = _row(columns, axes, point, result.checks, result.stable, result.eigenvalues,
+                     stiffness, (result.extra or {}).get("sampled", {}).get(
+                         "max_abs_eigenvalue", np.nan))
+        np.testing.assert_array_equal(_analysis_row(doc, axes, columns, point), whole)

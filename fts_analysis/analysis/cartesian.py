@@ -155,16 +155,31 @@ def _loaded_equilibrium(loop: CartesianLoop, force: np.ndarray) -> np.ndarray:
                         key="load.force") from None
 
 
-def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> AnalysisResult:
-    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
+@dataclass(frozen=True)
+class LoopVerdict:
+    """What analyze_cartesian knows before the requirements, the sampled views and the Bode
+    data: all a sweep row reads (sweep._analysis_row). ``checks`` are the loop's and the
+    hardware's; ``running`` (LinearModel of the loop as it runs), ``reason`` (why the
+    equilibrium means nothing, or None), ``equilibrium`` and ``effective`` (the effective
+    stiffness, None unless meaningful) are None where the loop is not built (verdict.a None)."""
+
+    loop: CartesianLoop
+    verdict: LinearVerdict
+    checks: tuple
+    extra: dict
+    ideal: object = None
+    running: object = None
+    reason: str | None = None
+    equilibrium: dict | None = None
+    effective: list | None = None
+
+
+def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> LoopVerdict:
+    """The linear verdict, the hardware checks and the loaded equilibrium of a case."""
     loop = cartesian_loop(case)
-    k_d = case.impedance.stiffness
     verdict = linear_verdict(loop, case.variant)
     if verdict.a is None:
-        reason = "the loop is not built ((28) needs J^T K_d J < P): nothing is meaningful"
-        return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
-                              {"q": None, "x": None, "x_d": None, "reason": reason}, None,
-                              k_d.tolist(), verdict.checks, None, not_meaningful=reason)
+        return LoopVerdict(loop, verdict, verdict.checks, {})
     checks, extra = hardware_checks(loop, case, verdict.checks, environment_margin)
     ideal, running = loop_models(loop, case, verdict.a, verdict.b)
     reason = not_meaningful_reason(running)
@@ -176,6 +191,21 @@ def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = Tr
         equilibrium = {"q": q_eq.tolist(), "x": (loop.pose(z_eq) - loop.x0).tolist(),
                        "x_d": (xd_eq - loop.x0).tolist()}
         effective = effective_stiffness(loop, z_eq, case.load.force).tolist()
+    return LoopVerdict(loop, verdict, checks, extra, ideal, running, reason, equilibrium,
+                       effective)
+
+
+def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> AnalysisResult:
+    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
+    head = loop_verdict(case, environment_margin)
+    loop, verdict, k_d = head.loop, head.verdict, case.impedance.stiffness
+    if verdict.a is None:
+        reason = "the loop is not built ((28) needs J^T K_d J < P): nothing is meaningful"
+        return AnalysisResult(case.kind, case.name, case.variant, False, verdict.eigenvalues,
+                              {"q": None, "x": None, "x_d": None, "reason": reason}, None,
+                              k_d.tolist(), verdict.checks, None, not_meaningful=reason)
+    checks, extra, ideal, running = head.checks, head.extra, head.ideal, head.running
+    reason, equilibrium, effective = head.reason, head.equilibrium, head.effective
     required, response = requirement_checks(running, case, effective, extra)
     extra["requirements"] = requirements_json(case)
     z_values, sampled_response = sampled_views(running, extra)
