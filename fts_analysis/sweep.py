@@ -214,11 +214,10 @@ def _row(columns: tuple, axes: tuple, point, checks=(), stable=False, eigenvalue
 def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     from fts_analysis.analysis.one_dof_batch import one_dof_verdicts
 
-    size = points.shape[0]
-    raw = {f"{s}.{k}": np.full(size, float(v)) for s, sec in doc.items() if isinstance(sec, dict)
+    raw = {f"{s}.{k}": np.float64(v) for s, sec in doc.items() if isinstance(sec, dict)
            for k, v in sec.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
-    for i, axis in enumerate(axes):
-        raw[f"{axis.section}.{axis.key}"] = points[:, i]
+    for axis, values in zip(axes, _grid_block(points)):
+        raw[f"{axis.section}.{axis.key}"] = values
     mass, p = raw["robot.mass"], raw["position_controller.p"]
     swept = {f"{a.section}.{a.key}" for a in axes}
     given_d = "position_controller.d" in raw and (
@@ -229,14 +228,31 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
                                 "D_d": raw["impedance.damping"], "K_d": raw["impedance.stiffness"],
                                 "P": p, "D": d}, doc["admittance"]["variant"])
     columns, _ = sweep_columns(doc, axes)
-    table = np.empty((size, len(columns)), order="F")  # columns are written, then read
+    table = np.empty((points.shape[0], len(columns)), order="F")  # columns written, then read
     table[:, :len(axes)] = points
-    table[:, len(axes)] = verdict.stable
-    table[:, len(axes) + 1] = verdict.max_real_eig
-    for j, name in enumerate(columns[len(axes) + 2:-1], start=len(axes) + 2):
-        table[:, j] = verdict.checks[name]
-    table[:, -1] = verdict.effective_stiffness
+    results = [verdict.stable, verdict.max_real_eig,
+               *(verdict.checks[name] for name in columns[len(axes) + 2:-1]),
+               verdict.effective_stiffness]
+    for j, values in enumerate(results, start=len(axes)):
+        table[:, j] = np.broadcast_to(values, verdict.stable.shape).ravel()
     return table
+
+
+def _grid_block(points: np.ndarray) -> tuple:
+    """The values of each axis at ``points`` (k, axes), as arrays that broadcast to the
+    points: where the points fill whole rows of a two-axis grid (C order, or lie in one row),
+    a column of the first axis's values and a row of the second's (results then have shape
+    (rows, k / rows), raveled in the points' order); else each axis's column."""
+    k, count = points.shape
+    if count == 2 and k:
+        bits = points.view(np.int64)
+        width = int(np.argmax(bits[:, 0] != bits[0, 0])) or k  # the first row's length
+        block = bits.reshape(k // width, width, 2) if k % width == 0 else None
+        if (block is not None and np.all(block[:, :, 0] == block[:, :1, 0])
+                and np.all(block[:, :, 1] == block[:1, :, 1])):
+            values = points.reshape(block.shape)
+            return values[:, :1, 0], values[:1, :, 1]
+    return tuple(points[:, i] for i in range(count))
 
 
 def _cartesian_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:

@@ -33,9 +33,16 @@ def chunk_points(axes: tuple, first: int, stop: int) -> np.ndarray:
 
 
 def chunk_size(doc: dict, axes: tuple) -> int:
+    """Points per chunk; 1-DOF chunks of a two-axis grid hold whole rows of it where a row
+    fits (sweep._grid_block then computes the terms of one axis once per value)."""
     from fts_analysis.sweep import CHUNK, hardware_sections
 
-    return 8 if hardware_sections(doc, axes) else CHUNK[doc["kind"]]
+    if hardware_sections(doc, axes):
+        return 8
+    step, row = CHUNK[doc["kind"]], axes[-1].values.size
+    if doc["kind"] == "one-dof" and len(axes) == 2 and row <= step:
+        return step // row * row
+    return step
 
 
 def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], None]] = (),

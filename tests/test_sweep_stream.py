@@ -7,6 +7,7 @@ from __future__ import annotations
 import io
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -27,8 +28,6 @@ LOG = ["impedance.stiffness"]
 
 def held_texts(doc, axes, tmp_path, seconds: float) -> tuple[str, str]:
     """(CSV, JSON) of the held table, by np.savetxt and json.dumps, at ``seconds``."""
-    from dataclasses import replace
-
     held = replace(sweeping.with_design_verdict(sweeping.run_sweep(doc, axes), doc),
                    compute_seconds=seconds)
     np.savetxt(tmp_path / "held.csv", held.table, delimiter=",", fmt="%.17g",
@@ -98,8 +97,6 @@ def test_streamed_planar_rows_come_in_grid_order(tmp_path, jobs):
     np.savetxt(tmp_path / "held.csv", held.table, delimiter=",", fmt="%.17g",
                header=",".join(held.columns), comments="")
     assert csv.getvalue() == (tmp_path / "held.csv").read_bytes()
-    from dataclasses import replace
-
     assert text.getvalue() == json.dumps(replace(
         held, compute_seconds=summary.compute_seconds).to_json_dict()) + "\n"
 
@@ -111,6 +108,29 @@ def test_chunk_points_are_the_rows_of_the_whole_grid():
     whole = grid_points(axes)
     for first, stop in ((0, 77), (3, 4), (10, 60), (76, 77)):
         np.testing.assert_array_equal(chunk_points(axes, first, stop), whole[first:stop])
+
+
+@pytest.mark.parametrize("variant", ["basic", "compensated"])
+def test_chunks_of_whole_grid_rows_give_the_bits_of_any_chunking(variant):
+    """A chunk of whole rows is computed on a column and a row of axis values (broadcast);
+    chunks that cut rows, single rows and one point each on the points' columns."""
+    from fts_analysis.sweep import _grid_block, evaluate_chunk
+
+    doc = load_case("one-dof", [f"admittance.variant={variant}"]).document
+    axes = sweeping.parse_grids(["impedance.inertia=0.2:3:40", "impedance.stiffness=10:1e4:50"],
+                                doc, ["impedance.stiffness"])  # M_d = M = 1 is not a point
+    axes = (replace(axes[0], values=np.append(axes[0].values, 1.0)), axes[1])  # now it is
+    total = 41 * 50
+    assert [np.shape(v) for v in _grid_block(chunk_points(axes, 100, 300))] == [(4, 1), (1, 50)]
+    assert [np.shape(v) for v in _grid_block(chunk_points(axes, 110, 140))] == [(1, 1), (1, 30)]
+    assert [np.shape(v) for v in _grid_block(chunk_points(axes, 110, 160))] == [(50,), (50,)]
+    tables = [np.concatenate([evaluate_chunk(doc, axes, chunk_points(axes, a, min(a + step,
+                                                                                  total)))
+                              for a in range(0, total, step)]).view(np.int64)
+              for step in (500, 499, 50, 37, 1, total)]
+    for table in tables[1:]:
+        np.testing.assert_array_equal(table, tables[0])
+    assert np.isnan(tables[0].view(float)[-50:, 3]).all()  # the undefined row
 
 
 def test_a_streamed_sweep_keeps_grids_only_when_asked():

@@ -74,24 +74,31 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
 
     Parameters
     ----------
-    values : dict of arrays, shape (N,) each, keyed by PARAMETERS (M, M_d, D_d, K_d, P, D).
+    values : dict of arrays keyed by PARAMETERS (M, M_d, D_d, K_d, P, D), of shape (N,) or
+        any shapes that broadcast together (a constant as a scalar, two axes as a column and
+        a row: terms of one axis are then computed once per value); every result has the
+        broadcast shape.
     variant : "basic" (13) or "compensated" (18).
     """
-    m, m_d, d_d, k_d, p, d = (np.asarray(values[k], dtype=float) for k in PARAMETERS)
+    m, m_d, d_d, k_d, p, d = args = tuple(np.asarray(values[k], dtype=float)
+                                          for k in PARAMETERS)
+    shape = np.broadcast_shapes(*(x.shape for x in args))
     functions = _functions(variant)
-    defined = m_d != m
+    defined = np.broadcast_to(m_d != m, shape)
     if variant == "compensated":
-        defined &= k_d != p
-    args = tuple(np.where(defined, x, np.nan) for x in (m, m_d, d_d, k_d, p, d))
+        defined = defined & (k_d != p)
+    # the closed forms read the values as given: every result below that depends on them is
+    # masked by ``defined`` (NaN or False where the loop is not defined)
     with np.errstate(divide="ignore", invalid="ignore"):
-        coefficients = [np.broadcast_to(c, m.shape) for c in functions["characteristic"](*args)]
-        rightmost = rightmost_root(*(np.where(defined, c, 1.0) for c in coefficients))
+        coefficients = functions["characteristic"](*args)
+        everywhere = bool(defined.all())  # then the quartics keep their broadcast shapes
+        rightmost = np.broadcast_to(rightmost_root(*(
+            c if everywhere else np.where(defined, c, 1.0) for c in coefficients)), shape)
         # is_hurwitz on the rightmost root, with Routh-Hurwitz guarding against a wrong pick
         stable = (defined & routh_hurwitz(*coefficients)
                   & (rightmost.real < -STABILITY_TOLERANCE * np.maximum(1.0, np.abs(rightmost))))
         max_real = np.where(defined, rightmost.real, np.nan)
-        dissipation = functions["dissipation"](*args)
-        passive = stable & _nonnegative_on_half_line(*dissipation)
+        passive = stable & _nonnegative_on_half_line(*functions["dissipation"](*args))
         compliance = functions["compliance"](*args)
     checks = {"positive_gains": (p > 0) & (d > 0), "inertia_condition": m_d > m}
     if variant == "compensated":
@@ -104,4 +111,5 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
         checks[f"{name}_derivative"] = defined & functions["holds"][name]
         checks[f"{name}_{what}"] = defined & (smallest > 0)
     checks["passive"] = passive
+    checks = {name: np.broadcast_to(value, shape) for name, value in checks.items()}
     return BatchVerdict(stable, max_real, checks, np.where(defined, 1.0 / compliance, np.nan))

@@ -16,6 +16,7 @@ def _discriminant(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     of the same (negative) sign, which is all the cubic reads there. NumPy's p**3 of a negative
     p is ~100 ns per entry (AVX-512 pow takes a slow path), p * p * p ~1 ns; the two differ by a
     few ulp, so the sign is trusted only 1e-14 of p^3/27 away from zero."""
+    p, q = np.broadcast_arrays(p, q)
     cube = p * p * p / 27.0
     disc = q * q / 4.0 + cube
     exact = ~(disc < -1e-14 * np.abs(cube))  # also NaN
@@ -102,7 +103,8 @@ def _rightmost_parts(a4, a3, a2, a1, a0):
 
 
 def rightmost_root(a4, a3, a2, a1, a0, steps: int = 3) -> np.ndarray:
-    """The root of largest real part of each quartic, shape (N,), complex.
+    """The root of largest real part of each quartic, complex, of the coefficients'
+    broadcast shape (at least 1-D).
 
     Ferrari's split loses accuracy when the roots spread over many decades and can then pick
     the wrong root, so the pick is polished by Newton steps on the undepressed polynomial and
@@ -129,6 +131,7 @@ def rightmost_root(a4, a3, a2, a1, a0, steps: int = 3) -> np.ndarray:
     margin = 1e-7 * np.maximum(largest, 1e-300)
     bad |= ~routh_hurwitz(*shifted_quartic(k4, k3, k2, k1, k0, z.real + margin))  # ... rightmost
     if bad.any():
+        k4, k3, k2, k1, k0 = np.broadcast_arrays(k4, k3, k2, k1, k0, z)[:5]
         companions = np.zeros((int(bad.sum()), 4, 4))
         companions[:, 0, :] = -np.stack([k3, k2, k1, k0], axis=-1)[bad] / k4[bad, None]
         companions[:, 1, 0] = companions[:, 2, 1] = companions[:, 3, 2] = 1.0
