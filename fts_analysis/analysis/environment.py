@@ -114,14 +114,18 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
 
 
 def _line_tests(spring_line):
-    """The continuous batched test: the eigenvalues of A_0 + k Delta for every k at once
+    """The continuous batched test: decided from the spring's rank-one structure
+    (analysis/spring_locus.py), else the eigenvalues of A_0 + k Delta for every k at once
     (the same matrices as the one-by-one test, so the same answers)."""
+    from fts_analysis.analysis.spring_locus import locus_tests
+
     def tests(direction):
         line = spring_line(direction)
         if line is None:
             return None
         free, delta = line
-        return lambda ks: hurwitz_rows(np.linalg.eigvals(free + ks[:, None, None] * delta))
+        return locus_tests(free, delta, MARGIN_CAP) or (
+            lambda ks: hurwitz_rows(np.linalg.eigvals(free + ks[:, None, None] * delta)))
     return tests
 
 
@@ -179,7 +183,9 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environme
     """The largest k such that every spring k' n n^T up to it keeps the loop stable; None
     where every spring up to MARGIN_CAP does. 0.0 where even MARGIN_START destabilizes."""
     many = coupled.spring_tests(direction) if coupled.spring_tests is not None else None
-    line = coupled.spring_line(direction) if coupled.spring_line is not None else None
+    line = None
+    if many is None and coupled.spring_line is not None:
+        line = coupled.spring_line(direction)
     if many is not None:  # the scan's steps in batches; bisection one spring at a time
         def stable(k: float) -> bool:
             return bool(many(np.array([k]))[0])
