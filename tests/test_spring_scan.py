@@ -31,7 +31,7 @@ def test_scan_steps_are_the_values_the_one_by_one_scan_tests():
 def test_batched_first_loss_equals_the_one_by_one_scan(seed):
     """Random stable sets (a union of intervals in log k): the same margin either way."""
     rng = np.random.default_rng(seed)
-    edges = np.sort(rng.uniform(-2, 8, size=2 * int(rng.integers(0, 4))))
+    edges = np.sort(rng.uniform(-2.5, 8, size=2 * int(rng.integers(0, 4))))
 
     def stable(value):
         return bool(np.searchsorted(edges, np.log10(value)) % 2 == 0)
@@ -41,6 +41,9 @@ def test_batched_first_loss_equals_the_one_by_one_scan(seed):
 
     assert first_loss(stable, 1e-2, 1e8, 1.5, 1e-3, many) == first_loss(
         stable, 1e-2, 1e8, 1.5, 1e-3)
+    one_by_one = 0.0 if not stable(1e-2) else first_loss(stable, 1e-2, 1e8, 1.5, 1e-3)
+    assert first_loss(stable, 1e-2, 1e8, 1.5, 1e-3, many, unstable_start=0.0) == one_by_one
+    assert first_loss(stable, 1e-2, 1e8, 1.5, 1e-3, unstable_start=0.0) == one_by_one
 
 
 def random_design(seed: int) -> list[str]:

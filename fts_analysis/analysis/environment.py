@@ -198,9 +198,7 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environme
         def stable(k: float) -> bool:
             return coupled.stable_with(_spring(base, direction, k, coupled.m))
 
-    if not stable(MARGIN_START):
-        return 0.0
-    return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3, many)
+    return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3, many, unstable_start=0.0)
 
 
 def _spring(base: Environment, direction, k: float, m: int) -> Environment:

@@ -12,7 +12,7 @@ from typing import Callable
 
 import numpy as np
 
-FIRST_CHUNK = 8  # scan steps tested at once by a batched test; each next chunk is twice as long
+FIRST_CHUNK = 12  # scan steps tested at once by a batched test; each next chunk twice as long
 
 
 def scan_steps(start: float, limit: float, ratio: float) -> list[float]:
@@ -27,17 +27,26 @@ def scan_steps(start: float, limit: float, ratio: float) -> list[float]:
 
 def first_loss(stable_at: Callable[[float], bool], start: float, limit: float, ratio: float,
                tolerance: float,
-               stable_many: Callable[[np.ndarray], np.ndarray] | None = None) -> float | None:
+               stable_many: Callable[[np.ndarray], np.ndarray] | None = None,
+               unstable_start: float | None = None) -> float | None:
     """The last stable value on the way from ``start`` (assumed stable) towards ``limit``.
 
     Steps multiply by ``ratio`` (> 1 upwards, < 1 downwards); the crossing found is bisected
     geometrically to ``tolerance`` relative. None where every step up to ``limit`` is stable.
     A stable pocket narrower than one step may be passed over. ``stable_many`` (values ->
     bools), where given, tests the scan's steps in growing chunks instead of one by one; it
-    must answer as ``stable_at`` does, and the margin is then the same.
+    must answer as ``stable_at`` does, and the margin is then the same. ``unstable_start``,
+    where given, is returned if ``start`` itself is not stable (tested first, with the scan's
+    first chunk).
     """
     steps = scan_steps(start, limit, ratio)
-    lost = _first_unstable(steps, stable_at, stable_many)
+    if unstable_start is None:
+        lost = _first_unstable(steps, stable_at, stable_many)
+    else:
+        lost = _first_unstable([start, *steps], stable_at, stable_many)
+        if lost == 0:
+            return unstable_start
+        lost = None if lost is None else lost - 1
     if lost is None:
         return None
     stable, lost = (steps[lost - 1] if lost else start), steps[lost]
