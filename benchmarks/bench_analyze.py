@@ -38,12 +38,15 @@ def main() -> None:
 
     case = load_case(args.case, args.overrides)
     loop = closed_loop(case)
+    from fts_analysis.threads import single_threaded  # as api.analyze runs the scans
+
     items = {"analyze": lambda: analyze(case),
              "analyze without the margin": lambda: analyze(case, environment_margin=False),
-             "continuous margin scan": lambda: environment_margin(rigid_coupling(loop))}
+             "continuous margin scan": single_threaded(
+                 lambda: environment_margin(rigid_coupling(loop)))}
     if case.implementation is not None:
-        items["sampled margin scan"] = lambda: environment_margin(
-            rigid_coupling(loop, case.implementation))
+        items["sampled margin scan"] = single_threaded(lambda: environment_margin(
+            rigid_coupling(loop, case.implementation)))
     print(f"{args.case} {' '.join(args.overrides)}; OPENBLAS_NUM_THREADS="
           f"{os.environ.get('OPENBLAS_NUM_THREADS', '(unset)')};"
           f" {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")

@@ -140,7 +140,7 @@ def test_a_sampled_pd_keeps_the_reference_route():
 
 def test_a_failed_decomposition_check_falls_back(monkeypatch):
     """A reference map 1e-6 away from the decomposition's at the check spring: no batched
-    test for that direction, and the scan runs the reference test instead."""
+    test for any direction, and the scan runs the reference test instead."""
     case = load_case("paper-L", ["implementation.sample_time=0.001", "load.contact_link=1",
                                  "load.contact_distance=0.25"])
     coupled = rigid_coupling(api.closed_loop(case), case.implementation)
@@ -149,6 +149,7 @@ def test_a_failed_decomposition_check_falls_back(monkeypatch):
     assert line.tests(direction) is not None
     exact = line.reference_matrix
     monkeypatch.setattr(line, "reference_matrix", lambda d, k: exact(d, k) * (1 + 1e-6))
-    assert line.tests(direction) is None
+    monkeypatch.setattr(line, "_checked", None)
+    assert line.tests(direction) is None and line.tests(np.array([0.6, 0.8])) is None
     assert environment_margin(coupled, only=direction).stiffness == environment_margin(
         coupled.reference(), only=direction).stiffness

@@ -11,8 +11,8 @@ where R_0 + k R_1 is every row of the map but the plant's (discrete_system with 
 hold set to zero, affine in k), S(k) its admittance rows (the set-point s_{k+1} the plant's
 hold carries over the period) and phi_p, gamma_p the plant's zero-order hold, one
 ``expm`` per k. All k of a chunk go through one batched ``expm`` and one batched ``eigvals``.
-The decomposition is checked against discrete_system's own map at one spring per direction
-(otherwise the reference test runs), and a spectral radius within GUARD of the unit circle's
+The decomposition is checked against discrete_system's own map at one spring of the first
+direction (otherwise the reference test runs), and a spectral radius within GUARD of the unit circle's
 tolerance is decided by the reference test itself, so every answer is the reference's.
 Only the continuous PD is covered: a sampled PD holds its torque inside the period (the
 reference test runs).
@@ -30,7 +30,7 @@ from fts_analysis.analysis.sampled import UNIT_CIRCLE_TOLERANCE, discrete_system
 
 GUARD = 1e-5  # radii this close to 1 - UNIT_CIRCLE_TOLERANCE go to the reference test (the
 # batched and the reference maps' radii differ by up to 4e-8, at the stiffest springs)
-CHECK_SPRING = 1e4  # [N/m] the spring at which the decomposition is checked per direction
+CHECK_SPRING = 1e4  # [N/m] the spring at which the decomposition is checked
 CHECK_TOLERANCE = 1e-9  # relative to the largest entry of the reference map
 
 
@@ -53,6 +53,7 @@ class SampledSpringLine:
         self._no_plant = replace(held, phi_p=zero(held.phi_p), gamma_p=zero(held.gamma_p),
                                  gamma_f=zero(held.gamma_f))
         self._r0 = self._rows(self.blocks)
+        self._checked: bool | None = None  # the decomposition against discrete_system
 
     def _rows(self, blocks) -> np.ndarray:
         parts = replace(self._no_plant, blocks=blocks)
@@ -64,9 +65,12 @@ class SampledSpringLine:
         d_ddq, d_wrench = self.blocks.ddq_f @ rows, self.blocks.base_wrench_f @ rows
         r1 = self._rows(self._blocks_at(1.0, d_ddq, d_wrench)) - self._r0
         line = (d_ddq, r1)
-        check = self.reference_matrix(direction, CHECK_SPRING)
-        mine = self._maps(np.array([CHECK_SPRING]), line)[0]
-        if not np.abs(mine - check).max() <= CHECK_TOLERANCE * np.abs(check).max():
+        if self._checked is None:  # the structure is the same for every direction: once
+            check = self.reference_matrix(direction, CHECK_SPRING)
+            mine = self._maps(np.array([CHECK_SPRING]), line)[0]
+            self._checked = bool(np.abs(mine - check).max()
+                                 <= CHECK_TOLERANCE * np.abs(check).max())
+        if not self._checked:
             return None
 
         def stable(ks: np.ndarray) -> np.ndarray:
