@@ -77,3 +77,19 @@ def test_hamiltonian_passivity_verdict_matches_a_dense_frequency_grid():
         assert test.min_hermitian_eig <= grid_min + 1e-3 * test.tolerance
         verdicts.append(test.passive)
     assert 20 < sum(verdicts) < len(verdicts) - 20  # both outcomes well represented
+
+
+def test_eigenvalues_of_is_eigvals_once_per_matrix():
+    """The memo returns LAPACK's own eigenvalues (bitwise), read-only, and computes a
+    matrix equal in every byte once (its copy hits; a changed entry does not)."""
+    from fts_analysis.analysis.linear import _eigenvalues, eigenvalues_of
+
+    a = np.random.default_rng(7).standard_normal((9, 9))
+    values = eigenvalues_of(a)
+    np.testing.assert_array_equal(values, np.linalg.eigvals(a))
+    assert not values.flags.writeable
+    assert eigenvalues_of(a.copy()) is values
+    changed = a.copy()
+    changed[0, 0] += 1e-15
+    assert eigenvalues_of(changed) is not values
+    assert _eigenvalues.cache_info().maxsize >= 2

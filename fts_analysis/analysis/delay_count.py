@@ -38,6 +38,7 @@ MAX_CONDITION = 1e6  # of A's eigenvectors for the residue form of H; beyond it,
 POLE_CLEARANCE = 1e-6  # eigenvalues of A within this (relative) of the circle: undecided
 GRADING = 1.5  # ratio of the grid's steps away from a pole of H
 MAX_PASSES = 24  # subdivisions of the grid before giving up (None)
+SUBDIVISION = 4.0  # a coarse step is cut into about SUBDIVISION * change / RELATIVE_STEP pieces
 
 
 @dataclass(frozen=True)
@@ -54,6 +55,7 @@ class DelayCore:
     triangle: np.ndarray | None
     left: np.ndarray
     right: np.ndarray
+    residues: np.ndarray | None = None  # (nc, m * m) with ``triangle`` None
     grids: dict = field(default_factory=dict, compare=False, repr=False)
 
 
@@ -67,9 +69,10 @@ def delay_core(phi_one: np.ndarray, m: int, radius: float) -> DelayCore | None:
     poles, vectors = np.linalg.eig(a)
     if np.abs(poles).max() >= radius * (1.0 - POLE_CLEARANCE):
         return None
-    if np.linalg.cond(vectors) <= MAX_CONDITION:
-        return DelayCore(m, radius, poles, None, c @ vectors,
-                         np.linalg.solve(vectors, b.astype(complex)))
+    if np.linalg.cond(vectors) <= MAX_CONDITION:  # H(z) = sum_k residue_k / (z - pole_k)
+        left, right = c @ vectors, np.linalg.solve(vectors, b.astype(complex))
+        residues = np.einsum("ik,kj->kij", left, right).reshape(nc, m * m)
+        return DelayCore(m, radius, poles, None, left, right, residues)
     from scipy.linalg import schur
 
     triangle, unitary = schur(a, output="complex")
@@ -91,7 +94,7 @@ def stable_at_delay(core: DelayCore, delay: int) -> bool | None:
             if abs(half_turns - round(half_turns)) > 1e-6:
                 return None
             return round(half_turns) == 0
-        pieces = np.clip(np.nan_to_num(2.0 * change[coarse] / RELATIVE_STEP, nan=32.0,
+        pieces = np.clip(np.nan_to_num(SUBDIVISION * change[coarse] / RELATIVE_STEP, nan=32.0,
                                        posinf=32.0), 2, 32).astype(int)
         width = theta[coarse + 1] - theta[coarse]
         if (width / pieces).min() < MIN_STEP:
@@ -141,27 +144,37 @@ def _horner(coefficients: np.ndarray, z: np.ndarray, delay: int) -> np.ndarray:
 
 def _coefficients(core: DelayCore, z: np.ndarray) -> np.ndarray:
     """(K, m + 1): det(I - w H(z_k)) = sum_j c[k, j] w^j."""
-    if core.triangle is None:
-        x = core.right[None, :, :] / (z[:, None] - core.poles[None, :])[:, :, None]
-    else:  # (zI - T) x = right by back-substitution, all z at once
-        t, nc = core.triangle, core.triangle.shape[0]
-        x = np.empty((z.size, nc, core.m), dtype=complex)
-        for i in range(nc - 1, -1, -1):
-            x[:, i] = ((core.right[i] + np.einsum("j,kjm->km", t[i, i + 1:], x[:, i + 1:]))
-                       / (z - t[i, i])[:, None])
+    m = core.m
+    if core.triangle is None:  # one product: H's entries are residue sums
+        h = (1.0 / (z[:, None] - core.poles[None, :])) @ core.residues
+        return _det_coefficients(h.reshape(-1, m, m))
+    t, nc = core.triangle, core.triangle.shape[0]
+    x = np.empty((z.size, nc, m), dtype=complex)  # (zI - T) x = right by back-substitution
+    for i in range(nc - 1, -1, -1):
+        x[:, i] = ((core.right[i] + np.einsum("j,kjm->km", t[i, i + 1:], x[:, i + 1:]))
+                   / (z - t[i, i])[:, None])
     return _det_coefficients(core.left @ x)
 
 
 def _det_coefficients(h: np.ndarray) -> np.ndarray:
-    """(K, m + 1): det(I - w H_k) = sum_j c[k, j] w^j, c_j = (-1)^j e_j(eigenvalues of H_k),
-    the elementary symmetric functions from the power sums tr(H^i) (Newton's identities)."""
-    m = h.shape[-1]
+    """(K, m + 1): det(I - w H_k) = sum_j c[k, j] w^j, c_j = (-1)^j e_j, e_j the sum of
+    H_k's principal minors of order j: written out up to m = 3, else from the power sums
+    tr(H^i) (Newton's identities)."""
+    m, ones = h.shape[-1], np.ones(h.shape[0], dtype=complex)
+    if m <= 3:
+        e = [ones, np.einsum("kii->k", h)]
+        if m >= 2:
+            e.append(sum(h[:, i, i] * h[:, j, j] - h[:, i, j] * h[:, j, i]
+                         for i in range(m) for j in range(i + 1, m)))
+        if m == 3:
+            e.append(np.linalg.det(h))
+        return np.stack([(-1) ** j * v for j, v in enumerate(e)], axis=1)
     sums, power = [], h
     for i in range(m):
         if i:
             power = power @ h
         sums.append(np.einsum("kii->k", power))
-    elementary = [np.ones(h.shape[0], dtype=complex)]
+    elementary = [ones]
     for k in range(1, m + 1):
         total = sum((-1) ** (i - 1) * elementary[k - i] * sums[i - 1] for i in range(1, k + 1))
         elementary.append(total / k)

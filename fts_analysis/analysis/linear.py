@@ -3,12 +3,28 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
 
 STABILITY_TOLERANCE = 1e-9  # real parts above -tol * max(1, |lambda|) count as not stable
 PASSIVITY_TOLERANCE = 1e-6  # Hermitian eigenvalues above -tol * peak dissipation count as >= 0
+
+
+def eigenvalues_of(matrix: np.ndarray) -> np.ndarray:
+    """np.linalg.eigvals(matrix) (read-only), memoized on the matrix's exact bytes: an
+    analysis asks for the same map's eigenvalues twice (a sampled map of a long delay line,
+    200 states and 15 ms: its verdict, then its LinearModel's checks)."""
+    matrix = np.ascontiguousarray(matrix, dtype=float)
+    return _eigenvalues(matrix.tobytes(), matrix.shape)
+
+
+@lru_cache(maxsize=8)
+def _eigenvalues(data: bytes, shape: tuple) -> np.ndarray:
+    values = np.linalg.eigvals(np.frombuffer(data, dtype=float).reshape(shape))
+    values.setflags(write=False)
+    return values
 
 
 def is_hurwitz(eigenvalues: np.ndarray) -> bool:

@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from fts_analysis.analysis.linear import hurwitz_rows
+from fts_analysis.analysis.linear import eigenvalues_of, hurwitz_rows
 from fts_analysis.analysis.result import FrequencyResponse
 from fts_analysis.controller import zero_order_hold
 from fts_analysis.simulation import blocked_orbit
@@ -51,9 +51,7 @@ class LinearModel:
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of ``a``, computed once per model (read-only: the checks, the views
         and the decay rates all read them; a sampled map with a long delay line is 200 states)."""
-        values = np.linalg.eigvals(self.a)
-        values.setflags(write=False)
-        return values
+        return eigenvalues_of(self.a)
 
     @property
     def stable(self) -> bool:

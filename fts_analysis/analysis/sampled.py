@@ -23,6 +23,7 @@ import numpy as np
 
 from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.delay_count import delay_core, stable_at_delay
+from fts_analysis.analysis.linear import eigenvalues_of
 from fts_analysis.analysis.margins import first_loss
 from fts_analysis.case import Implementation
 from fts_analysis.controller import admittance_matrices, filter_pole, zero_order_hold
@@ -286,7 +287,7 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation,
     (``plant``: a compliant base's linearization in place of the rigid plant)."""
     pieces = pd_pieces(loop) if implementation.pd_sample_time is not None else None
     parts = period_parts(loop, implementation, pieces=pieces, plant=plant)
-    eigenvalues = np.linalg.eigvals(discrete_system(loop, implementation, parts=parts)[0])
+    eigenvalues = eigenvalues_of(discrete_system(loop, implementation, parts=parts)[0])
     radius = float(np.abs(eigenvalues).max())
     stable = radius < 1.0 - UNIT_CIRCLE_TOLERANCE
     checks = [Check("sampled_stable", stable,
