@@ -257,8 +257,14 @@ def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
     from fts_analysis import sweep as sweeping
     from fts_analysis.sweep_output import CsvRows, JsonRows
 
+    from fts_analysis.sweep_stream import beside, forks_workers
+
     columns = sweeping.sweep_columns(loaded.document, axes)[0]
     done = []
+    # the case's own analyze in a process of its own while workers compute the rows
+    verdict = (beside(sweeping.design_verdict, loaded.document)
+               if (csv_target or spool) and forks_workers(loaded.document, axes, **{
+                   k: options[k] for k in ("executor", "jobs")}) else lambda: None)
 
     def run(handle=None) -> None:
         sinks = ([CsvRows(handle, columns, axes)] if handle is not None else []) + (
@@ -270,7 +276,7 @@ def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
         _write(csv_target, run)
     else:
         run()
-    return sweeping.with_design_verdict(done[0], loaded.document)
+    return sweeping.with_design_verdict(done[0], loaded.document, verdict())
 
 
 @app.command()

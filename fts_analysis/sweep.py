@@ -83,18 +83,24 @@ class SweepResult:
         return self.summary().design_margin()
 
 
-def with_design_verdict(result: SweepResult, doc: dict) -> SweepResult:
-    """The sweep with the case's own verdict: the full ``analyze`` of its document."""
+def with_design_verdict(result: SweepResult, doc: dict, verdict: tuple | None = None):
+    """The sweep (a SweepResult or SweepSummary) with the case's own verdict: ``verdict``
+    as design_verdict returned it, or that of the full ``analyze`` of its document now."""
     from dataclasses import replace
 
+    passed, failures = design_verdict(doc) if verdict is None else verdict
+    return replace(result, design_passed=passed, design_failures=failures)
+
+
+def design_verdict(doc: dict) -> tuple[bool, tuple]:
+    """(passed, the failing checks) of the full ``analyze`` of a case document."""
     from fts_analysis.api import analyze
 
     try:
         analysis = analyze(build_case(doc))
     except (ConfigurationError, np.linalg.LinAlgError) as err:
-        return replace(result, design_passed=False, design_failures=(f"analysis: {err}",))
-    return replace(result, design_passed=analysis.passed,
-                   design_failures=tuple(c.name for c in analysis.checks if not c.passed))
+        return False, (f"analysis: {err}",)
+    return analysis.passed, tuple(c.name for c in analysis.checks if not c.passed)
 
 
 HARDWARE_CHECKS = {  # in the order analyze appends them

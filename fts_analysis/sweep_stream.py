@@ -110,15 +110,60 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
         return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler)), True
     cores = os.cpu_count() or 1
     if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: workers beside the writer
-        workers = _workers(cores)
-        if texts is not None and chunks > 4 and sys.platform == "linux" and workers:
-            return _beside(doc, axes, bounds, texts, workers), True
+        if texts is not None and _beside_pays(doc, executor, jobs, chunks):
+            return _beside(doc, axes, bounds, texts, _workers(cores)), True
         jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
         jobs = cores if chunks > 4 else 1
     if jobs <= 1 or chunks <= 1:
         return ((evaluate_chunk(doc, axes, chunk_points(axes, *b)), None) for b in bounds), False
     return ((rows, None) for rows in _in_pool(doc, axes, bounds, jobs)), True
+
+
+def forks_workers(doc: dict, axes: tuple, executor: str = "local", jobs: int = 0) -> bool:
+    """Whether stream_sweep with ``overlap`` computes this sweep in worker processes
+    beside the writer (_beside)."""
+    chunks = -(-math.prod(a.values.size for a in axes) // chunk_size(doc, axes))
+    return _beside_pays(doc, executor, jobs, chunks)
+
+
+def _beside_pays(doc: dict, executor: str, jobs: int, chunks: int) -> bool:
+    import os
+
+    return (executor == "local" and jobs == 0 and doc["kind"] == "one-dof" and chunks > 4
+            and sys.platform == "linux" and _workers(os.cpu_count() or 1) > 0)
+
+
+def beside(function: Callable, *args) -> Callable[[], object]:
+    """Start ``function(*args)`` in a forked child process (Linux); the returned callable
+    waits for its result and returns it, or raises its error. Elsewhere it runs when called."""
+    if sys.platform != "linux":
+        return lambda: function(*args)
+    import multiprocessing
+
+    context = multiprocessing.get_context("fork")
+    receive, send = context.Pipe(duplex=False)
+    child = context.Process(target=_result_into, args=(function, args, send), daemon=True)
+    child.start()
+    send.close()
+
+    def result():
+        try:
+            return pickle.loads(_receive(receive, child)[8:])
+        finally:
+            child.join()
+            receive.close()
+
+    return result
+
+
+def _result_into(function, args, send) -> None:
+    try:
+        send.send_bytes(_RESULT + pickle.dumps(function(*args)))
+    except Exception as err:  # noqa: BLE001  (handed to the parent, raised there)
+        send.send_bytes(_FAILED + pickle.dumps(err))
+    finally:
+        send.close()
 
 
 def _workers(cores: int) -> int:
@@ -150,10 +195,12 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
             send.close()
             children.append(child)
             pipes.append(receive)
+        spaces = [[bytearray(1 << 20)] for _ in texts]  # each text sink's, reused
         for i in range(len(bounds)):
             rows = _receive(pipes[i % workers], children[i % workers])
             yield (np.frombuffer(rows, offset=8).reshape(width, -1).T,
-                   [_receive(pipes[i % workers], children[i % workers]) for _ in texts])
+                   [_receive(pipes[i % workers], children[i % workers], space)
+                    for space in spaces])
     finally:  # also when a sink fails: the children stop
         for child in children:
             if child.is_alive():
@@ -163,10 +210,22 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
             pipe.close()
 
 
-def _receive(pipe, child) -> bytes:
-    """The next message of a child of _beside; its error raised here."""
+def _receive(pipe, child, space: list | None = None):
+    """The next message of a child of _beside, its error raised here; with ``space`` (a
+    list holding one bytearray), read into that buffer (a new one if it is too short) and
+    returned as a view of it, valid until the next message into it (text is only written:
+    a fresh message per chunk would cost page faults)."""
+    from multiprocessing import BufferTooShort
+
     try:
-        message = pipe.recv_bytes()
+        if space is None:
+            message = pipe.recv_bytes()
+        else:
+            try:
+                message = memoryview(space[0])[:pipe.recv_bytes_into(space[0])]
+            except BufferTooShort as short:
+                message = short.args[0]
+                space[0] = bytearray(2 * len(message))
     except EOFError:
         raise RuntimeError(f"the sweep's worker process ended unexpectedly (exit code "
                            f"{child.join(5) or child.exitcode})") from None
@@ -175,7 +234,7 @@ def _receive(pipe, child) -> bytes:
     return message
 
 
-_ROWS, _FAILED = b"rows....", b"failed.."  # 8 bytes: rows stay aligned
+_ROWS, _RESULT, _FAILED = b"rows....", b"result..", b"failed.."  # 8 bytes: rows stay aligned
 
 
 def _compute_into(doc, axes, bounds, texts, send) -> None:
@@ -183,6 +242,7 @@ def _compute_into(doc, axes, bounds, texts, send) -> None:
     followed by its text for every text sink; or the error."""
     from fts_analysis.sweep import evaluate_chunk
 
+    _keep_freed_memory()
     try:
         for first, stop in bounds:
             rows = evaluate_chunk(doc, axes, chunk_points(axes, first, stop))
@@ -193,6 +253,20 @@ def _compute_into(doc, axes, bounds, texts, send) -> None:
         send.send_bytes(_FAILED + pickle.dumps(err))
     finally:
         send.close()
+
+
+def _keep_freed_memory() -> None:
+    """In a worker: glibc's malloc keeps freed memory for the next chunk instead of mapping
+    each large NumPy temporary afresh and trimming the heap (measured on 1e6 rows to JSON:
+    189,000 -> 52,000 minor page faults, 0.3 s less system time). Other C libraries: nothing."""
+    import ctypes
+
+    try:
+        mallopt = ctypes.CDLL(None).mallopt
+    except (OSError, AttributeError):
+        return
+    mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD (its maximum): blocks below it come from the heap
+    mallopt(-1, 1 << 30)  # M_TRIM_THRESHOLD: freed memory stays in the process
 
 
 def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.ndarray]:

@@ -133,6 +133,16 @@ def test_chunks_of_whole_grid_rows_give_the_bits_of_any_chunking(variant):
     assert np.isnan(tables[0].view(float)[-50:, 3]).all()  # the undefined row
 
 
+def test_the_design_verdict_beside_the_sweep_is_the_one_computed_here():
+    from fts_analysis.sweep_stream import beside
+
+    for overrides in ([], ["impedance.inertia=0.5"], ["impedance.inertia=1.0"]):  # pass, fail,
+        doc = load_case("one-dof", overrides).document  # and not defined (M_d = M)
+        assert beside(sweeping.design_verdict, doc)() == sweeping.design_verdict(doc)
+    with pytest.raises(ZeroDivisionError):
+        beside(divmod, 1, 0)()
+
+
 def test_a_streamed_sweep_keeps_grids_only_when_asked():
     doc = load_case("one-dof", ["admittance.variant=compensated"]).document
     axes = sweeping.parse_grids(["impedance.stiffness=10:1e4:50",
@@ -170,7 +180,9 @@ def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_
               for jobs, overlap in ((0, True), (0, False), (1, True))}
     assert {key: elsewhere for key, (_, elsewhere) in routes.items()} == {
         (0, True): True, (0, False): False, (1, True): False}
-    parts = {key: list(parts) for key, (parts, _) in routes.items()}
+    # a chunk's text is a view of a reused buffer, valid until the next chunk: copied here
+    parts = {key: [(rows, made and [bytes(text) for text in made]) for rows, made in parts]
+             for key, (parts, _) in routes.items()}
     held = sweeping.run_sweep(doc, axes).table
     for key, chunks in parts.items():
         np.testing.assert_array_equal(np.concatenate([rows for rows, _ in chunks]), held)
