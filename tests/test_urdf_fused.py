@@ -161,8 +161,12 @@ def test_the_damped_acceleration_by_one_generalized_eigenproblem():
         torque, rate_error = rng.normal(size=n), rng.normal(size=n)
         damping = double_diagonalization_damping(mass, p, 0.7)
         want = np.linalg.solve(mass, torque + damping @ rate_error)
-        np.testing.assert_allclose(damped_acceleration(mass, p, 1.4, torque, rate_error), want,
-                                   rtol=0, atol=1e-12 * np.abs(want).max())
+        got = damped_acceleration(mass, p, 1.4, torque, rate_error)
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(want).max())
+        work = (np.empty((n, n), order="F"), np.empty((n, n), order="F"))
+        for _ in range(2):  # the work arrays, overwritten, give the same bits each time
+            np.testing.assert_array_equal(
+                damped_acceleration(mass, p, 1.4, torque, rate_error, work), got)
 
 
 def test_loops_the_fused_steps_do_not_cover_run_the_general_code():

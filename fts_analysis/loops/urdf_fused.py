@@ -50,8 +50,8 @@ from fts_analysis.models.urdf_arm import (
 
 PLANAR_ROWS = [0, 1, 5]
 TWO_PI = 2.0 * math.pi
-# The predictor's q is kept only where f(q) is this close to x_d; after a Newton step the
-# general IK_TOLERANCE holds. At 1e-12 the kept q depends, within the tolerance, on where the
+# The predictor's q is kept only where f(q) is this close to x_d (2-norm); after a Newton step
+# the general IK_TOLERANCE holds (2-norm, at most stricter than UrdfArm's max-norm). At 1e-12 the kept q depends, within the tolerance, on where the
 # iteration started (the last set-point): the PD's P M^-1 (up to 1e8 1/s^2 on arm6's wrist)
 # turned that into noise of ~3e-6 in q'' (2e-10 at 1e-14, tests/test_urdf_fused.py), and
 # LSODA spent ~15 % more right-hand sides on average for it (benchmarks/bench_urdf_loop.py).
@@ -131,6 +131,8 @@ class FusedUrdf:
         self.spring = np.hstack([imp.stiffness, imp.damping]) if loop.variant == "basic" else None
         self.spring_origin = np.concatenate([loop.x0, np.zeros(self.m)])
         self.eye = np.eye(self.m)
+        self._eigen_work = (np.empty((self.n, self.n), order="F"),
+                            np.empty((self.n, self.n), order="F"))
         self._last = None  # (_Pose at q_d, q_d' (n,)) of the last set-points: a cache
 
     # -- kinematics --------------------------------------------------------------------------
@@ -147,7 +149,8 @@ class FusedUrdf:
             r = pin.log3(relative)
             # A = Jlog3(R) R^T = Jr^-1(r) R^T = Jl^-1(r) = Jr^-1(r)^T: the transpose, no product
             a = pin.Jlog3(relative).T
-            rows = np.concatenate((frame[:3], a.dot(frame[3:])))  # the task matrix T @ frame
+            rows = frame.copy()  # the task matrix T @ frame: rows 3-5 are A times the angular
+            np.dot(a, frame[3:], out=rows[3:])
             return _Pose(q, np.concatenate((translation, r)), rows[:, 6:], rows[:, :6],
                          frame[3:, 6:], r, a, self)
         ref = self.arm._phi_ref
@@ -227,14 +230,14 @@ class FusedUrdf:
             q = self._predictor(last[0], x)
         else:
             q = solved[0] + _solve(solved[1].jacobian, x - solved[1].x)
-        tolerance = PREDICTOR_TOLERANCE
+        tolerance = PREDICTOR_TOLERANCE ** 2  # on |f(q) - x|_2^2: it bounds the max-norm's square
         for _ in range(IK_MAX_ITERATIONS):  # every q here is a fresh array, which the pose keeps
             arm._solved = None
             pose = self._pose(q)
             error = pose.x - x
             if not self.spatial:
                 error[2] = (error[2] + math.pi) % TWO_PI - math.pi
-            if abs(error).max() < tolerance:
+            if error.dot(error) < tolerance:  # (NaN fails: the iteration goes on, as in UrdfArm)
                 arm._solved = (pose.q, pose)  # read as its Kinematics
                 return pose
             jac = pose.jacobian
@@ -244,7 +247,7 @@ class FusedUrdf:
                 step = None
             if step is None or abs(step).max() > IK_MAX_STEP:  # near a singularity: damp
                 step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * self.eye, error)
-            q, tolerance = q - step, IK_TOLERANCE
+            q, tolerance = q - step, IK_TOLERANCE ** 2
         raise ConfigurationError(
             f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
             f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
@@ -341,7 +344,8 @@ class FusedUrdf:
             tau_root, tau_m = self._load(q, f_ext, moment)
             torque = torque + tau_m
         if self.d is None:
-            ddq = damped_acceleration(mass, self.p, self.two_zeta, torque, dq_d - dq)
+            ddq = damped_acceleration(mass, self.p, self.two_zeta, torque, dq_d - dq,
+                                      self._eigen_work)
         else:
             ddq = _solve(mass, torque + self.d.dot(dq_d - dq))
         root = full_mass[:6, 6:].dot(ddq) + nle[:6]  # M_c q'' + C_1 q' + g_b, root axes
@@ -368,15 +372,22 @@ class FusedUrdf:
 
 
 def damped_acceleration(mass: np.ndarray, p: np.ndarray, two_zeta: float, torque: np.ndarray,
-                        rate_error: np.ndarray) -> np.ndarray:
+                        rate_error: np.ndarray, work=None) -> np.ndarray:
     """M^-1 (tau + D e) (n,) with D the double diagonalization of (M, P), e = q_d' - q'.
 
     One generalized eigenproblem P V = M V diag(lambda), V^T M V = I (LAPACK dsygv): then
     M^-1 = V V^T and D = 2 zeta (M V) diag(lambda^1/2) (M V)^T (the same D as M = Q^T Q,
     P = Q^T K0 Q), so M^-1 (tau + D e) = V (V^T tau + 2 zeta lambda^1/2 V^T M e), with neither
-    D nor M^-1 formed.
+    D nor M^-1 formed. ``work``: two (n, n) Fortran-ordered arrays that dsygv may overwrite
+    (P and M copied in): bitwise the same result, without the wrapper's own copies and
+    allocations (4.1 -> 2.7 us of its 6 x 6 call).
     """
-    values, vectors, info = dsygv(p, mass)
+    if work is None:
+        values, vectors, info = dsygv(p, mass)
+    else:
+        np.copyto(work[0], p)
+        np.copyto(work[1], mass)
+        values, vectors, info = dsygv(work[0], work[1], overwrite_a=1, overwrite_b=1)
     if info != 0:
         raise np.linalg.LinAlgError("the mass matrix is not positive definite")
     return vectors.dot(torque.dot(vectors)
