@@ -37,6 +37,9 @@ COMMANDS = {  # name: (arguments, what the issue asks)
     "simulate arm6": (["simulate", "arm6", "--json"], "integration <= 60 ms"),
     "analyze paper-L sampled": (["analyze", "paper-L", "--set",
                                  "implementation.sample_time=0.001"], "<= 0.1 s per design"),
+    "analyze paper-L sampled --json": (["analyze", "paper-L", "--json", "--set",
+                                        "implementation.sample_time=0.001"],
+                                       "<= 0.1 s per design (JSON output)"),
     "sweep paper-L sampled 44 pts": (
         ["sweep", "paper-L", "--quiet", "--grid", "implementation.sample_time=0.0005:0.0015:11",
          "--grid", "implementation.delay=0:60:4"], ">= 20 points/s on 2 cores"),

@@ -67,11 +67,13 @@ def test_magnitude_bound_bounds_every_eigenvalue(case, overrides):
         assert np.abs(np.linalg.eigvals(free + k * delta)).max() <= bound
 
 
-def test_not_rank_one_keeps_the_batched_eigenvalues():
+def test_not_rank_one_or_not_finite_keeps_the_batched_eigenvalues():
     _, _, (free, delta) = line("paper-L", [])
     noisy = delta + 1e-6 * np.abs(delta).max() * np.eye(delta.shape[0])
     assert spring_locus.locus_tests(free, noisy, MARGIN_CAP) is None
     assert spring_locus.locus_tests(free, 0.0 * delta, MARGIN_CAP) is None
+    assert spring_locus.locus_tests(free, np.full_like(delta, np.nan), MARGIN_CAP) is None
+    assert spring_locus.locus_tests(np.full_like(free, np.inf), delta, MARGIN_CAP) is None
 
 
 def test_an_eigenvalue_in_the_strip_sends_its_interval_to_the_reference(monkeypatch):

@@ -35,11 +35,14 @@ def locus_tests(free: np.ndarray, delta: np.ndarray,
                 cap: float) -> Callable[[np.ndarray], np.ndarray] | None:
     """A batched test ``stable(ks) -> bools`` answering as is_hurwitz(eigvals(free + k delta))
     for 0 < k <= cap; None where delta is not rank one or a pencil is singular."""
-    factors = _rank_one(delta)
+    factors = _rank_one(delta) if np.isfinite(free).all() else None
     if factors is None:
         return None
     u, v = factors
-    lines = (STABILITY_TOLERANCE, STABILITY_TOLERANCE * _magnitude_bound(free, u, v, cap))
+    bound = _magnitude_bound(free, u, v, cap)
+    if bound is None:
+        return None
+    lines = (STABILITY_TOLERANCE, STABILITY_TOLERANCE * bound)
     crossings = [_line_crossings(free, u, v, sigma) for sigma in lines]
     if any(c is None for c in crossings):
         return None
@@ -66,19 +69,20 @@ def locus_tests(free: np.ndarray, delta: np.ndarray,
 
 def _rank_one(delta: np.ndarray):
     """(u, v) with delta = u v^T to RANK_ONE of its largest entry, or None."""
+    scale = np.abs(delta).max()
+    if not (np.isfinite(scale) and scale > 0):
+        return None
     column = int(np.argmax(np.abs(delta).max(axis=0)))
     row = int(np.argmax(np.abs(delta[:, column])))
-    scale = np.abs(delta).max()
-    if not scale > 0:
-        return None
     u, v = delta[:, column], delta[row] / delta[row, column]
     if np.abs(delta - np.outer(u, v)).max() > RANK_ONE * scale:
         return None
     return u, v
 
 
-def _magnitude_bound(free, u, v, cap: float) -> float:
-    """R >= |lambda| for every eigenvalue of free + k u v^T, 0 < k <= cap (and >= 1).
+def _magnitude_bound(free, u, v, cap: float) -> float | None:
+    """R >= |lambda| for every eigenvalue of free + k u v^T, 0 < k <= cap (and >= 1); None
+    where no R up to 1.1^1000 times ||free||_F is found.
 
     Outside the disc of radius r = ||free||_F an eigenvalue lambda has 1 = k g(lambda) with
     g(lambda) = sum_j v^T free^j u / lambda^(j+1); |g| at |lambda| = R is at most the first
@@ -91,12 +95,13 @@ def _magnitude_bound(free, u, v, cap: float) -> float:
         power = free @ power
     tail = float(np.linalg.norm(u) * np.linalg.norm(v))
     radius = max(1.0, 1.1 * r)
-    while True:
+    for _ in range(1000):
         bound = sum(m / radius ** (j + 1) for j, m in enumerate(markov))
         bound += tail * r ** MARKOV / (radius ** MARKOV * (radius - r))
         if cap * bound < 1.0:
             return radius
         radius *= 1.1
+    return None
 
 
 def _line_crossings(free, u, v, sigma: float) -> np.ndarray | None:
