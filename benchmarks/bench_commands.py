@@ -43,6 +43,9 @@ COMMANDS = {  # name: (arguments, what the issue asks)
     "sweep paper-L sampled 44 pts": (
         ["sweep", "paper-L", "--quiet", "--grid", "implementation.sample_time=0.0005:0.0015:11",
          "--grid", "implementation.delay=0:60:4"], ">= 20 points/s on 2 cores"),
+    "sweep paper-L sampled 176 pts": (
+        ["sweep", "paper-L", "--quiet", "--grid", "implementation.sample_time=0.0005:0.0015:11",
+         "--grid", "implementation.delay=0:60:16"], ">= 20 points/s on 2 cores"),
     "sweep one-dof 1e6 --json": (
         ["sweep", "one-dof", "--quiet", "--json", "--grid", "impedance.inertia=0.2:5:1000",
          "--grid", "impedance.stiffness=10:1e4:1000"], ">= 1e6 rows/s, memory < 2x output"),

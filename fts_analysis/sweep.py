@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -186,12 +187,40 @@ def _analysis_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
 
 def _cartesian_verdict(case) -> tuple:
     """(checks, stable, eigenvalues, effective stiffness, extra) of a Cartesian case, as
-    analyze gives them (its numerical breakdowns as ConfigurationError too)."""
+    analyze gives them (its numerical breakdowns as ConfigurationError too). Points that
+    differ only in [implementation] share the continuous loop's linear verdict."""
+    import json
+
     from fts_analysis.analysis.cartesian import loop_verdict
     from fts_analysis.api import finite_numerics
 
-    head = finite_numerics(lambda: loop_verdict(case, environment_margin=False))
+    def run():
+        continuous = {k: v for k, v in case.document.items() if k != "implementation"}
+        try:
+            key = json.dumps(continuous, sort_keys=True)
+        except (TypeError, ValueError):  # not JSON (no sharing then)
+            key = None
+        linear = None if key is None else _linear_verdict(key)
+        return loop_verdict(case, environment_margin=False, linear=linear)
+
+    head = finite_numerics(run)
     return head.checks, head.verdict.stable, head.verdict.eigenvalues, head.effective, head.extra
+
+
+@lru_cache(maxsize=2)
+def _linear_verdict(document: str):
+    """cartesian.linear_verdict of the case ``document`` (JSON) describes, its arrays
+    read-only (it is shared by every point of the same continuous loop)."""
+    import json
+
+    from fts_analysis.analysis.cartesian import cartesian_loop, linear_verdict
+
+    case = build_case(json.loads(document))
+    verdict = linear_verdict(cartesian_loop(case), case.variant)
+    for array in (verdict.a, verdict.b, verdict.eigenvalues):
+        if array is not None:
+            array.setflags(write=False)
+    return verdict
 
 
 def _row(columns: tuple, axes: tuple, point, checks=(), stable=False, eigenvalues=None,

@@ -174,10 +174,12 @@ class LoopVerdict:
     effective: list | None = None
 
 
-def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> LoopVerdict:
-    """The linear verdict, the hardware checks and the loaded equilibrium of a case."""
+def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True,
+                 linear: LinearVerdict | None = None) -> LoopVerdict:
+    """The linear verdict, the hardware checks and the loaded equilibrium of a case;
+    ``linear``: the linear verdict of the same continuous loop, where it is known."""
     loop = cartesian_loop(case)
-    verdict = linear_verdict(loop, case.variant)
+    verdict = linear_verdict(loop, case.variant) if linear is None else linear
     if verdict.a is None:
         return LoopVerdict(loop, verdict, verdict.checks, {})
     checks, extra = hardware_checks(loop, case, verdict.checks, environment_margin)
