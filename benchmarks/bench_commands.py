@@ -53,6 +53,16 @@ COMMANDS = {  # name: (arguments, what the issue asks)
         ["sweep", "one-dof", "--quiet", "--csv", "{tmp}/sweep.csv", "--grid",
          "impedance.inertia=0.2:5:1000", "--grid", "impedance.stiffness=10:1e4:1000"],
         ">= 1e6 rows/s, memory < 2x output"),
+    "sweep one-dof 1 pt --json": (
+        ["sweep", "one-dof", "--quiet", "--json", "--grid", "impedance.inertia=0.2:5:1",
+         "--grid", "impedance.stiffness=10:1e4:1"], "the sweep's start-up (rows/s: wall - this)"),
+    "sweep one-dof 4e6 --json": (
+        ["sweep", "one-dof", "--quiet", "--json", "--grid", "impedance.inertia=0.2:5:2000",
+         "--grid", "impedance.stiffness=10:1e4:2000"], ">= 1e6 rows/s, start-up amortized"),
+    "sweep one-dof 4e6 --csv": (
+        ["sweep", "one-dof", "--quiet", "--csv", "{tmp}/sweep.csv", "--grid",
+         "impedance.inertia=0.2:5:2000", "--grid", "impedance.stiffness=10:1e4:2000"],
+        ">= 1e6 rows/s, start-up amortized"),
     "report paper": (["report", "paper", "-o", "{tmp}/paper.html"], "<= 5 s (issue 16)"),
     "report arm6": (["report", "arm6", "-o", "{tmp}/paper.html"], "a URDF case's report"),
 }
