@@ -251,7 +251,8 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
 
     raw = {f"{s}.{k}": np.float64(v) for s, sec in doc.items() if isinstance(sec, dict)
            for k, v in sec.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
-    for axis, values in zip(axes, _grid_block(points)):
+    block = _grid_block(points)
+    for axis, values in zip(axes, block):
         raw[f"{axis.section}.{axis.key}"] = values
     mass, p = raw["robot.mass"], raw["position_controller.p"]
     swept = {f"{a.section}.{a.key}" for a in axes}
@@ -269,7 +270,9 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
                *(verdict.checks[name] for name in columns[len(axes) + 2:-1]),
                verdict.effective_stiffness]
     for j, values in enumerate(results, start=len(axes)):
-        table[:, j] = np.broadcast_to(values, verdict.stable.shape).ravel()
+        # an axis outside the verdict (load.*, requirements.*) leaves it a smaller shape
+        table[:, j] = np.broadcast_to(values, np.broadcast_shapes(
+            verdict.stable.shape, *(v.shape for v in block))).ravel()
     return table
 
 

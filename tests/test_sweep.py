@@ -76,6 +76,30 @@ def test_vectorised_verdicts_match_the_point_by_point_analysis(variant):
                 analysis.effective_stiffness, rel=1e-9)
 
 
+@pytest.mark.parametrize("grids", [
+    ["load.force=-1e12:1e12:3"],
+    ["load.duration=1:3:4", "requirements.max_response_error=0.1:0.3:3"],
+    ["load.force=-2:2:5", "impedance.inertia=0.2:5:9"],
+    ["impedance.inertia=0.2:5:9", "load.step_time=0:1:4"]])
+def test_axes_outside_the_verdict_give_every_row_its_point_analysis(grids):
+    """A swept key that the linear verdict does not read (load.*, requirements.*) leaves the
+    batch verdict of a smaller shape than the grid (this crashed with a broadcast error);
+    every row must still be analyze_one_dof's at its point (second route, as above)."""
+    doc, result = sweep_of("one-dof", grids)
+    assert result.table.shape[0] == np.prod([int(g.rsplit(":", 1)[1]) for g in grids])
+    for row in result.table:
+        point = dict(zip(result.columns, row.tolist()))
+        inertia = point.get("impedance.inertia", doc["impedance"]["inertia"])
+        case = load_case("one-dof", [f"impedance.inertia={inertia!r}"])
+        analysis = analyze_one_dof(case)
+        checks = {c.name: c.passed for c in analysis.checks}
+        for name in result.check_names:
+            assert bool(point[name]) == checks.get(name, False), name
+        if analysis.eigenvalues.size:
+            assert point["max_real_eig"] == pytest.approx(analysis.eigenvalues.real.max(),
+                                                          rel=1e-9, abs=1e-9)
+
+
 def test_rightmost_root_and_routh_hurwitz_against_companion_eigenvalues():
     rng = np.random.default_rng(11)
     coefficients = 10.0 ** rng.uniform(-3, 6, size=(5, 4000))

@@ -92,8 +92,9 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
     with np.errstate(divide="ignore", invalid="ignore"):
         coefficients = functions["characteristic"](*args)
         everywhere = bool(defined.all())  # then the quartics keep their broadcast shapes
-        rightmost = np.broadcast_to(rightmost_root(*(
-            c if everywhere else np.where(defined, c, 1.0) for c in coefficients)), shape)
+        rightmost = np.broadcast_to(rightmost_root(*(  # at least 1-D: () when all scalars
+            c if everywhere else np.where(defined, c, 1.0) for c in coefficients)).reshape(
+            shape), shape)
         # is_hurwitz on the rightmost root, with Routh-Hurwitz guarding against a wrong pick
         stable = (defined & routh_hurwitz(*coefficients)
                   & (rightmost.real < -STABILITY_TOLERANCE * np.maximum(1.0, np.abs(rightmost))))
