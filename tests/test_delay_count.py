@@ -1,8 +1,9 @@
 """The winding count of analysis/delay_count.py against the dense eigenvalues of the whole map
-(the reference route): every decided verdict must be the dense one, on presets and random
+(the reference route): every "stable" it decides must be the dense one, on presets and random
 cores, and the margins of sampled_verdict must not depend on which route decided a scan."""
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -139,6 +140,27 @@ def test_margins_are_those_of_the_dense_scans(overrides, monkeypatch):
     monkeypatch.setattr(sampled, "COUNTED_FROM", 10**9)
     dense = sampled_verdict(loop, case.implementation)
     assert counted.stable and counted.largest_delay > case.implementation.delay
+    assert (counted.largest_delay, counted.largest_period) == (dense.largest_delay,
+                                                               dense.largest_period)
+    assert counted.checks == dense.checks
+
+
+GANTRY = Path(__file__).parent / "data" / "gantry.toml"
+
+
+def test_double_roots_of_two_equal_axes_keep_the_dense_margins(monkeypatch):
+    """An x-y gantry with identical, decoupled x and y axes: every delay root is double. At
+    a delay of 22 samples the dense map is stable (largest |z| = 1 - 1.8e-5) while a double
+    root just inside the circle turns f_d a full turn between two grid points; such a count
+    is never trusted ("unstable" goes to the eigenvalues), so the margins are the dense
+    scans' (the count alone gave 21 samples and a FAIL; found by a second-route check)."""
+    case = load_case(str(GANTRY), ["implementation.sample_time=0.001", "implementation.delay=21",
+                                   "impedance.inertia=[4.6188720703125, 4.6188720703125, 1.0]"])
+    loop = api.closed_loop(case)
+    counted = sampled_verdict(loop, case.implementation)
+    monkeypatch.setattr(sampled, "COUNTED_FROM", 10**9)
+    dense = sampled_verdict(loop, case.implementation)
+    assert dense.largest_delay == 22
     assert (counted.largest_delay, counted.largest_period) == (dense.largest_delay,
                                                                dense.largest_period)
     assert counted.checks == dense.checks

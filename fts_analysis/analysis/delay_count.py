@@ -23,6 +23,11 @@ A's eigenvectors are ill-conditioned (e.g. equal filter sections: a Jordan block
 back-substitution in A's Schur form. Undecided (None: the caller then takes the dense
 eigenvalues) where the grid would need steps below MIN_STEP (a root of chi_d within about that
 of the circle) or where an eigenvalue of A is not clearly inside the circle.
+
+Only a count of 0 is a proof. A cluster of two (or an even number of) roots within less than
+a grid step of the circle turns f_d by whole turns between two grid points, which the step
+test cannot see; such a cluster always counts as roots outside (a stable map of two equal,
+decoupled axes read unstable), so sampled.delay_test lets the eigenvalues decide "unstable".
 """
 
 from __future__ import annotations

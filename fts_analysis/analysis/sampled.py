@@ -246,7 +246,10 @@ def delay_test(loop: CartesianLoop, implementation: Implementation,
 
     Maps of COUNTED_FROM states or more are decided by delay_count.stable_at_delay from the
     map at one sample of delay (built once, serving every d); smaller maps, and those the
-    count leaves undecided, by is_stable."""
+    count leaves undecided or unstable, by is_stable. A count of 0 is trusted; one that
+    is not may be a (near-)double root just inside the circle whose full turn fell between
+    two grid points (two equal decoupled axes: a gantry), and an aliased cluster always
+    counts as roots outside, so the eigenvalues decide every "unstable"."""
     core = []
 
     def stable_at(delay: int) -> bool:
@@ -255,9 +258,8 @@ def delay_test(loop: CartesianLoop, implementation: Implementation,
             if not core:
                 one = discrete_system(loop, replace(implementation, delay=1), parts=parts)[0]
                 core.append(delay_core(one, loop.m, 1.0 - UNIT_CIRCLE_TOLERANCE))
-            verdict = None if core[0] is None else stable_at_delay(core[0], delay)
-            if verdict is not None:
-                return verdict
+            if core[0] is not None and stable_at_delay(core[0], delay):
+                return True
         return is_stable(loop, replace(implementation, delay=delay), parts)
 
     return stable_at
