@@ -90,3 +90,32 @@ def test_an_eigenvalue_in_the_strip_sends_its_interval_to_the_reference(monkeypa
     assert strips and all(strips)
     assert np.array_equal(answers, hurwitz_rows(np.linalg.eigvals(free + ks[:, None, None]
                                                                   * delta)))
+
+
+STIFF_PD = ["impedance.inertia=[3.765139206326778, 7.899026517039708, 2.9595970204265503]",
+            "impedance.damping=[0.00020109522313555177, 2.432653123478191, 0.6102794108147476]",
+            "impedance.stiffness=[2.7616816180344457, 73.23849423878895, 2.3627897275823]",
+            "position_controller.p=[614956.2560354258, 816157.2950935167, 14006.477481435264]",
+            "position_controller.damping_ratio=0.9769462885593204", "load.contact_link=1",
+            "load.contact_distance=0.019596830886897097",
+            "robot.link_inertias=[0.0011712218307438575, 0.001682642731692594, "
+            "0.0019185264336210818]"]
+
+
+def test_a_stiff_pd_on_light_links_keeps_the_reference_margin():
+    """||A_0|| = 2.7e7 (a stiff PD on light links) with a free admittance mode at 0.9 rad/s:
+    crossings from the zeros of v^T (z - S^2)^-1 u (S^2 squares the norm) fell 0.35 % early,
+    past BAND, and the margin came out 1.8253 N/m instead of 1.8296 (found by a second-route
+    check). From the pencil of diag(S, -S) the margin is the spring-by-spring scan's, and
+    line 1's crossings put an eigenvalue on it to 1e-9 of the eigenvalue's size."""
+    coupled = rigid_coupling(api.closed_loop(load_case("paper-L", STIFF_PD)))
+    fast = environment_margin(coupled)
+    reference = environment_margin(replace(coupled, spring_tests=None))
+    assert fast.stiffness == reference.stiffness
+    assert np.array_equal(fast.scan, reference.scan)
+    free, delta = coupled.spring_line(np.asarray(fast.direction))
+    u, v = spring_locus._rank_one(delta)
+    sigma = 1e-9
+    for k in spring_locus._line_crossings(free, u, v, sigma):
+        lam = np.linalg.eigvals(free + k * delta)
+        assert np.min(np.abs(lam.real + sigma) / np.maximum(1.0, np.abs(lam))) < 1e-9

@@ -6,9 +6,11 @@ stable when Re lambda < -eps max(1, |lambda|) (analysis/linear.is_hurwitz, eps =
 boundary Gamma lies between the lines Re lambda = -eps and Re lambda = -eps Lambda, Lambda a
 bound on |lambda| over the scan. An eigenvalue crosses the line Re lambda = -sigma at
 -sigma + i w, w > 0, exactly where g(s) = v^T (s - A_0 - sigma)^-1 u is real at s = i w, i.e.
-where v^T (z - (A_0 + sigma)^2)^-1 u = 0 at z = -w^2 (g(s) - g(-s) = 2 s times it): the zeros
-of a single-input single-output system, one generalized eigenproblem, and there
-k = 1 / g(i w); through -sigma itself at k = 1 / g(0). Between two consecutive crossings of
+where g(s) - g(-s) = 0 at s = i w: the zeros of a single-input single-output system of state
+matrix diag(S, -S), S = A_0 + sigma, one generalized eigenproblem, and there k = 1 / g(i w);
+through -sigma itself at k = 1 / g(0). (Not the zeros of v^T (z - S^2)^-1 u at z = -w^2: S^2
+squares ||A_0||, and with a stiff PD on light links, ||A_0|| = 3e7, a crossing near 1 rad/s
+moved by 0.35 %, past BAND, and the margin came out low.) Between two consecutive crossings of
 either line no eigenvalue enters or leaves the strip between them, so where the strip is empty
 at one spring the test's answer is the same for every spring of that interval. The reference
 test (eigenvalues of A_0 + k Delta) decides one spring per interval, every spring within BAND of
@@ -26,7 +28,7 @@ from fts_analysis.analysis.linear import STABILITY_TOLERANCE, hurwitz_rows
 
 RANK_ONE = 1e-9  # Delta's second singular value against its first: rank one
 BAND = 1e-3  # springs within this relative distance of a crossing: the reference test
-REAL_ZERO = 1e-3  # a zero z with |Im z| <= REAL_ZERO |z| counts as real (a candidate)
+REAL_ZERO = 1e-3  # a zero s with |Re s| <= REAL_ZERO |s| counts as imaginary (a candidate)
 WIDEN = 1e-6  # the strip widened by WIDEN max(1, |lambda|) each side
 MARKOV = 3  # terms of g's expansion at infinity in the bound on |lambda|
 
@@ -109,19 +111,20 @@ def _line_crossings(free, u, v, sigma: float) -> np.ndarray | None:
     zeros near the real axis count too); None where the zeros' pencil is singular."""
     size = free.shape[0]
     shifted = free + sigma * np.eye(size)
-    pencil = np.zeros((size + 1, size + 1))
-    pencil[:size, :size] = shifted @ shifted
-    pencil[:size, size], pencil[size, :size] = u, v
-    mass = np.eye(size + 1)
-    mass[size, size] = 0.0
+    pencil = np.zeros((2 * size + 1, 2 * size + 1))  # g(s) - g(-s): diag(S, -S), [u; u], [v, v]
+    pencil[:size, :size], pencil[size:2 * size, size:2 * size] = shifted, -shifted
+    pencil[:size, -1] = pencil[size:2 * size, -1] = u
+    pencil[-1, :size] = pencil[-1, size:2 * size] = v
+    mass = np.eye(2 * size + 1)
+    mass[-1, -1] = 0.0
     alpha_r, alpha_i, beta, *_, info = dggev(pencil, mass, compute_vl=0, compute_vr=0)
     alpha = alpha_r + 1j * alpha_i
     if info != 0 or np.any((np.abs(alpha) == 0) & (beta == 0)):
         return None
     finite = np.abs(beta) > 1e-12 * np.abs(alpha)
     zeros = alpha[finite] / beta[finite]
-    real = (zeros.real < 0) & (np.abs(zeros.imag) <= REAL_ZERO * np.abs(zeros))
-    frequencies = np.concatenate([[0.0], np.sqrt(-zeros.real[real])])
+    imaginary = (zeros.imag > 0) & (np.abs(zeros.real) <= REAL_ZERO * np.abs(zeros))
+    frequencies = np.concatenate([[0.0], zeros.imag[imaginary]])
     try:  # g(i w) for every candidate frequency at once
         gains = np.linalg.solve(1j * frequencies[:, None, None] * np.eye(size) - shifted,
                                 np.broadcast_to(u, (frequencies.size, size))[..., None])
