@@ -168,8 +168,14 @@ def _result_into(function, args, send) -> None:
 
 def _workers(cores: int) -> int:
     """Worker processes for a 1-DOF sweep with outputs: one per core (each computes its
-    chunks and formats their text; this process only tallies and writes), none on one core."""
-    return cores if cores > 1 else 0
+    chunks and formats their text; this process only tallies and writes); none on one core
+    or on a busy machine (load average of twice the cores or more), where the route's extra
+    CPU (pipes, page faults: about 0.3 s per 1e6 rows) costs more than a second core gives.
+    Measured on 2 cores at load 4.3-6.7, 1e6 rows to JSON: 3.44 s wall, 2.20 s CPU with
+    workers against 2.93 s, 1.89 s in one process (CSV: 3.26 / 2.04 against 2.77 / 1.76 s)."""
+    import os
+
+    return cores if cores > 1 and os.getloadavg()[0] < 2 * cores else 0
 
 
 def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:

@@ -164,11 +164,14 @@ def test_a_streamed_sweep_keeps_grids_only_when_asked():
 
 
 @pytest.mark.skipif((__import__("os").cpu_count() or 1) < 2, reason="one core: no worker")
-def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_writer():
-    """overlap: worker processes compute and format while this one writes (the CLI test
-    above runs this route for its bytes); without outputs or with --jobs 1 it stays in this
-    process."""
+def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_writer(
+        monkeypatch):
+    """overlap: worker processes compute and format while this one writes where the machine
+    is not busy (the CLI test above runs this route for its bytes); without outputs, with
+    --jobs 1 or on a busy machine it stays in this process."""
     from fts_analysis.sweep_stream import _ordered_parts
+
+    monkeypatch.setattr("os.getloadavg", lambda: (0.0, 0.0, 0.0))
 
     doc = load_case("one-dof", []).document
     axes = sweeping.parse_grids(GRID, doc, LOG)
@@ -189,3 +192,5 @@ def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_
     made = [made for _, made in parts[0, True]]
     assert [[sink.text(rows, first) for sink in texts] for (rows, _), (first, _) in
             zip(parts[1, True], bounds)] == made
+    monkeypatch.setattr("os.getloadavg", lambda: (2.0 * __import__("os").cpu_count(), 0, 0))
+    assert _ordered_parts(doc, axes, iter(bounds), 5, "local", None, 0, texts)[1] is False
