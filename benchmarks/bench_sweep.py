@@ -50,7 +50,9 @@ def text_rates() -> None:
             rows(table, first).encode("ascii")
         print(f"1-DOF rows as {style:4s} text: {(time.process_time() - begin) / total * 1e9:6.0f}"
               " ns CPU/row")
-    for jobs, how in ((1, "in this process"), (0, "workers beside the writer")):
+    busy = os.getloadavg()[0] >= 2 * (os.cpu_count() or 1)  # then --jobs 0 stays here too
+    for jobs, how in ((1, "in this process"), (0, "in this process (load average >= 2x cores)"
+                                                   if busy else "workers beside the writer")):
         with open(os.devnull, "wb") as csv, tempfile.TemporaryFile() as spool:
             begin = time.perf_counter()
             stream_sweep(doc, axes, [CsvRows(csv, (), axes), JsonRows(spool, axes)], jobs=jobs,
