@@ -5,8 +5,13 @@ torque) held so far, the controller steps once, and the plant is integrated over
 with the new set-point held; a sampled PD recomputes its torque from the measured joints every
 ``pd_sample_time`` and holds it. Integration: classical Runge-Kutta in substeps of at most
 0.2 / |lambda| for the plant's fastest rest eigenvalue (truncation below 1e-6 per step on that
-strongly damped mode, far less on the slow ones). Samples are taken at the controller's
-instants.
+strongly damped mode, far less on the slow ones). On a compliant sensor (continuous PD, no
+environment) that mode is the sensor's and costs about 50 substeps per millisecond, so the
+plant takes exponential steps instead (ExponentialSteps: the rest Jacobian exactly, the
+remainder by ETDRK4) at 0.035 / |lambda| of the rigid arm's fastest mode: paper-L on a 1e7
+N/m sensor, 0.5 s, in 5.4x fewer evaluations, within 3.5e-10 m of Runge-Kutta at a quarter
+step where the shipped Runge-Kutta is within 6.7e-10 m. Samples are taken at the
+controller's instants.
 """
 
 from __future__ import annotations
@@ -27,6 +32,10 @@ from fts_analysis.simulation import (
 )
 
 RK4_REACH = 0.2  # |lambda| h of the fastest plant mode per Runge-Kutta substep
+# |lambda| h of the rigid arm's fastest mode per exponential step: paper-L on a 1e7 N/m sensor,
+# 0.5 s, then lands below the Runge-Kutta error against Runge-Kutta at a quarter step
+# (3.5e-10 against 6.7e-10 m; 0.05 gives 1.5e-9, 0.025 gives 1.2e-10)
+EXPONENTIAL_REACH = 0.035
 
 
 class SampledPlant:
@@ -41,8 +50,9 @@ class SampledPlant:
         self.force = force
         self.period, self.pd_steps = implementation.sample_time, implementation.pd_steps
         self.sampled_pd = implementation.pd_sample_time is not None
-        fastest = self._fastest_rate()
+        fastest, jac = self._fastest_rate()
         self.substeps = max(1, int(np.ceil(fastest * self.period / self.pd_steps / RK4_REACH)))
+        self.exponential = self._exponential_steps(jac)
         self.held = loop.joint_torque(loop.q0, np.zeros(loop.n), loop.q0, np.zeros(loop.n))
         self.count = 0
 
@@ -62,7 +72,25 @@ class SampledPlant:
             jac = central_differences(
                 lambda t, y, f: self.base.response(y, loop.q0, np.zeros(n), self._total(y, f))[0],
                 rest, np.zeros(loop.m), 1e-7)[0]
-        return float(np.abs(np.linalg.eigvals(jac)).max())
+        return float(np.abs(np.linalg.eigvals(jac)).max()), jac
+
+    def _exponential_steps(self, jac: np.ndarray):
+        """ExponentialSteps for a compliant base under the continuous PD with no environment
+        (its stiff sensor modes set the Runge-Kutta substeps; the exponential steps take the
+        rigid arm's count), else None."""
+        from fts_analysis.loops.composed import RigidBase
+
+        if isinstance(self.base, RigidBase) or self.force is not None or self.sampled_pd:
+            return None
+        n, blocks = self.n, self.loop.rest_blocks()
+        rigid = np.zeros((2 * n, 2 * n))
+        rigid[:n, n:] = np.eye(n)
+        rigid[n:] = blocks.ddq[:, :2 * n]
+        slow = float(np.abs(np.linalg.eigvals(rigid)).max())
+        substeps = max(1, int(np.ceil(slow * self.period / EXPONENTIAL_REACH)))
+        if substeps >= self.substeps:
+            return None
+        return ExponentialSteps(jac, self.base.rest(), self.period / substeps, substeps)
 
     def _total(self, y, f):
         return f if self.force is None else f + self.force(y)
@@ -78,6 +106,9 @@ class SampledPlant:
 
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
+        if self.exponential is not None:
+            self.count += 4 * self.exponential.substeps
+            return self.exponential.advance(lambda v: self._held_setpoint(t, v, q_d, dq_d, f), y)
         if not self.sampled_pd:
             return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
         step = self.period / self.pd_steps
@@ -107,10 +138,60 @@ class SampledPlant:
         return y
 
 
+class ExponentialSteps:
+    """Cox and Matthews' ETDRK4 for y' = f(y) split as J (y - y_r) + N(y), J the plant's
+    Jacobian at rest: the stiff linear part (a compliant sensor's fast modes) is integrated
+    exactly by e^{hJ} and the phi functions, the remainder N = f - J (y - y_r) to fourth
+    order, so the step follows the arm's own rates instead of the sensor's."""
+
+    def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int) -> None:
+        self.jac, self.rest, self.h, self.substeps = jac, rest, h, substeps
+        phi = _phi_functions(h * jac, 3)
+        self.e, self.e_half = phi[0], _phi_functions(0.5 * h * jac, 1)[0]
+        self.q = 0.5 * h * _phi_functions(0.5 * h * jac, 1)[1]
+        self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])
+        self.f2 = h * (phi[2] - 2.0 * phi[3])
+        self.f3 = h * (4.0 * phi[3] - phi[2])
+
+    def advance(self, rate, y: np.ndarray) -> np.ndarray:
+        """``substeps`` steps of h from y; ``rate(y)`` is f(y) with the inputs held."""
+        jac = self.jac
+
+        def remainder(u):
+            return rate(self.rest + u) - jac @ u
+
+        u = y - self.rest
+        for _ in range(self.substeps):
+            n_u = remainder(u)
+            a = self.e_half @ u + self.q @ n_u
+            n_a = remainder(a)
+            b = self.e_half @ u + self.q @ n_a
+            n_b = remainder(b)
+            c = self.e_half @ a + self.q @ (2.0 * n_b - n_u)
+            n_c = remainder(c)
+            u = self.e @ u + self.f1 @ n_u + 2.0 * self.f2 @ (n_a + n_b) + self.f3 @ n_c
+        return self.rest + u
+
+
+def _phi_functions(a: np.ndarray, order: int) -> list:
+    """[phi_0(a), ..., phi_order(a)], phi_0 = e^a, phi_k(a) = sum_j a^j / (j + k)!, from one
+    exponential of the block matrix [[a, I, 0..], [0, 0, I, ..], ..., [0 ... 0]]."""
+    from scipy.linalg import expm
+
+    n = a.shape[0]
+    block = np.zeros(((order + 1) * n, (order + 1) * n))
+    block[:n, :n] = a
+    for k in range(order):
+        block[k * n:(k + 1) * n, (k + 1) * n:(k + 2) * n] = np.eye(n)
+    top = expm(block)[:n]
+    return [top[:, k * n:(k + 1) * n] for k in range(order + 1)]
+
+
 def _check_budget(plant: SampledPlant, periods: int) -> None:
     """ResourceError before the run where the plant's Runge-Kutta substeps over every period
     would pass MAX_RHS evaluations (a fast plant under a long period)."""
-    per_period = 4 * plant.substeps * plant.pd_steps
+    per_period = (4 * plant.exponential.substeps if plant.exponential is not None
+                  else 4 * plant.substeps * plant.pd_steps)
     if per_period * max(periods, 1) > MAX_RHS:
         raise ResourceError(
             f"case key 'implementation.sample_time' = {plant.period:g} s: the sampled "

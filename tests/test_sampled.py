@@ -188,3 +188,38 @@ def test_paper_h_is_not_stable_sampled_at_1_khz():
 def test_bad_implementation_sections_exit_2(overrides, message):
     out = run_with_overrides("analyze", "paper-L", overrides)
     assert out.exit_code == 2 and message in out.stderr
+
+
+def test_phi_functions_are_their_series_on_a_diagonal_matrix():
+    """phi_k(a) = sum_j a^j / (j + k)!, on a diagonal a: (e^x - 1)/x, (e^x - 1 - x)/x^2 and
+    (e^x - 1 - x - x^2/2)/x^3 entrywise (closed forms; 1e-12 relative)."""
+    from fts_analysis.sampled_simulation import _phi_functions
+
+    x = np.array([-3.0e3, -2.0, -0.5, 0.7])
+    phi = _phi_functions(np.diag(x), 3)
+    expected = [np.exp(x), np.expm1(x) / x, (np.expm1(x) - x) / x**2,
+                (np.expm1(x) - x - x**2 / 2) / x**3]
+    for got, want in zip(phi, expected):
+        np.testing.assert_allclose(np.diag(got), want, rtol=1e-12)
+        assert np.abs(got - np.diag(np.diag(got))).max() == 0.0
+
+
+def test_exponential_steps_on_a_stiff_sensor_match_finer_runge_kutta(monkeypatch):
+    """paper-L on a 1e7 N/m sensor at 1 kHz: the exponential steps (the rigid arm's step
+    count, about 20x fewer evaluations than this reference) against classical Runge-Kutta at
+    a quarter of the shipped substep: poses within 1e-10 m (0.01 s; on 0.5 s the exponential
+    steps are within 3.5e-10 m and the shipped Runge-Kutta within 6.7e-10 m)."""
+    from fts_analysis import sampled_simulation
+
+    case = load_case("paper-L", ["sensor.stiffness=[1e7, 1e7, 1e6]", "sensor.base_mass=0.5",
+                                 "sensor.base_inertia=0.01", "implementation.sample_time=0.001",
+                                 "load.duration=0.01"])
+    fast = api.simulate(case)
+    monkeypatch.setattr(sampled_simulation.SampledPlant, "_exponential_steps",
+                        lambda self, jac: None)
+    monkeypatch.setattr(sampled_simulation, "RK4_REACH", 0.05)
+    reference = api.simulate(case)
+    assert fast.success and reference.success
+    assert reference.n_rhs > 10 * fast.n_rhs
+    np.testing.assert_allclose(fast.pose, reference.pose, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(fast.base_wrench, reference.base_wrench, rtol=0, atol=1e-6)
