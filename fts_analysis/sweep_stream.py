@@ -195,6 +195,7 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
     try:
         for w in range(workers):
             receive, send = context.Pipe(duplex=False)
+            _widen(send)
             child = context.Process(target=_compute_into, daemon=True,
                                     args=(doc, axes, bounds[w::workers], texts, send))
             child.start()
@@ -214,6 +215,20 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
             child.join()
         for pipe in pipes:
             pipe.close()
+
+
+PIPE_BYTES = 1 << 20  # Linux's default /proc/sys/fs/pipe-max-size for unprivileged users
+
+
+def _widen(connection) -> None:
+    """A child's pipe holds up to PIPE_BYTES (64 kB by default): a finished chunk's rows then
+    go in while this process still writes the other child's (Linux; elsewhere as it is)."""
+    try:
+        import fcntl
+
+        fcntl.fcntl(connection.fileno(), getattr(fcntl, "F_SETPIPE_SZ", 1031), PIPE_BYTES)
+    except (ImportError, OSError):
+        pass
 
 
 def _receive(pipe, child, space: list | None = None):
@@ -252,9 +267,13 @@ def _compute_into(doc, axes, bounds, texts, send) -> None:
     try:
         for first, stop in bounds:
             rows = evaluate_chunk(doc, axes, chunk_points(axes, first, stop))
+            # formatted before anything is sent: a send waits for the parent, which then
+            # reads the whole chunk at once instead of waiting on this child's formatting
+            # while the other child's finished chunk waits on the parent
+            text = [sink.text(rows, first) for sink in texts]
             send.send_bytes(_ROWS + np.ascontiguousarray(rows.T).tobytes())
-            for sink in texts:
-                send.send_bytes(sink.text(rows, first))
+            for piece in text:
+                send.send_bytes(piece)
     except Exception as err:  # noqa: BLE001  (handed to the parent, raised there)
         send.send_bytes(_FAILED + pickle.dumps(err))
     finally:
