@@ -62,9 +62,7 @@ class SampledPlant:
 
         n, loop = self.n, self.loop
         if isinstance(self.base, RigidBase) and self.force is None:
-            jac = np.zeros((2 * n, 2 * n))
-            jac[:n, n:] = np.eye(n)
-            jac[n:] = loop.rest_blocks().ddq[:, :2 * n]
+            jac = _rigid_jacobian(loop)
         else:
             from fts_analysis.loops.cartesian import central_differences
 
@@ -82,11 +80,7 @@ class SampledPlant:
 
         if isinstance(self.base, RigidBase) or self.force is not None or self.sampled_pd:
             return None
-        n, blocks = self.n, self.loop.rest_blocks()
-        rigid = np.zeros((2 * n, 2 * n))
-        rigid[:n, n:] = np.eye(n)
-        rigid[n:] = blocks.ddq[:, :2 * n]
-        slow = float(np.abs(np.linalg.eigvals(rigid)).max())
+        slow = float(np.abs(np.linalg.eigvals(_rigid_jacobian(self.loop))).max())
         substeps = max(1, int(np.ceil(slow * self.period / EXPONENTIAL_REACH)))
         if substeps >= self.substeps:
             return None
@@ -145,10 +139,9 @@ class ExponentialSteps:
     order, so the step follows the arm's own rates instead of the sensor's."""
 
     def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int) -> None:
-        self.jac, self.rest, self.h, self.substeps = jac, rest, h, substeps
-        phi = _phi_functions(h * jac, 3)
-        self.e, self.e_half = phi[0], _phi_functions(0.5 * h * jac, 1)[0]
-        self.q = 0.5 * h * _phi_functions(0.5 * h * jac, 1)[1]
+        self.jac, self.rest, self.substeps = jac, rest, substeps
+        phi, half = _phi_functions(h * jac, 3), _phi_functions(0.5 * h * jac, 1)
+        self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1]
         self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])
         self.f2 = h * (phi[2] - 2.0 * phi[3])
         self.f3 = h * (4.0 * phi[3] - phi[2])
@@ -171,6 +164,15 @@ class ExponentialSteps:
             n_c = remainder(c)
             u = self.e @ u + self.f1 @ n_u + 2.0 * self.f2 @ (n_a + n_b) + self.f3 @ n_c
         return self.rest + u
+
+
+def _rigid_jacobian(loop: CartesianLoop) -> np.ndarray:
+    """d(q, q')'/d(q, q') of the rigid plant at rest under the PD, set-point held."""
+    n = loop.n
+    jac = np.zeros((2 * n, 2 * n))
+    jac[:n, n:] = np.eye(n)
+    jac[n:] = loop.rest_blocks().ddq[:, :2 * n]
+    return jac
 
 
 def _phi_functions(a: np.ndarray, order: int) -> list:

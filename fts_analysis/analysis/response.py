@@ -180,7 +180,8 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
     equilibrium with [plant], else the continuous loop itself.
     """
     q0 = loop.q0
-    jacobian = loop.model.kinematics(q0).jacobian
+    kin = loop.model.kinematics(q0)
+    jacobian = kin.jacobian
     _, t_m = loop.wrench_maps(q0)
     common = {"axes": tuple(case.axes), "impedance": loop.impedance,
               # J^-T tau_ext,m; on a redundant arm (J is m x n) the least-squares J^#T
@@ -194,10 +195,10 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
 
         compliant = compliant_loop(case, loop)
     if case.implementation is not None:
-        return ideal, _sampled_model(loop, case.implementation, compliant, common)
+        return ideal, _sampled_model(loop, kin, case.implementation, compliant, common)
     if compliant is not None:
         a_c, b_c = compliant.linearize_at_rest()
-        return ideal, LinearModel(a_c, b_c, _compliant_rows(loop, a_c.shape[0]), None,
+        return ideal, LinearModel(a_c, b_c, _compliant_rows(loop, kin, a_c.shape[0]), None,
                                   "loop on the compliant sensor", **common)
     if loop.plant_model is not None:
         zeros = np.zeros(loop.m)
@@ -208,26 +209,25 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
     return ideal, ideal
 
 
-def _sampled_model(loop, implementation, compliant, common: dict) -> LinearModel:
+def _sampled_model(loop, kin, implementation, compliant, common: dict) -> LinearModel:
     """The exact discrete loop; on a compliant sensor its plant states (xi, q, xi', q') lead
-    the state, as sampled.discrete_system orders them."""
+    the state, as sampled.discrete_system orders them. ``kin``: the kinematics at q0."""
     from fts_analysis.analysis.sampled import discrete_system
 
     period = implementation.sample_time
     if compliant is None:
         phi, gamma = discrete_system(loop, implementation)
-        c = _pose_rows(loop.model.kinematics(loop.q0).jacobian, phi.shape[0])
-        return LinearModel(phi, gamma, c, period, f"sampled loop (T = {period:g} s)", **common)
+        return LinearModel(phi, gamma, _pose_rows(kin.jacobian, phi.shape[0]), period,
+                           f"sampled loop (T = {period:g} s)", **common)
     from fts_analysis.analysis.compliance import compliant_plant
 
     phi, gamma = discrete_system(loop, implementation, plant=compliant_plant(compliant))
-    return LinearModel(phi, gamma, _compliant_rows(loop, phi.shape[0]), period,
+    return LinearModel(phi, gamma, _compliant_rows(loop, kin, phi.shape[0]), period,
                        f"sampled loop on the compliant sensor (T = {period:g} s)", **common)
 
 
-def _compliant_rows(loop, size: int) -> np.ndarray:
+def _compliant_rows(loop, kin, size: int) -> np.ndarray:
     """C on (xi, q, ...): the pose moves with the base's deflection xi and with dq."""
-    kin = loop.model.kinematics(loop.q0)
     c = _pose_rows(kin.jacobian, size, offset=loop.m)
     c[:, :loop.m] = kin.base_jacobian
     return c
