@@ -9,8 +9,9 @@ One period, exactly as the controller and the continuous plant run it:
 The margins are the first loss of stability: the largest delay and the largest sample period
 such that every smaller one keeps every eigenvalue inside the unit circle (stability is not
 monotone in either: a scan, then bisection for the period). The scans decide a long delay
-line's maps by the winding count of analysis/delay_count.py (exact, from the 2 n + 2 m + filter
-core; the dense eigenvalues where it is undecided); the case's own map takes the eigenvalues.
+line's maps by the winding count of analysis/delay_count.py (from the 2 n + 2 m + filter core;
+a count of 0 proves stability, and the dense eigenvalues decide where it is undecided or
+counts roots outside); the case's own map takes the eigenvalues.
 """
 
 from __future__ import annotations
@@ -143,9 +144,8 @@ def discrete_system(loop: CartesianLoop, implementation: Implementation, blocks=
     phi_p, gamma_p, gamma_f = parts.phi_p, parts.gamma_p, parts.gamma_f
     phi_a, gamma_a = parts.phi_a, parts.gamma_a
     pole = filter_pole(implementation)
-    sections = implementation.filter_order if pole is not None else 0
-    delay = implementation.delay
-    sizes = [parts.phi_p.shape[0], n if sampled_pd else 0, 2 * m, m * sections, m * delay]
+    sizes = state_sizes(loop, implementation, parts)
+    sections, delay = sizes[3] // m, implementation.delay  # filter sections of m states each
     total = sum(sizes)
     # columns: every state, then every load component; propagate them all at once
     inputs = np.hstack([np.eye(total), np.zeros((total, m))])
@@ -265,12 +265,20 @@ def delay_test(loop: CartesianLoop, implementation: Implementation,
     return stable_at
 
 
+def state_sizes(loop: CartesianLoop, implementation: Implementation,
+                parts: PeriodParts) -> list[int]:
+    """The sizes of discrete_system's state blocks, in its order: plant, held torque (a
+    sampled PD), admittance, filter sections, delay line."""
+    pd = loop.n if implementation.pd_sample_time is not None else 0
+    sections = implementation.filter_order if filter_pole(implementation) is not None else 0
+    return [parts.phi_p.shape[0], pd, 2 * loop.m, loop.m * sections,
+            loop.m * implementation.delay]
+
+
 def discrete_size(loop: CartesianLoop, implementation: Implementation,
                   parts: PeriodParts) -> int:
     """States of the map without its delay line (discrete_system's order)."""
-    pd = loop.n if implementation.pd_sample_time is not None else 0
-    sections = implementation.filter_order if filter_pole(implementation) is not None else 0
-    return parts.phi_p.shape[0] + pd + 2 * loop.m + loop.m * sections
+    return sum(state_sizes(loop, implementation, parts)[:-1])
 
 
 def largest_stable_delay(stable_at, start: int, limit: int) -> int | None:
