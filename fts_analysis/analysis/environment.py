@@ -134,13 +134,9 @@ def _sampled_tests(loop, implementation, coupled: CoupledLinear, one_period, row
     from fts_analysis.analysis.spring_scan import SampledSpringLine
 
     m = loop.m
-
-    def spring(direction, k):
-        return _spring(None, direction, k, m)
-
-    line = SampledSpringLine(loop, implementation, lambda d: rows_of(spring(d, 1.0)),
-                             lambda d, k: one_period(spring(d, k)),
-                             lambda d, k: coupled.stable_with(spring(d, k)))
+    line = SampledSpringLine(loop, implementation, lambda d: rows_of(_spring(d, 1.0, m)),
+                             lambda d, k: one_period(_spring(d, k, m)),
+                             lambda d, k: coupled.stable_with(_spring(d, k, m)))
     return line.tests
 
 
@@ -151,11 +147,8 @@ LINE_TOLERANCE = 1e-10  # relative to the largest entry of A(LINE_CHECK)
 def _spring_line(matrix, free: np.ndarray, direction: np.ndarray, m: int):
     """(A_0, Delta) of A(k) = A_0 + k Delta for the spring k n n^T: Delta = A(1) - A(0),
     checked against A(LINE_CHECK) itself; None where the check fails (not linear)."""
-    def spring(k):
-        return Environment(spring_along(direction, k, m), np.zeros((m, m)), 0.0)
-
-    delta = matrix(spring(1.0)) - free
-    check = matrix(spring(LINE_CHECK))
+    delta = matrix(_spring(direction, 1.0, m)) - free
+    check = matrix(_spring(direction, LINE_CHECK, m))
     if np.abs(free + LINE_CHECK * delta - check).max() > LINE_TOLERANCE * np.abs(check).max():
         return None
     return free, delta
@@ -178,7 +171,7 @@ def directions(m: int, count: int | None = None) -> np.ndarray:
     return np.column_stack([r * np.cos(phi), r * np.sin(phi), z])
 
 
-def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environment,
+def spring_margin(coupled: CoupledLinear, direction: np.ndarray,
                   ratio: float = SCAN_RATIO) -> float | None:
     """The largest k such that every spring k' n n^T up to it keeps the loop stable; None
     where every spring up to MARGIN_CAP does. 0.0 where even MARGIN_START destabilizes."""
@@ -196,12 +189,13 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray, base: Environme
             return is_hurwitz(np.linalg.eigvals(free + k * delta))
     else:
         def stable(k: float) -> bool:
-            return coupled.stable_with(_spring(base, direction, k, coupled.m))
+            return coupled.stable_with(_spring(direction, k, coupled.m))
 
     return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3, many, unstable_start=0.0)
 
 
-def _spring(base: Environment, direction, k: float, m: int) -> Environment:
+def _spring(direction, k: float, m: int) -> Environment:
+    """The environment of a massless spring k n n^T alone."""
     return Environment(spring_along(direction, k, m), np.zeros((m, m)), 0.0)
 
 
@@ -223,15 +217,14 @@ class Margin:
 def environment_margin(coupled: CoupledLinear, count: int | None = None,
                        ratio: float = SCAN_RATIO, only: np.ndarray | None = None) -> Margin:
     """The environment stiffness margin over the directions (or along ``only``)."""
-    base = Environment(np.zeros((coupled.m, coupled.m)), np.zeros((coupled.m, coupled.m)))
     dirs = directions(coupled.m, count) if only is None else np.atleast_2d(only)
-    rows = [[*d, _or_inf(spring_margin(coupled, d, base, ratio))] for d in dirs]
+    rows = [[*d, _or_inf(spring_margin(coupled, d, ratio))] for d in dirs]
     if only is None and dirs.shape[1] == 2:  # refine the worst angle on a finer fan
         worst = dirs[int(np.argmin([r[-1] for r in rows]))]
         angle, step = np.arctan2(worst[1], worst[0]), np.pi / dirs.shape[0]
         for a in angle + step * np.linspace(-0.75, 0.75, 6):
             d = np.array([np.cos(a), np.sin(a)])
-            rows.append([*d, _or_inf(spring_margin(coupled, d, base, ratio))])
+            rows.append([*d, _or_inf(spring_margin(coupled, d, ratio))])
     scan = np.array(rows)
     i = int(np.argmin(scan[:, -1]))
     if not np.isfinite(scan[i, -1]):
