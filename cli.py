@@ -70,7 +70,7 @@ def _write(target, write: Callable) -> None:
 
 
 def _load(case: str, overrides: Optional[list[str]]):
-    from fts_analysis.case import load_case
+    from fts_analysis.case.document import load_case
 
     return load_case(case, overrides or [])
 
@@ -86,7 +86,7 @@ def _print_analysis(loaded, result, as_json: bool) -> None:
     if as_json:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        from fts_analysis.text import analysis_text
+        from fts_analysis.text.summaries import analysis_text
 
         typer.echo(analysis_text(result, loaded.load.force))
 
@@ -204,7 +204,7 @@ def simulate(
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        from fts_analysis.text import simulation_text
+        from fts_analysis.text.summaries import simulation_text
 
         typer.echo(simulation_text(result))
     if not result.success:
@@ -254,10 +254,10 @@ def _json_spool(wanted: bool):
 def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
     """Run the sweep with its rows streamed to the CSV file (temporary file, then rename) and
     to the JSON spool; returns the SweepSummary with the design's own verdict."""
-    from fts_analysis import sweep as sweeping
-    from fts_analysis.sweep_output import CsvRows, JsonRows
+    from fts_analysis.sweep import evaluate as sweeping
+    from fts_analysis.sweep.output import CsvRows, JsonRows
 
-    from fts_analysis.sweep_stream import beside, forks_workers
+    from fts_analysis.sweep.stream import beside, forks_workers
 
     columns = sweeping.sweep_columns(loaded.document, axes)[0]
     done = []
@@ -299,7 +299,7 @@ def sweep(
              "writer for large 1-DOF grids to --csv/--json.")] = 0,
 ) -> None:
     """Feasibility map: stability, every check and the effective stiffness over a grid."""
-    from fts_analysis import sweep as sweeping
+    from fts_analysis.sweep import evaluate as sweeping
 
     plot_format = _figure_path("--plot", plot) if plot else None
     if executor not in ("local", "dask"):
@@ -321,12 +321,12 @@ def sweep(
                                   title=loaded.name)
             _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
         if json_:
-            from fts_analysis.sweep_output import write_json_spooled
+            from fts_analysis.sweep.output import write_json_spooled
 
             write_json_spooled(result, spool, sys.stdout)  # json.dumps(to_json_dict())
             sys.stdout.flush()
     if not json_:
-        from fts_analysis.text import sweep_text
+        from fts_analysis.text.summaries import sweep_text
 
         typer.echo(sweep_text(result))
 
@@ -361,7 +361,7 @@ def report(
     """Write a self-contained HTML stability report (`paper` reproduces the paper)."""
     from datetime import datetime, timezone
 
-    from fts_analysis import report as reporting
+    from fts_analysis.report import sections as reporting
 
     if output.suffix.lower() not in (".html", ".htm"):
         fail(f"--output '{output}': expected a file ending in .html")
@@ -374,19 +374,19 @@ def report(
     if case == "paper":
         if set_:
             fail("--set: the paper report takes no overrides (it is the paper's own designs)")
-        from fts_analysis.paper_report import compute_paper, paper_claims
+        from fts_analysis.report.paper import compute_paper, paper_claims
 
         title = "fts-analyze: reproduction of Ott & Nakamura"
         sections, overlays = compute_paper(
             progress=progress, meanwhile=lambda: reporting.prepare_rendering(__version__))
         claims = paper_claims(sections, overlays)
     else:
-        from fts_analysis.case import simulation_samples
+        from fts_analysis.case.document import simulation_samples
 
         loaded = _load(case, set_)
         simulation_samples(loaded)  # the report simulates: refuse a run too long, first
         title = f"fts-analyze report: {loaded.name or case}"
-        from fts_analysis.report_parts import SectionSpec, compute_sections
+        from fts_analysis.report.parts import SectionSpec, compute_sections
 
         # its analysis, run and contact map side by side (report_parts.workers_for)
         sections = compute_sections([SectionSpec(loaded, source=case)], progress=progress,
@@ -455,7 +455,7 @@ def contacts(
 @app.command()
 def presets() -> None:
     """List the built-in presets."""
-    from fts_analysis.case import preset_description, preset_names
+    from fts_analysis.case.document import preset_description, preset_names
 
     for name in preset_names():
         typer.echo(f"{name}\t{preset_description(name)}")
@@ -466,7 +466,7 @@ def presets() -> None:
 @app.command()
 def show(case: CaseArg, set_: SetOpt = None) -> None:
     """Print the resolved case (preset or file, overrides and defaults applied) as TOML."""
-    from fts_analysis.case_text import case_toml
+    from fts_analysis.case.toml_text import case_toml
 
     loaded = _load(case, set_)
     typer.echo(case_toml(loaded.document), nl=False)
@@ -488,7 +488,7 @@ def version() -> None:
 
 def main() -> None:
     """Console-script entry point: one BLAS thread unless the user set a thread count."""
-    from fts_analysis.threads import limit_environment
+    from fts_analysis.numerics.threads import limit_environment
 
     limit_environment()  # before anything imports NumPy (see fts_analysis/threads.py)
     app(prog_name="fts-analyze")

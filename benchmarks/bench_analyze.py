@@ -34,11 +34,11 @@ def main() -> None:
     args = parser.parse_args()
     from fts_analysis.analysis.environment import environment_margin, rigid_coupling
     from fts_analysis.api import analyze, closed_loop
-    from fts_analysis.case import load_case
+    from fts_analysis.case.document import load_case
 
     case = load_case(args.case, args.overrides)
     loop = closed_loop(case)
-    from fts_analysis.threads import single_threaded  # as api.analyze runs the scans
+    from fts_analysis.numerics.threads import single_threaded  # as api.analyze runs the scans
 
     items = {"analyze": lambda: analyze(case),
              "analyze without the margin": lambda: analyze(case, environment_margin=False),

@@ -1,7 +1,7 @@
 """Time one AdmittanceController.step (the runtime reference implementation) per robot.
 
 Run by hand: python benchmarks/bench_controller.py [--general]
-(``--general``: without the fused evaluations of loops/urdf_fused.py and planar3_fused.py,
+(``--general``: without the fused evaluations of fast/urdf.py and planar3_fused.py,
 for before numbers.)
 Targets: under 50 us per step for the planar arm, under 100 us for the 6-DOF arm (1 kHz in
 Python with room for the driver). Each step filters and delays F_b, evaluates (24) at q_d,
@@ -17,8 +17,8 @@ import timeit
 import numpy as np
 
 from fts_analysis import api
-from fts_analysis.case import load_case
-from fts_analysis.controller import AdmittanceController
+from fts_analysis.case.document import load_case
+from fts_analysis.loops.controller import AdmittanceController
 
 
 def time_steps(preset: str, overrides: list[str], timer=time.perf_counter) -> float:

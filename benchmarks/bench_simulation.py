@@ -1,6 +1,6 @@
 """Time the paper's 3 s run (paper-L): its integration (``SimulationResult.compute_seconds``),
 the whole ``simulate`` call and the sampled outputs, with the fused 3-link loop
-(loops/planar3_fused.py) and with the general CartesianLoop, each with the BLAS threads as
+(fast/planar3.py) and with the general CartesianLoop, each with the BLAS threads as
 shipped and with OPENBLAS_NUM_THREADS=1, idle and beside two busy-loop processes.
 
 Run by hand: python benchmarks/bench_simulation.py [--repeat N] [--variant compensated]
@@ -35,9 +35,9 @@ def inner(repeat: int, overrides: list[str]) -> None:
     """One setting: print one line per route (fused, general)."""
     import numpy as np
 
-    from fts_analysis import simulation as sim
+    from fts_analysis.simulation import continuous as sim
     from fts_analysis.api import closed_loop
-    from fts_analysis.case import load_case
+    from fts_analysis.case.document import load_case
 
     case = load_case("paper-L", overrides)
     loop = closed_loop(case)
@@ -74,8 +74,8 @@ def python_control(overrides: list[str]) -> None:
     import numpy as np
 
     from fts_analysis.api import closed_loop, simulate
-    from fts_analysis.case import load_case
-    from fts_analysis.simulation import DEFAULT_ATOL, DEFAULT_RTOL
+    from fts_analysis.case.document import load_case
+    from fts_analysis.simulation.continuous import DEFAULT_ATOL, DEFAULT_RTOL
 
     case = load_case("paper-L", overrides)
     loop = closed_loop(case)
@@ -109,7 +109,7 @@ def main() -> None:
     args = parser.parse_args()
     overrides = [f"admittance.variant={args.variant}"]
     if args.inner:
-        from fts_analysis.threads import one_blas_thread
+        from fts_analysis.numerics.threads import one_blas_thread
 
         with one_blas_thread():  # what api.simulate does around the same work
             inner(args.repeat, overrides)

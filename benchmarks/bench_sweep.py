@@ -18,11 +18,11 @@ import time
 import numpy as np
 
 from fts_analysis.analysis.cartesian import planar_loop
-from fts_analysis.case import build_case, load_case
-from fts_analysis.sweep import document_at, evaluate_chunk, parse_grids, run_sweep
-from fts_analysis.sweep_output import CsvRows, JsonRows
-from fts_analysis.sweep_stream import chunk_points, chunk_size, stream_sweep
-from fts_analysis.sweep_text import RowText
+from fts_analysis.case.document import build_case, load_case
+from fts_analysis.sweep.evaluate import document_at, evaluate_chunk, parse_grids, run_sweep
+from fts_analysis.sweep.output import CsvRows, JsonRows
+from fts_analysis.sweep.stream import chunk_points, chunk_size, stream_sweep
+from fts_analysis.sweep.row_text import RowText
 
 
 def best_of(runs: int, sweep) -> float:

@@ -15,7 +15,7 @@ import numpy as np
 from fts_analysis.models.base import base_wrench_from_terms, tip_torques
 from fts_analysis.models.urdf_arm import load_urdf_arm
 
-URDF = Path(__file__).parent.parent / "fts_analysis" / "presets" / "arm6.urdf"
+URDF = Path(__file__).parent.parent / "fts_analysis" / "case" / "presets" / "arm6.urdf"
 
 
 def main() -> None:

@@ -77,7 +77,7 @@ def random_variants(count: int, seed: int = 15) -> list:
 
 def dump(path: str, count: int) -> None:
     from fts_analysis.api import analyze
-    from fts_analysis.case import load_case
+    from fts_analysis.case.document import load_case
 
     with open(path, "w") as handle:
         for preset, over in VARIANTS + random_variants(count):

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from fts_analysis.analysis.result import AnalysisResult
-from fts_analysis.case import Case
+from fts_analysis.case.document import Case
 from fts_analysis.loops.cartesian import CartesianLoop
-from fts_analysis.threads import single_threaded
+from fts_analysis.numerics.threads import single_threaded
 
 
 def finite_numerics(run):
@@ -78,7 +78,7 @@ def simulate(case: Case, rtol: float | None = None, atol: float | None = None):
     [sensor]), the environment ([environment]) and the controller, continuous (integrated by
     LSODA) or sampled ([implementation]: AdmittanceController on the continuous plant).
     """
-    from fts_analysis.case import simulation_samples
+    from fts_analysis.case.document import simulation_samples
 
     simulation_samples(case)  # ResourceError before any work where the run would not fit
     return finite_numerics(lambda: _simulate(case, rtol, atol))
@@ -89,7 +89,7 @@ def _simulate(case: Case, rtol: float | None, atol: float | None):
 
     import numpy as np
 
-    from fts_analysis import simulation as sim
+    from fts_analysis.simulation import continuous as sim
     from fts_analysis.loops.composed import compose, contact_summary
 
     loop = closed_loop(case)
@@ -104,7 +104,7 @@ def _simulate(case: Case, rtol: float | None, atol: float | None):
     load = sim.LoadStep(force, case.load.step_time, case.load.duration)
     parts = compose(case, loop)
     if case.implementation is not None:
-        from fts_analysis.sampled_simulation import simulate_sampled
+        from fts_analysis.simulation.sampled import simulate_sampled
 
         result = simulate_sampled(loop, case.implementation, load, task_axes(case), parts.base,
                                   parts.force)

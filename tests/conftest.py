@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import copy
 
-from fts_analysis.threads import limit_environment
+from fts_analysis.numerics.threads import limit_environment
 
 limit_environment()  # one BLAS thread for the suite, as the CLI does (unless the user chose)
 

@@ -21,7 +21,7 @@ from typing import Callable
 
 MEMORY_LIMIT = 3 * 1024**3  # [bytes] address space of one run (NumPy, SciPy, Pinocchio: ~1 GB)
 TIME_LIMIT = 60.0  # [s] of one run; validation failures take well under a second of work
-ARM6 = Path(__file__).resolve().parents[1] / "fts_analysis" / "presets" / "arm6.urdf"
+ARM6 = Path(__file__).resolve().parents[1] / "fts_analysis" / "case" / "presets" / "arm6.urdf"
 
 
 @dataclass

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from fts_analysis.analysis.bounded_minimum import bounded_minimum
+from fts_analysis.numerics.bounded_minimum import bounded_minimum
 
 FUNCTIONS = [
     (lambda x: (x - 0.3) ** 2, -2.0, 3.0),
@@ -27,7 +27,7 @@ def test_the_passivity_refinement_does_not_import_scipy_optimize():
     import subprocess
     import sys
 
-    code = ("import sys; from fts_analysis.case import load_case; from fts_analysis import api;"
+    code = ("import sys; from fts_analysis.case.document import load_case; from fts_analysis import api;"
             "api.analyze(load_case('paper-L')); print('scipy.optimize' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 
 from fts_analysis.analysis.cartesian import planar_loop
 from fts_analysis.api import analyze
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analyze.cli import app
 
 runner = CliRunner()

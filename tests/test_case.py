@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from fts_analysis.case import apply_overrides, load_case, parse_override, preset_names
+from fts_analysis.case.document import apply_overrides, load_case, parse_override, preset_names
 from fts_analysis.errors import CaseError
 
 

@@ -7,7 +7,7 @@ from typer.testing import CliRunner
 from fts_analysis import api
 from fts_analysis.analysis.compliance import compliant_eigenvalues
 from fts_analysis.analysis.linear import is_hurwitz
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.compliant import compliant_loop
 from fts_analyze.cli import app
 from tests.cli_runs import run_with_overrides

@@ -9,7 +9,7 @@ import pytest
 from fts_analysis import api
 from fts_analysis.analysis.compliance import compliant_plant
 from fts_analysis.analysis.sampled import discrete_matrix
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.compliant import compliant_loop
 
 SENSOR = ["sensor.stiffness=[1e7, 1e7, 1e6]", "sensor.damping=[300.0, 300.0, 30.0]",

@@ -17,7 +17,7 @@ from fts_analysis.analysis.sampled import (
     period_parts,
     sampled_verdict,
 )
-from fts_analysis.case import Implementation, load_case
+from fts_analysis.case.document import Implementation, load_case
 
 RADIUS = 1.0 - UNIT_CIRCLE_TOLERANCE
 

@@ -15,7 +15,7 @@ from fts_analysis.analysis.environment import (
     rigid_coupling,
 )
 from fts_analysis.analysis.ports import perceived_stiffness, port_rows
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from tests.cli_runs import run_with_overrides
 
 

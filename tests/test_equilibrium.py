@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fts_analysis import api
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.errors import ConfigurationError
 
 

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from fts_analysis.case import load_case, parse_override, simulation_samples
+from fts_analysis.case.document import load_case, parse_override, simulation_samples
 from fts_analysis.errors import CaseError, ResourceError, error_key
-from fts_analysis.limits import (MAX_SAMPLES, MAX_SWEEP_POINTS, PLOT_BYTES_PER_POINT,
+from fts_analysis.case.limits import (MAX_SAMPLES, MAX_SWEEP_POINTS, PLOT_BYTES_PER_POINT,
                                   SWEEP_WORKING_SET, check_sweep, simulation_bytes_per_sample,
                                   sweep_bytes, sweep_bytes_per_point)
 
@@ -82,7 +82,7 @@ def test_error_key_reads_the_key_from_the_message():
 
 def test_a_stalled_integration_stops_at_its_wall_clock_budget():
     from fts_analysis.api import closed_loop
-    from fts_analysis.simulation import LoadStep, simulate
+    from fts_analysis.simulation.continuous import LoadStep, simulate
 
     case = load_case("one-dof")
     result = simulate(closed_loop(case), LoadStep(np.array([1.0]), 0.0, 3.0), case.axes,

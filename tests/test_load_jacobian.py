@@ -3,7 +3,7 @@
 import numpy as np
 
 from fts_analysis import api
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.load_jacobian import forward_differences, load_path_jacobian
 
 

@@ -6,7 +6,7 @@ from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.analysis.cartesian import planar_loop
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.one_dof import one_dof_loop
 from fts_analyze.cli import app
 

@@ -6,7 +6,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from fts_analysis.analysis.one_dof import analyze_one_dof
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 
 PARAMETER_SETS = [
     # M, M_d, D_d, K_d, P, D

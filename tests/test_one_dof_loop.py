@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.one_dof import PAPER_ORDER, one_dof_loop, state_space_matrices
 
 

@@ -1,4 +1,4 @@
-"""The fused 3-link loop (loops/planar3_fused.py) against the general CartesianLoop.
+"""The fused 3-link loop (fast/planar3.py) against the general CartesianLoop.
 
 The general code (``fused_evaluation=False``) is the reference: every fused evaluation must
 equal it to 1e-12 of each output's size on random states and loads, for every configuration
@@ -11,9 +11,9 @@ import zlib
 import numpy as np
 import pytest
 
-from fts_analysis import simulation as sim
+from fts_analysis.simulation import continuous as sim
 from fts_analysis.api import closed_loop
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.errors import ConfigurationError
 from fts_analysis.models.base import Contact
 from fts_analysis.models.planar_arm import PlanarArm
@@ -88,9 +88,9 @@ def test_every_fused_evaluation_equals_the_general_loop(name):
 @pytest.mark.parametrize("name", ["basic (24)", "contact on link 2", "contact on link 1 (28)",
                                   "given D", "full P", "inertias and gravity"])
 def test_sampled_outputs_equal_the_general_loop(name):
-    """The batched outputs (loops/planar3_batch.py) and the per-sample fused route, against
+    """The batched outputs (fast/planar3_batch.py) and the per-sample fused route, against
     the general loop's pose, setpoint and measured_wrench per sample (1e-12 of each column)."""
-    from fts_analysis.loops.planar3_batch import batched_outputs
+    from fts_analysis.fast.planar3_batch import batched_outputs
 
     loop = VARIANTS[name]
     general = dataclasses.replace(loop, fused_evaluation=False)
@@ -201,7 +201,7 @@ def test_a_diverging_run_is_decided_by_solve_ivp_as_before(monkeypatch):
 def test_the_controller_step_equals_the_general_route(variant):
     """AdmittanceController on the fused loop (its admittance and set-points) and on the
     general one: the same set-points, step by step, from the same filtered, delayed readings."""
-    from fts_analysis.controller import AdmittanceController
+    from fts_analysis.loops.controller import AdmittanceController
 
     case = load_case("paper-L", [f"admittance.variant={variant}", "implementation.delay=1",
                                  "implementation.sample_time=0.001",

@@ -3,7 +3,7 @@ roots against np.roots are in test_sweep.py."""
 
 import numpy as np
 
-from fts_analysis.analysis import quartic
+from fts_analysis.numerics import quartic
 from fts_analysis.analysis.one_dof_batch import _functions
 
 

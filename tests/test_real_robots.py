@@ -13,7 +13,7 @@ import pytest
 from typer.testing import CliRunner
 
 from fts_analysis.api import analyze, closed_loop, simulate
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.errors import CaseError
 from fts_analysis.models.urdf_arm import load_urdf_arm
 from fts_analysis.models.urdf_source import example_robot_data_share, resolve_uri

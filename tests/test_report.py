@@ -304,7 +304,7 @@ def test_paper_report_claims_table_measures_each_claim(paper_html):
 
 
 def test_claims_fail_when_the_measurements_contradict_them(paper_html):
-    from fts_analysis.paper_report import section_five_claims
+    from fts_analysis.report.paper import section_five_claims
 
     fig6 = {"desired_static": [0.01, 0.0, 0.0], "equilibrium": {"x": [0.0100243, 6e-5, 3e-5]},
             "final_offset": [0.0100243, 6e-5, 2.6e-5], "final_error": [2.4e-5, 6e-5, 2.6e-5],
@@ -321,7 +321,7 @@ def test_the_report_records_what_produced_it(tmp_path, monkeypatch):
     import tomllib
     from importlib import metadata
 
-    from fts_analysis.case import load_case
+    from fts_analysis.case.document import load_case
 
     text = render(tmp_path, monkeypatch, "arm6")
     assert str(Path(__file__).parent.parent) not in text  # no absolute paths of this checkout

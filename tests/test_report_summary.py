@@ -1,7 +1,7 @@
 """The first screen's summary: the closest requirement among checks that carry a limit."""
 
 from fts_analysis.analysis.checks import Check
-from fts_analysis.report_summary import closest_requirement
+from fts_analysis.report.summary import closest_requirement
 
 
 def test_closest_requirement_is_the_check_nearest_its_limit():

@@ -7,7 +7,7 @@ import pytest
 from typer.testing import CliRunner
 
 from fts_analysis import api
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analyze.cli import app
 
 runner = CliRunner()

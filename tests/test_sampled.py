@@ -7,11 +7,11 @@ from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.analysis.sampled import discrete_matrix, discrete_system, sampled_verdict
-from fts_analysis.case import Implementation, load_case
+from fts_analysis.case.document import Implementation, load_case
 from fts_analysis.loops.one_dof import one_dof_loop
-from fts_analysis.sampled_simulation import simulate_sampled
-from fts_analysis.simulation import LoadStep
-from fts_analysis.text import analysis_text
+from fts_analysis.simulation.sampled import simulate_sampled
+from fts_analysis.simulation.continuous import LoadStep
+from fts_analysis.text.summaries import analysis_text
 from fts_analyze.cli import app
 from tests.cli_runs import run_with_overrides
 
@@ -193,7 +193,7 @@ def test_bad_implementation_sections_exit_2(overrides, message):
 def test_phi_functions_are_their_series_on_a_diagonal_matrix():
     """phi_k(a) = sum_j a^j / (j + k)!, on a diagonal a: (e^x - 1)/x, (e^x - 1 - x)/x^2 and
     (e^x - 1 - x - x^2/2)/x^3 entrywise (closed forms; 1e-12 relative)."""
-    from fts_analysis.sampled_simulation import _phi_functions
+    from fts_analysis.simulation.sampled import _phi_functions
 
     x = np.array([-3.0e3, -2.0, -0.5, 0.7])
     phi = _phi_functions(np.diag(x), 3)
@@ -209,7 +209,7 @@ def test_exponential_steps_on_a_stiff_sensor_match_finer_runge_kutta(monkeypatch
     count, about 20x fewer evaluations than this reference) against classical Runge-Kutta at
     a quarter of the shipped substep: poses within 1e-10 m (0.01 s; on 0.5 s the exponential
     steps are within 3.5e-10 m and the shipped Runge-Kutta within 6.7e-10 m)."""
-    from fts_analysis import sampled_simulation
+    from fts_analysis.simulation import sampled as sampled_simulation
 
     case = load_case("paper-L", ["sensor.stiffness=[1e7, 1e7, 1e6]", "sensor.base_mass=0.5",
                                  "sensor.base_inertia=0.01", "implementation.sample_time=0.001",

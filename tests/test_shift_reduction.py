@@ -48,7 +48,7 @@ def test_a_cycle_of_copies_stays_in_the_core():
 def test_paper_l_with_a_delay_the_sampled_frequency_response_is_unchanged():
     from fts_analysis import api
     from fts_analysis.analysis.response import loop_models
-    from fts_analysis.case import load_case
+    from fts_analysis.case.document import load_case
 
     case = load_case("paper-L", ["implementation.sample_time=0.001", "implementation.delay=12",
                                  "implementation.filter_cutoff=100.0"])

@@ -9,7 +9,7 @@ from scipy.linalg import expm
 from typer.testing import CliRunner
 
 from fts_analysis.api import analyze, closed_loop, simulate
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analyze.cli import app
 
 runner = CliRunner()
@@ -157,7 +157,7 @@ def test_bad_simulation_options_exit_2(args, message, tmp_path):
 def test_a_load_step_between_samples_starts_the_loaded_window_at_the_step(step_time):
     """The unloaded window ends at the step itself (0.0005 s raised IndexError before: no
     sample inside it); the 1 ms samples equal those of a 0.5 ms grid on which the step lies."""
-    from fts_analysis import simulation as sim
+    from fts_analysis.simulation import continuous as sim
 
     case = load_case("paper-L", [f"load.step_time={step_time}", "load.duration=0.6"])
     loop = closed_loop(case)

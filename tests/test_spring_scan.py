@@ -12,7 +12,7 @@ import pytest
 from fts_analysis import api
 from fts_analysis.analysis.environment import environment_margin, rigid_coupling
 from fts_analysis.analysis.margins import first_loss, scan_steps
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 
 
 def test_scan_steps_are_the_values_the_one_by_one_scan_tests():

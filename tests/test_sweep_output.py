@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from fts_analysis import sweep_output
-from fts_analysis.case import load_case
-from fts_analysis.sweep import SweepResult, parse_grids, run_sweep
+from fts_analysis.sweep import output as sweep_output
+from fts_analysis.case.document import load_case
+from fts_analysis.sweep.evaluate import SweepResult, parse_grids, run_sweep
 
 
 def savetxt_text(result: SweepResult, path) -> str:

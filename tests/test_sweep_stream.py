@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from fts_analysis import sweep as sweeping
-from fts_analysis.case import load_case
-from fts_analysis.grid import grid_points
-from fts_analysis.sweep_output import CsvRows, JsonRows, write_json_spooled
-from fts_analysis.sweep_stream import chunk_points, stream_sweep
+from fts_analysis.sweep import evaluate as sweeping
+from fts_analysis.case.document import load_case
+from fts_analysis.sweep.grid import grid_points
+from fts_analysis.sweep.output import CsvRows, JsonRows, write_json_spooled
+from fts_analysis.sweep.stream import chunk_points, stream_sweep
 from fts_analyze.cli import app
 
 # M_d = M = 1 kg exactly at the middle inertia: undefined points (NaN columns, every check 0);
@@ -60,7 +60,7 @@ def whole_table_head(result) -> dict:
 @pytest.mark.parametrize("workers", [2, 0], ids=["workers-beside", "one-process"])
 def test_the_cli_streams_the_bytes_of_the_held_table(tmp_path, monkeypatch, workers):
     monkeypatch.setitem(sweeping.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
-    monkeypatch.setattr("fts_analysis.sweep_stream._workers", lambda cores: workers)
+    monkeypatch.setattr("fts_analysis.sweep.stream._workers", lambda cores: workers)
     out = CliRunner().invoke(app, ["sweep", "one-dof", *[a for g in GRID for a in ("--grid", g)],
                                    "--log", LOG[0], "--csv", str(tmp_path / "map.csv"),
                                    "--json", "--quiet"])
@@ -114,7 +114,7 @@ def test_chunk_points_are_the_rows_of_the_whole_grid():
 def test_chunks_of_whole_grid_rows_give_the_bits_of_any_chunking(variant):
     """A chunk of whole rows is computed on a column and a row of axis values (broadcast);
     chunks that cut rows, single rows and one point each on the points' columns."""
-    from fts_analysis.sweep import _grid_block, evaluate_chunk
+    from fts_analysis.sweep.evaluate import _grid_block, evaluate_chunk
 
     doc = load_case("one-dof", [f"admittance.variant={variant}"]).document
     axes = sweeping.parse_grids(["impedance.inertia=0.2:3:40", "impedance.stiffness=10:1e4:50"],
@@ -134,7 +134,7 @@ def test_chunks_of_whole_grid_rows_give_the_bits_of_any_chunking(variant):
 
 
 def test_the_design_verdict_beside_the_sweep_is_the_one_computed_here():
-    from fts_analysis.sweep_stream import beside
+    from fts_analysis.sweep.stream import beside
 
     for overrides in ([], ["impedance.inertia=0.5"], ["impedance.inertia=1.0"]):  # pass, fail,
         doc = load_case("one-dof", overrides).document  # and not defined (M_d = M)
@@ -169,7 +169,7 @@ def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_
     """overlap: worker processes compute and format while this one writes where the machine
     is not busy (the CLI test above runs this route for its bytes); without outputs, with
     --jobs 1 or on a busy machine it stays in this process."""
-    from fts_analysis.sweep_stream import _ordered_parts
+    from fts_analysis.sweep.stream import _ordered_parts
 
     monkeypatch.setattr("os.getloadavg", lambda: (0.0, 0.0, 0.0))
 

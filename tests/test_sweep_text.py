@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 
-from fts_analysis.grid import GridAxis, grid_points
-from fts_analysis.sweep_text import RowText
+from fts_analysis.sweep.grid import GridAxis, grid_points
+from fts_analysis.sweep.row_text import RowText
 
 SPECIAL = np.array([-0.0, 0.0, np.nan, np.inf, -np.inf, 1.0, 5e-324, 1e-7, 1e16, -2.5e300])
 

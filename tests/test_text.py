@@ -9,10 +9,10 @@ from sympy.parsing.sympy_parser import (implicit_multiplication_application, par
                                         standard_transformations)
 from typer.testing import CliRunner
 
-from fts_analysis.case import load_case, preset_names
-from fts_analysis.case_text import case_toml
+from fts_analysis.case.document import load_case, preset_names
+from fts_analysis.case.toml_text import case_toml
 from fts_analysis.formulas import unicode_formula
-from fts_analysis.text import duration, matrix_lines
+from fts_analysis.text.summaries import duration, matrix_lines
 from fts_analyze.cli import app
 
 runner = CliRunner()

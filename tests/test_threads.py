@@ -15,7 +15,7 @@ import sys
 
 import pytest
 
-from fts_analysis.threads import MARKER, THREAD_VARIABLES
+from fts_analysis.numerics.threads import MARKER, THREAD_VARIABLES
 
 pytest.importorskip("threadpoolctl")  # a dependency; absent only in a stale environment
 pytestmark = pytest.mark.skipif((os.cpu_count() or 1) < 2,
@@ -67,7 +67,7 @@ import json
 import fts_analysis.analysis.one_dof as one_dof
 from threadpoolctl import threadpool_info
 from fts_analysis.api import analyze
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 
 seen, original = {}, one_dof.analyze_one_dof
 def spy(*args, **kwargs):

@@ -8,7 +8,7 @@ import pytest
 from typer.testing import CliRunner
 
 from fts_analysis import api
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.models import Contact, PlanarArm
 from fts_analysis.models.planar_urdf import planar_urdf
 from fts_analysis.models.urdf_arm import FrameContact, load_urdf_arm
@@ -17,7 +17,7 @@ from tests.cli_runs import run_with_overrides
 
 pin = pytest.importorskip("pinocchio")
 runner = CliRunner()
-ARM6 = Path(__file__).parent.parent / "fts_analysis" / "presets" / "arm6.urdf"
+ARM6 = Path(__file__).parent.parent / "fts_analysis" / "case" / "presets" / "arm6.urdf"
 Q0 = np.array([0.0, -1.2, 1.5, -1.87, -1.5708, 0.0])
 LENGTHS, MASSES, INERTIAS = [0.5, 0.5, 0.5], [1.0, 1.2, 0.8], [0.01, 0.02, 0.005]
 PAPER_Q0 = [0.7853981633974483, -1.5707963267948966, 0.7853981633974483]
@@ -63,8 +63,8 @@ def paper_case(planar_file, variant):
     planar = load_case("paper-L", doc_overrides)
     import copy
 
-    from fts_analysis.case import build_case
-    from fts_analysis.schema import validate_document
+    from fts_analysis.case.document import build_case
+    from fts_analysis.case.schema import validate_document
 
     doc = copy.deepcopy(planar.document)
     doc.pop("sources", None)

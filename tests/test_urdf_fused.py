@@ -1,4 +1,4 @@
-"""The fused URDF steps (loops/urdf_fused.py) against the general CartesianLoop code, to 1e-12.
+"""The fused URDF steps (fast/urdf.py) against the general CartesianLoop code, to 1e-12.
 
 Every comparison runs the two routes on twin loops (same case, own Pinocchio data and warm
 start) fed the same sequence of states, so that the inverse kinematics starts from the same
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from fts_analysis import api
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.cartesian import double_diagonalization_damping
-from fts_analysis.loops.urdf_fused import damped_acceleration, fused_urdf
+from fts_analysis.fast.urdf import damped_acceleration, fused_urdf
 from tests.test_urdf_arm import paper_case, planar_file  # noqa: F401 (fixture)
 
 pytest.importorskip("pinocchio")

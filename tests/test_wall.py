@@ -12,7 +12,7 @@ from fts_analysis.analysis.environment import (
     environment_margin,
     rigid_coupling,
 )
-from fts_analysis.case import load_case
+from fts_analysis.case.document import load_case
 from fts_analysis.loops.environment import environment_of
 
 SAMPLED = ["implementation.sample_time=0.001", "implementation.pd_sample_time=0.001"]

@@ -28,7 +28,7 @@ from fts_analysis.analysis.response import loop_models
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.ports import port_passivity_check, port_rows
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
-from fts_analysis.case import PlanarCase, UrdfCase
+from fts_analysis.case.document import PlanarCase, UrdfCase
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.plant import plant_model
 from fts_analysis.models.planar_arm import PlanarArm, require_regular

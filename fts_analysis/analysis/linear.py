@@ -112,7 +112,7 @@ def positive_real_test(a, b, c, d, eigenvalues: np.ndarray, refine: bool = True)
     i = int(np.argmin(values))
     worst, at = float(values[i]), float(points[i])
     if refine and at > 0:
-        from fts_analysis.analysis.bounded_minimum import bounded_minimum
+        from fts_analysis.numerics.bounded_minimum import bounded_minimum
 
         neighbours = np.sort(points)
         k = int(np.searchsorted(neighbours, at))

@@ -7,7 +7,7 @@ import numpy as np
 from fts_analysis.analysis.checks import Check, passivity_check, stability_check
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
-from fts_analysis.case import OneDofCase
+from fts_analysis.case.document import OneDofCase
 from fts_analysis.loops.one_dof import (
     OUTPUT_NAMES,
     STATE_NAMES,
@@ -138,10 +138,10 @@ def proof_checks(case: OneDofCase) -> list[Check]:
     """Symbolic V' identities of Section III, and definiteness of V and S at the case's numbers.
 
     The identities and the forms come from symbolic/section3.py through its generated closed
-    forms (symbolic/section3_forms.py), so no sympy runs here.
+    forms (generated/section3_forms.py), so no sympy runs here.
     """
     from fts_analysis.formulas import unicode_formula
-    from fts_analysis.symbolic.section3_forms import FUNCTIONS, PROOFS
+    from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 
     values = (case.mass, case.impedance.inertia, case.impedance.damping,
               case.impedance.stiffness, case.controller.p, case.controller.d)

@@ -17,8 +17,8 @@ import numpy as np
 
 from fts_analysis.analysis.linear import eigenvalues_of, hurwitz_rows
 from fts_analysis.analysis.result import FrequencyResponse
-from fts_analysis.controller import zero_order_hold
-from fts_analysis.simulation import blocked_orbit
+from fts_analysis.loops.controller import zero_order_hold
+from fts_analysis.simulation.continuous import blocked_orbit
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
 STEP_SAMPLES = 4000  # output samples of a continuous step response over its horizon

@@ -26,8 +26,8 @@ from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.delay_count import delay_core, stable_at_delay
 from fts_analysis.analysis.linear import eigenvalues_of
 from fts_analysis.analysis.margins import first_loss
-from fts_analysis.case import Implementation
-from fts_analysis.controller import admittance_matrices, filter_pole, zero_order_hold
+from fts_analysis.case.document import Implementation
+from fts_analysis.loops.controller import admittance_matrices, filter_pole, zero_order_hold
 from fts_analysis.loops.cartesian import CartesianLoop
 
 UNIT_CIRCLE_TOLERANCE = 1e-9

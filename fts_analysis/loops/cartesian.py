@@ -15,9 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fts_analysis.case import Impedance
+from fts_analysis.case.document import Impedance
 from fts_analysis.errors import ConfigurationError, FtsError
-from fts_analysis import small
+from fts_analysis.numerics import small
 from fts_analysis.loops.setpoint import NullspaceSetpoint
 from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
 

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.models.planar3_terms import planar3_kinematics, planar3_terms
+from fts_analysis.generated.planar3_terms import planar3_kinematics, planar3_terms
 from fts_analysis.models.base import (
     Contact,
     Dynamics,
@@ -146,11 +146,11 @@ class PlanarArm:
                          v[39:42], v[42:45]))
 
     def fused_loop(self, loop):
-        """The loop's evaluations fused into scalar code (loops/planar3_fused.py) for the
+        """The loop's evaluations fused into scalar code (fast/planar3.py) for the
         3-link arm, or None where that does not cover the loop (CartesianLoop asks)."""
         if self.n_joints != 3:
             return None
-        from fts_analysis.loops.planar3_fused import fused_loop
+        from fts_analysis.fast.planar3 import fused_loop
 
         return fused_loop(loop)
 

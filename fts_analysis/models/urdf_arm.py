@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from fts_analysis.errors import CaseError, ConfigurationError
-from fts_analysis import small
+from fts_analysis.numerics import small
 from fts_analysis.models.base import Contact, Dynamics, Kinematics
 
 SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
@@ -94,8 +94,8 @@ class UrdfArm:
 
     def fused_loop(self, loop):
         """The loop's set-points, plant and admittance on this arm's Pinocchio data with the
-        fewest passes (loops/urdf_fused.py), or None where that does not cover the loop."""
-        from fts_analysis.loops.urdf_fused import fused_urdf
+        fewest passes (fast/urdf.py), or None where that does not cover the loop."""
+        from fts_analysis.fast.urdf import fused_urdf
 
         return fused_urdf(loop)
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, scaled, styled
-from fts_analysis.simulation import SimulationResult
+from fts_analysis.simulation.continuous import SimulationResult
 
 WRENCH_NAMES = {1: ("F_b",), 3: ("f_x", "f_y", "m_z"),
                 6: ("f_x", "f_y", "f_z", "m_x", "m_y", "m_z")}

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.sweep_summary import STABILITY_CHECKS, as_summary  # noqa: F401
+from fts_analysis.sweep.summary import STABILITY_CHECKS, as_summary  # noqa: F401
 
 VERDICT_LABELS = ("unstable", "stable, a check fails", "all checks pass")
 VERDICT_COLOURS = ("#d9534f", "#f0ad4e", "#5cb85c")

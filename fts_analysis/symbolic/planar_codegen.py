@@ -1,4 +1,4 @@
-"""Development-time generator of ``fts_analysis/models/planar3_terms.py``.
+"""Development-time generator of ``fts_analysis/generated/planar3_terms.py``.
 
 Derives every term of the 3-link planar arm symbolically (link lengths, masses, inertias and
 gravity stay symbols), eliminates common subexpressions and writes plain ``math`` code. Run
@@ -13,7 +13,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-TARGET = Path(__file__).resolve().parents[1] / "models" / "planar3_terms.py"
+TARGET = Path(__file__).resolve().parents[1] / "generated" / "planar3_terms.py"
 N = 3
 
 

@@ -1,4 +1,4 @@
-"""Development-time generator of ``fts_analysis/symbolic/section3_forms.py``.
+"""Development-time generator of ``fts_analysis/generated/section3_forms.py``.
 
 The Section III results that ``analyze`` and the 1-DOF sweep read are constants of the code:
 whether each proof holds and the derivative it found (as text), and the closed forms in
@@ -18,7 +18,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 from fts_analysis.symbolic import section3
 
-TARGET = Path(__file__).resolve().parent / "section3_forms.py"
+TARGET = Path(__file__).resolve().parents[1] / "generated" / "section3_forms.py"
 VARIANTS = ("basic", "compensated")
 ARGS = "M, M_d, D_d, K_d, P, D"
 

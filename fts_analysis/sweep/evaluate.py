@@ -16,13 +16,13 @@ from typing import Callable
 
 import numpy as np
 
-from fts_analysis.case import build_case, task_axes_of
+from fts_analysis.case.document import build_case, task_axes_of
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.schema import validate_document
-from fts_analysis.sweep_stream import stream_sweep
-from fts_analysis.sweep_summary import SweepSummary, SweepTally
-from fts_analysis.threads import single_threaded
-from fts_analysis.grid import (  # noqa: F401  (parse_grids is the sweep's public entry too)
+from fts_analysis.case.schema import validate_document
+from fts_analysis.sweep.stream import stream_sweep
+from fts_analysis.sweep.summary import SweepSummary, SweepTally
+from fts_analysis.numerics.threads import single_threaded
+from fts_analysis.sweep.grid import (  # noqa: F401  (parse_grids is the sweep's public entry too)
     GridAxis,
     document_at,
     grid_points,

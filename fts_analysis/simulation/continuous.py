@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.errors import FtsError
-from fts_analysis.limits import MAX_SIMULATION_SECONDS
+from fts_analysis.case.limits import MAX_SIMULATION_SECONDS
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.load_jacobian import load_path_jacobian
 
@@ -246,7 +246,7 @@ def blocked_orbit(step: np.ndarray, state: np.ndarray, count: int) -> np.ndarray
 
 def _sample_outputs(loop, states: np.ndarray, forces: np.ndarray):
     """(pose, x_d, F_b) (N, m) of the samples: the loop's fused evaluation where it has one
-    (loops/planar3_fused.py), else the loop's own methods per sample."""
+    (fast/planar3.py), else the loop's own methods per sample."""
     fused = getattr(loop, "fused", None)
     if fused is not None:
         return fused.sample_outputs(states, forces)

@@ -26,7 +26,7 @@ from collections import deque
 import numpy as np
 from scipy.linalg import expm
 
-from fts_analysis.case import Implementation
+from fts_analysis.case.document import Implementation
 from fts_analysis.loops.cartesian import CartesianLoop
 
 

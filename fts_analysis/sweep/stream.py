@@ -19,7 +19,7 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 
 from fts_analysis.errors import CaseError
-from fts_analysis.sweep_summary import SweepSummary, SweepTally
+from fts_analysis.sweep.summary import SweepSummary, SweepTally
 
 IN_FLIGHT_PER_WORKER = 2  # chunks submitted ahead per worker: keeps workers busy, memory bounded
 
@@ -35,7 +35,7 @@ def chunk_points(axes: tuple, first: int, stop: int) -> np.ndarray:
 def chunk_size(doc: dict, axes: tuple) -> int:
     """Points per chunk; 1-DOF chunks of a two-axis grid hold whole rows of it where a row
     fits (sweep._grid_block then computes the terms of one axis once per value)."""
-    from fts_analysis.sweep import CHUNK, hardware_sections
+    from fts_analysis.sweep.evaluate import CHUNK, hardware_sections
 
     if hardware_sections(doc, axes):
         return 8
@@ -62,8 +62,8 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     computing overlaps the writing here). Neither includes the one-time derivation of the
     1-DOF closed forms.
     """
-    from fts_analysis.grid import value_at
-    from fts_analysis.sweep import sweep_columns
+    from fts_analysis.sweep.grid import value_at
+    from fts_analysis.sweep.evaluate import sweep_columns
 
     columns, checks = sweep_columns(doc, axes)
     tally = SweepTally(doc["kind"], doc["admittance"]["variant"], axes, columns, checks,
@@ -104,7 +104,7 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     ``texts``: the text sinks that worker processes may format for, None: no overlap."""
     import os
 
-    from fts_analysis.sweep import evaluate_chunk
+    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     if executor == "dask":
         return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler)), True
@@ -186,7 +186,7 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
     and a stack: about 116 MB of address space, measured)."""
     import multiprocessing
 
-    from fts_analysis.sweep import sweep_columns
+    from fts_analysis.sweep.evaluate import sweep_columns
 
     width = len(sweep_columns(doc, axes)[0])
     bounds = list(bounds)
@@ -261,7 +261,7 @@ _ROWS, _RESULT, _FAILED = b"rows....", b"result..", b"failed.."  # 8 bytes: rows
 def _compute_into(doc, axes, bounds, texts, send) -> None:
     """A child of _beside: each of its chunks' rows (column by column) into ``send``, each
     followed by its text for every text sink; or the error."""
-    from fts_analysis.sweep import evaluate_chunk
+    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     _keep_freed_memory()
     try:
@@ -309,7 +309,7 @@ def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.nd
 def _in_pool(doc, axes, bounds, jobs) -> Iterator[np.ndarray]:
     from concurrent.futures import ProcessPoolExecutor
 
-    from fts_analysis.sweep import evaluate_chunk
+    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     pool = ProcessPoolExecutor(max_workers=jobs)
     try:
@@ -334,7 +334,7 @@ def _on_dask(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
 def _dask_parts(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
     from distributed import Client
 
-    from fts_analysis.sweep import evaluate_chunk
+    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     try:
         client = Client(scheduler, timeout="10s")

@@ -5,7 +5,7 @@ CartesianLoop (loops/cartesian.py) writes the loop once for every robot model in
 3-link arm the same equations are written here on Python floats: the set-point map (the
 closed-form inverse kinematics of PlanarArm), the plant (4) under the PD (25) with its
 double-diagonalization damping, the measured F_b (5) and the admittance (24) or (28) with the
-first-order q^ of (27), around the generated terms of models/planar3_terms.py. Same equations,
+first-order q^ of (27), around the generated terms of generated/planar3_terms.py. Same equations,
 same order of evaluation where it matters; tests/test_planar3_fused.py holds them to the
 general loop to 1e-12 on random states and loads.
 
@@ -20,14 +20,14 @@ from math import acos, atan2, cos, sin, sqrt
 
 import numpy as np
 
-from fts_analysis.models.planar3_terms import (
+from fts_analysis.generated.planar3_terms import (
     planar3_admittance_terms,
     planar3_kinematics,
     planar3_terms,
 )
 from fts_analysis.models.planar_arm import SINGULAR_SINE
-from fts_analysis.small import sqrtm_spd as _sqrtm_spd
-from fts_analysis.small import symmetric_eigenvalues3
+from fts_analysis.numerics.small import sqrtm_spd as _sqrtm_spd
+from fts_analysis.numerics.small import symmetric_eigenvalues3
 
 
 def fused_loop(loop) -> FusedPlanar3 | None:
@@ -353,8 +353,8 @@ class FusedPlanar3:
 
     def sample_outputs(self, states: np.ndarray, forces: np.ndarray):
         """(pose, x_d, F_b), each (N, 3), of the sampled states (N, 12) under forces (N, 3):
-        batched over the samples (loops/planar3_batch.py), else sample by sample."""
-        from fts_analysis.loops.planar3_batch import batched_outputs
+        batched over the samples (fast/planar3_batch.py), else sample by sample."""
+        from fts_analysis.fast.planar3_batch import batched_outputs
 
         batched = batched_outputs(self, states, forces)
         if batched is not None:

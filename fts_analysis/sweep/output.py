@@ -18,7 +18,7 @@ from typing import BinaryIO, TextIO
 
 import numpy as np
 
-from fts_analysis.sweep_text import RowText
+from fts_analysis.sweep.row_text import RowText
 
 CHUNK_ROWS = 32_768  # rows of a held table formatted at once
 

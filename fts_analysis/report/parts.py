@@ -19,7 +19,7 @@ from typing import Callable
 
 import numpy as np
 
-from fts_analysis.case import Case
+from fts_analysis.case.document import Case
 
 PART_NAMES = ("analysis", "run", "contacts")
 
@@ -50,7 +50,7 @@ class RunPart:
 
 def analysis_part(case: Case) -> AnalysisPart:
     from fts_analysis import api
-    from fts_analysis.report import sampled_panel, section_figures
+    from fts_analysis.report.sections import sampled_panel, section_figures
 
     analysis = api.analyze(case)
     return AnalysisPart(analysis, section_figures(case, analysis),
@@ -65,7 +65,7 @@ def wants_run(analysis) -> bool:
 def run_part(case: Case, speculative: bool = False) -> RunPart:
     """The run and its figure; ``speculative``: a failure is returned, not raised."""
     from fts_analysis import api
-    from fts_analysis.report import _svg, rest_wrench
+    from fts_analysis.report.sections import _svg, rest_wrench
 
     try:
         run = api.simulate(case)
@@ -77,7 +77,7 @@ def run_part(case: Case, speculative: bool = False) -> RunPart:
 
 
 def contacts_part(case: Case) -> dict | None:
-    from fts_analysis.report import contacts_panel
+    from fts_analysis.report.sections import contacts_panel
 
     return contacts_panel(case)
 
@@ -100,12 +100,12 @@ def assemble(spec: SectionSpec, parts: dict):
     """The ReportSection of ``spec`` from its parts (``parts`` maps a part name to its value;
     a run that is wanted but missing or failed is computed here)."""
     from fts_analysis import api
-    from fts_analysis.case_text import case_folder, case_toml, relative_paths
-    from fts_analysis.report import (ReportSection, contacts_panel, desired_poles,
+    from fts_analysis.case.toml_text import case_folder, case_toml, relative_paths
+    from fts_analysis.report.sections import (ReportSection, contacts_panel, desired_poles,
                                      eigenvalue_rows, equilibrium_rows, implementation_panel,
                                      measurements, model_error_panel, parameter_rows,
                                      sensor_panel, simulation_panel, sweep_panel)
-    from fts_analysis.report_summary import summary_row
+    from fts_analysis.report.summary import summary_row
 
     case = spec.case
     found = parts["analysis"]
@@ -175,7 +175,7 @@ def preload(kinds: set) -> None:
     import fts_analysis.plotting.bode  # noqa: F401
     import fts_analysis.plotting.poles  # noqa: F401
     import fts_analysis.plotting.response  # noqa: F401
-    import fts_analysis.simulation  # noqa: F401
+    import fts_analysis.simulation.continuous  # noqa: F401
 
     if "one-dof" in kinds:
         import fts_analysis.analysis.one_dof  # noqa: F401

@@ -14,11 +14,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.case import build_case
+from fts_analysis.case.document import build_case
 from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
-from fts_analysis.limits import MAX_SWEEP_POINTS, check_sweep, human_bytes
-from fts_analysis.limits import count as show_count
-from fts_analysis.schema import (SCHEMAS, Integer, Matrix, Number, Stiffness, Vector,
+from fts_analysis.case.limits import MAX_SWEEP_POINTS, check_sweep, human_bytes
+from fts_analysis.case.limits import count as show_count
+from fts_analysis.case.schema import (SCHEMAS, Integer, Matrix, Number, Stiffness, Vector,
                                  validate_document)
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
@@ -162,7 +162,7 @@ def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = (),
 def check_points(points: int, doc: dict, axes: tuple, plot: str | None = None,
                  table: bool = True) -> None:
     """The sweep's points and memory within the limits (fts_analysis/limits.py)."""
-    from fts_analysis.sweep import sweep_columns
+    from fts_analysis.sweep.evaluate import sweep_columns
 
     check_sweep(points, len(sweep_columns(doc, axes)[0]), table, plot)
 

@@ -21,9 +21,9 @@ import time
 import numpy as np
 
 from fts_analysis.errors import FtsError, ResourceError
-from fts_analysis.limits import MAX_SIMULATION_SECONDS
+from fts_analysis.case.limits import MAX_SIMULATION_SECONDS
 from fts_analysis.loops.cartesian import CartesianLoop
-from fts_analysis.simulation import (
+from fts_analysis.simulation.continuous import (
     DIVERGENCE_NORM,
     MAX_RHS,
     LoadStep,
@@ -207,7 +207,7 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
                      axes: tuple[str, ...], base=None, force=None) -> SimulationResult:
     """Run the sampled loop from rest under ``load`` (see the module docstring) on a base
     part (default rigid) with an environment's wrench ``force(y)`` (default none)."""
-    from fts_analysis.controller import AdmittanceController
+    from fts_analysis.loops.controller import AdmittanceController
 
     controller = AdmittanceController(loop, implementation)
     plant = SampledPlant(loop, implementation, base, force)

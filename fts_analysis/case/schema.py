@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from fts_analysis.errors import CaseError, shown
-from fts_analysis.limits import MAX_DELAY
+from fts_analysis.case.limits import MAX_DELAY
 
 
 # Every number of a case is at most MAGNITUDE in size, and every positive one at least TINY:

@@ -93,4 +93,4 @@ def case_folder(source: str) -> Path | None:
     path = Path(source)
     if path.is_file():
         return path.resolve().parent
-    return Path(str(resources.files("fts_analysis.presets")))
+    return Path(str(resources.files("fts_analysis.case.presets")))

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.case import Case, load_case
+from fts_analysis.case.document import Case, load_case
 from fts_analysis.plotting.style import STIFFNESS_UNITS, UNITS as AXIS_UNITS
-from fts_analysis.schema import unit_of
+from fts_analysis.case.schema import unit_of
 
 
 SYMBOLS = {
@@ -140,7 +140,7 @@ def case_section(case: Case, title: str | None = None, anchor: str = "section-1"
     ``source`` is the case file or preset the case came from (its folder anchors the relative
     paths of the resolved case shown in the report).
     """
-    from fts_analysis.report_parts import SectionSpec, serial_section
+    from fts_analysis.report.parts import SectionSpec, serial_section
 
     return serial_section(SectionSpec(case, title, anchor, source))
 
@@ -328,7 +328,7 @@ def implementation_panel(sampled: dict | None) -> dict | None:
 
 def sweep_panel(case: Case, index: int, spec: dict) -> dict:
     """One feasibility map of a case's ``[[sweeps]]``: heat map and counts per check."""
-    from fts_analysis import sweep
+    from fts_analysis.sweep import evaluate as sweep
     from fts_analysis.errors import CaseError
     from fts_analysis.plotting.svg import figure_svg
     from fts_analysis.plotting.sweep import sweep_figure
@@ -352,7 +352,7 @@ def sweep_panel(case: Case, index: int, spec: dict) -> dict:
 
 def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
     """The paper reproduction: Section III, then Figs. 6-8 (see paper_report.paper_sections)."""
-    from fts_analysis.paper_report import paper_sections as compute
+    from fts_analysis.report.paper import paper_sections as compute
 
     return compute(jobs, progress)
 
@@ -369,7 +369,7 @@ def _template():
 
 @functools.lru_cache(maxsize=None)
 def _environment(version: str) -> tuple:
-    from fts_analysis.provenance import environment_rows
+    from fts_analysis.report.provenance import environment_rows
 
     return tuple(environment_rows(version))
 
@@ -383,7 +383,7 @@ def prepare_rendering(version: str) -> None:
 def render_report(title: str, sections: list[ReportSection], command: str, version: str,
                   timestamp: str, claims: dict | None = None) -> str:
     """The HTML text of a report (templates/report.html.j2, autoescaped)."""
-    from fts_analysis.report_summary import table_of_contents
+    from fts_analysis.report.summary import table_of_contents
 
     failed = [s for s in sections if not s.passed]
     return _template().render(

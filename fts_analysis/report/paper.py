@@ -4,9 +4,9 @@ overlays the paper compares by eye ((24) against (28), gains L against H)."""
 
 from __future__ import annotations
 
-from fts_analysis.case import load_case
-from fts_analysis.report import PAPER_SECTIONS, ReportSection
-from fts_analysis.report_parts import SectionSpec, compute_sections
+from fts_analysis.case.document import load_case
+from fts_analysis.report.sections import PAPER_SECTIONS, ReportSection
+from fts_analysis.report.parts import SectionSpec, compute_sections
 
 
 def paper_specs() -> list[SectionSpec]:
@@ -30,7 +30,7 @@ ORDER = ((4, "contacts"), (3, "contacts"), (2, "contacts"), (4, "run"), (2, "run
 
 def overlay(index: int, runs: dict) -> dict:
     """One overlay figure: ``runs`` maps a label to a SimulationResult."""
-    from fts_analysis.report import _svg
+    from fts_analysis.report.sections import _svg
 
     anchor, title, _ = OVERLAYS[index]
     return {"anchor": anchor, "title": title, "figure": _svg("overlay", runs, "")}

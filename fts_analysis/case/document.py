@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from fts_analysis.errors import CaseError, clip
-from fts_analysis.limits import MAX_PD_STEPS, MAX_SAMPLE_TIME, check_samples, count
+from fts_analysis.case.limits import MAX_PD_STEPS, MAX_SAMPLE_TIME, check_samples, count
 from fts_analysis.models.base import Contact
-from fts_analysis.schema import validate_document
+from fts_analysis.case.schema import validate_document
 
 
 @dataclass(frozen=True)
@@ -213,7 +213,7 @@ def task_axes_of(doc: dict) -> tuple[str, ...]:
 
 def preset_names() -> list[str]:
     """Names of the built-in presets, sorted."""
-    files = resources.files("fts_analysis.presets").iterdir()
+    files = resources.files("fts_analysis.case.presets").iterdir()
     return sorted(f.name[:-5] for f in files if f.name.endswith(".toml"))
 
 
@@ -223,7 +223,7 @@ def preset_description(name: str) -> str:
 
 
 def _read_preset(name: str) -> dict:
-    text = resources.files("fts_analysis.presets").joinpath(f"{name}.toml").read_text()
+    text = resources.files("fts_analysis.case.presets").joinpath(f"{name}.toml").read_text()
     return tomllib.loads(text)
 
 
@@ -246,7 +246,7 @@ def read_document(source: str) -> dict:
         return _resolve_urdf(_parse_case_file(path, source), path.resolve().parent)
     if source in preset_names():
         return _resolve_urdf(_read_preset(source),
-                             Path(str(resources.files("fts_analysis.presets"))))
+                             Path(str(resources.files("fts_analysis.case.presets"))))
     raise CaseError(
         f"case '{clip(source)}': no such file, and not a preset (presets: "
         f"{', '.join(preset_names())})", key="case")

@@ -28,7 +28,7 @@ Covered: a UrdfArm with n = m (spatial or planar task) as the controller's model
 (24) and (28) with either solver of (27) (the exact one through CartesianLoop). Everything else
 runs the general code (``fused_urdf`` returns None). CartesianLoop takes the fused methods
 (rhs, setpoints, plant, admittance, measured_wrench) through UrdfArm.fused_loop, as it takes
-the planar arm's (loops/planar3_fused.py). tests/test_urdf_fused.py holds every step to the
+the planar arm's (fast/planar3.py). tests/test_urdf_fused.py holds every step to the
 general route (``fused_evaluation=False``) to 1e-12.
 """
 

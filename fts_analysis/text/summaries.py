@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.result import AnalysisResult
-from fts_analysis.case import PLANAR_TASK, SPATIAL_TASK
+from fts_analysis.case.document import PLANAR_TASK, SPATIAL_TASK
 from fts_analysis.plotting.style import STIFFNESS_UNITS, UNITS as LENGTH_UNITS
 
 AXES = {1: ("x",), 3: PLANAR_TASK, 6: SPATIAL_TASK}
@@ -186,7 +186,7 @@ def simulation_text(result) -> str:
 def sweep_text(result) -> str:
     """How many points are stable and pass, per check, and how fast the sweep ran
     (a SweepSummary, or a SweepResult)."""
-    from fts_analysis.sweep_summary import as_summary
+    from fts_analysis.sweep.summary import as_summary
 
     result = as_summary(result)
     points = result.points
