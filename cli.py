@@ -1,4 +1,5 @@
-"""The ``fts-analyze`` command line: thin commands that parse options, call the library, print or write.
+"""The ``fts-analyze`` command line: thin commands that parse options, call the library,
+print or write.
 
 Exit codes: 0 ran and (for checks) everything passed; 1 a check failed or a simulation
 diverged; 2 bad input. Library errors (FtsError) become one-line messages, never tracebacks.
@@ -6,16 +7,22 @@ diverged; 2 bad input. Library errors (FtsError) become one-line messages, never
 
 from __future__ import annotations
 
+import contextlib
+import csv as csv_module
 import json
+import shlex
 import sys
-from functools import wraps
+import tempfile
+import time
+from datetime import datetime, timezone
 from pathlib import Path
 from typing import Annotated, Callable, NoReturn, Optional
 
 import typer
-
-from fts_analysis import FtsError, __version__
 from fts_analyze.cli_errors import GuardedGroup
+
+import fts_analysis as fa
+from fts_analysis import FtsError, __version__
 
 app = typer.Typer(
     cls=GuardedGroup,  # every failure: exit 2 and one `error:` line (cli_errors.py)
@@ -57,38 +64,28 @@ def _output(option: str, path: Optional[Path]):
     """The checked OutputTarget of an output option (None when not given), before any work."""
     if path is None:
         return None
-    from fts_analysis.output import output_target
-
-    return output_target(option, path)
+    return fa.output_target(option, path)
 
 
 def _write(target, write: Callable) -> None:
     """Fill ``target`` through ``write(binary file object)``."""
-    from fts_analysis.output import write_output
-
-    write_output(target, write)
+    fa.write_output(target, write)
 
 
 def _load(case: str, overrides: Optional[list[str]]):
-    from fts_analysis.case.document import load_case
-
-    return load_case(case, overrides or [])
+    return fa.load_case(case, overrides or [])
 
 
 def _analysis(case: str, overrides: Optional[list[str]]):
-    from fts_analysis.api import analyze as run_analysis
-
     loaded = _load(case, overrides)
-    return loaded, run_analysis(loaded)
+    return loaded, fa.analyze(loaded)
 
 
 def _print_analysis(loaded, result, as_json: bool) -> None:
     if as_json:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        from fts_analysis.text.summaries import analysis_text
-
-        typer.echo(analysis_text(result, loaded.load.force))
+        typer.echo(fa.analysis_text(result, loaded.load.force))
 
 
 @app.command()
@@ -122,14 +119,12 @@ def bode(
         fail("the loop is not defined, so it has no frequency response", code=1)
     if result.frequency_response.achieved is None:
         fail(f"{result.frequency_response.achieved_reason}; no Bode plot drawn", code=1)
-    from fts_analysis.plotting.bode import bode_figure
-
-    figure = bode_figure(result.frequency_response, title=loaded.name)
+    figure = fa.bode_figure(result.frequency_response, title=loaded.name)
     _write(target, lambda handle: figure.savefig(handle, format=figure_format))
     typer.echo(f"wrote {output}")
 
 
-CSV_COLUMNS = {
+fa.CONTACT_CSV_COLUMNS = {
     "planar": ["t", "q1", "q2", "q3", "x", "y", "phi", "x_d", "y_d", "phi_d", "fb_x", "fb_y",
                "fb_mz"],
     "one-dof": ["t", "x", "x_d", "fb"],
@@ -141,9 +136,9 @@ def csv_columns(case) -> list[str]:
     """Simulation CSV header: the planar and 1-DOF contracts, and for URDF cases the same
     pattern (joints, pose, set-point, base wrench) in the case's task coordinates."""
     if case.kind != "urdf":
-        return CSV_COLUMNS[case.kind]
+        return fa.CONTACT_CSV_COLUMNS[case.kind]
     if case.robot.task == "planar":
-        return CSV_COLUMNS["planar"]
+        return fa.CONTACT_CSV_COLUMNS["planar"]
     axes = list(case.axes)
     joints = [f"q{i + 1}" for i in range(len(case.robot.q0))]
     return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *SPATIAL_WRENCH]
@@ -151,7 +146,7 @@ def csv_columns(case) -> list[str]:
 
 def _simulation_table(case, result):
     """Rows of the CSV: absolute values in SI units, columns as csv_columns(case)."""
-    import numpy as np
+    import numpy as np  # not at the top: main() limits the BLAS threads before NumPy loads
 
     if case.kind == "one-dof":
         return np.column_stack([result.t, result.pose, result.setpoint, result.base_wrench])
@@ -160,7 +155,7 @@ def _simulation_table(case, result):
 
 
 def _write_csv(target, case, result) -> None:
-    import numpy as np
+    import numpy as np  # not at the top: main() limits the BLAS threads before NumPy loads
 
     table = _simulation_table(case, result)
     _write(target, lambda handle: np.savetxt(handle, table, delimiter=",", fmt="%.17g",
@@ -185,28 +180,22 @@ def simulate(
     atol: Annotated[Optional[float], typer.Option(help="Absolute tolerance.")] = None,
 ) -> None:
     """Simulate the nonlinear closed loop under the case's load step; exit 1 if it diverges."""
-    from fts_analysis.api import simulate as run_simulation
-
     plot_format = _figure_path("--plot", plot) if plot else None
     for name, value in (("--rtol", rtol), ("--atol", atol)):
         if value is not None and not 0 < value < 1:
             fail(f"{name} = {value:g}: expected a number between 0 and 1")
     csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
     loaded = _load(case, set_)
-    result = run_simulation(loaded, rtol=rtol, atol=atol)
+    result = fa.simulate(loaded, rtol=rtol, atol=atol)
     if csv:
         _write_csv(csv_target, loaded, result)
     if plot:
-        from fts_analysis.plotting.response import response_figure
-
-        figure = response_figure(result, title=loaded.name)
+        figure = fa.response_figure(result, title=loaded.name)
         _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        from fts_analysis.text.summaries import simulation_text
-
-        typer.echo(simulation_text(result))
+        typer.echo(fa.simulation_text(result))
     if not result.success:
         typer.echo(f"error: {result.message}", err=True)
         raise typer.Exit(code=1)
@@ -216,15 +205,11 @@ class Progress:
     """A one-line progress bar on stderr, shown once a run has taken a second (tty only)."""
 
     def __init__(self, enabled: bool) -> None:
-        import time
-
         self.enabled = enabled and sys.stderr.isatty()
         self.start = time.perf_counter()
         self.shown = False
 
     def __call__(self, done: int, total: int) -> None:
-        import time
-
         if not self.enabled or (not self.shown and time.perf_counter() - self.start < 1.0):
             return
         self.shown = True
@@ -238,9 +223,6 @@ class Progress:
 def _json_spool(wanted: bool):
     """The temporary file (in TMPDIR, removed on close) that holds --json's rows until the
     head is known; a null context without --json."""
-    import contextlib
-    import tempfile
-
     if not wanted:
         return contextlib.nullcontext()
     try:
@@ -254,29 +236,24 @@ def _json_spool(wanted: bool):
 def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
     """Run the sweep with its rows streamed to the CSV file (temporary file, then rename) and
     to the JSON spool; returns the SweepSummary with the design's own verdict."""
-    from fts_analysis.sweep import evaluate as sweeping
-    from fts_analysis.sweep.output import CsvRows, JsonRows
-
-    from fts_analysis.sweep.stream import beside, forks_workers
-
-    columns = sweeping.sweep_columns(loaded.document, axes)[0]
+    columns = fa.sweep_columns(loaded.document, axes)[0]
     done = []
     # the case's own analyze in a process of its own while workers compute the rows
-    verdict = (beside(sweeping.design_verdict, loaded.document)
-               if (csv_target or spool) and forks_workers(loaded.document, axes, **{
+    verdict = (fa.beside(fa.design_verdict, loaded.document)
+               if (csv_target or spool) and fa.forks_workers(loaded.document, axes, **{
                    k: options[k] for k in ("executor", "jobs")}) else lambda: None)
 
     def run(handle=None) -> None:
-        sinks = ([CsvRows(handle, columns, axes)] if handle is not None else []) + (
-            [JsonRows(spool, axes)] if spool is not None else [])
-        done.append(sweeping.stream_sweep(loaded.document, axes, sinks, grids=grids,
+        sinks = ([fa.CsvRows(handle, columns, axes)] if handle is not None else []) + (
+            [fa.JsonRows(spool, axes)] if spool is not None else [])
+        done.append(fa.stream_sweep(loaded.document, axes, sinks, grids=grids,
                                           overlap=bool(sinks), **options))
 
     if csv_target is not None:
         _write(csv_target, run)
     else:
         run()
-    return sweeping.with_design_verdict(done[0], loaded.document, verdict())
+    return fa.with_design_verdict(done[0], loaded.document, verdict())
 
 
 @app.command()
@@ -299,8 +276,6 @@ def sweep(
              "writer for large 1-DOF grids to --csv/--json.")] = 0,
 ) -> None:
     """Feasibility map: stability, every check and the effective stiffness over a grid."""
-    from fts_analysis.sweep import evaluate as sweeping
-
     plot_format = _figure_path("--plot", plot) if plot else None
     if executor not in ("local", "dask"):
         fail(f"--executor '{executor}': expected local or dask")
@@ -308,27 +283,21 @@ def sweep(
         fail(f"--jobs = {jobs}: expected a whole number >= 0 (0: every core)")
     csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
     loaded = _load(case, set_)
-    axes = sweeping.parse_grids(grid, loaded.document, log or [], plot=plot_format,
+    axes = fa.parse_grids(grid, loaded.document, log or [], plot=plot_format,
                                 table=False)
     options = {"executor": executor, "scheduler": scheduler, "progress": Progress(not quiet),
                "jobs": jobs}
     with _json_spool(json_) as spool:
         result = _stream_sweep(loaded, axes, csv_target, spool, plot is not None, options)
         if plot:
-            from fts_analysis.plotting.sweep import sweep_figure
-
-            figure = sweep_figure(result, sweeping.analytic_boundaries(result, loaded.document),
+            figure = fa.sweep_figure(result, fa.analytic_boundaries(result, loaded.document),
                                   title=loaded.name)
             _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
         if json_:
-            from fts_analysis.sweep.output import write_json_spooled
-
-            write_json_spooled(result, spool, sys.stdout)  # json.dumps(to_json_dict())
+            fa.write_json_spooled(result, spool, sys.stdout)  # json.dumps(to_json_dict())
             sys.stdout.flush()
     if not json_:
-        from fts_analysis.text.summaries import sweep_text
-
-        typer.echo(sweep_text(result))
+        typer.echo(fa.sweep_text(result))
 
 
 class _ReportProgress:
@@ -359,10 +328,6 @@ def report(
     set_: SetOpt = None,
 ) -> None:
     """Write a self-contained HTML stability report (`paper` reproduces the paper)."""
-    from datetime import datetime, timezone
-
-    from fts_analysis.report import sections as reporting
-
     if output.suffix.lower() not in (".html", ".htm"):
         fail(f"--output '{output}': expected a file ending in .html")
     target = _output("--output", output)
@@ -374,27 +339,19 @@ def report(
     if case == "paper":
         if set_:
             fail("--set: the paper report takes no overrides (it is the paper's own designs)")
-        from fts_analysis.report.paper import compute_paper, paper_claims
-
         title = "fts-analyze: reproduction of Ott & Nakamura"
-        sections, overlays = compute_paper(
-            progress=progress, meanwhile=lambda: reporting.prepare_rendering(__version__))
-        claims = paper_claims(sections, overlays)
+        sections, overlays = fa.compute_paper(
+            progress=progress, meanwhile=lambda: fa.prepare_rendering(__version__))
+        claims = fa.paper_claims(sections, overlays)
     else:
-        from fts_analysis.case.document import simulation_samples
-
         loaded = _load(case, set_)
-        simulation_samples(loaded)  # the report simulates: refuse a run too long, first
+        fa.simulation_samples(loaded)  # the report simulates: refuse a run too long, first
         title = f"fts-analyze report: {loaded.name or case}"
-        from fts_analysis.report.parts import SectionSpec, compute_sections
-
         # its analysis, run and contact map side by side (report_parts.workers_for)
-        sections = compute_sections([SectionSpec(loaded, source=case)], progress=progress,
-                                    meanwhile=lambda: reporting.prepare_rendering(__version__))[0]
+        sections = fa.compute_sections([fa.SectionSpec(loaded, source=case)], progress=progress,
+                                    meanwhile=lambda: fa.prepare_rendering(__version__))[0]
     progress.finish()
-    import shlex
-
-    html = reporting.render_report(
+    html = fa.render_report(
         title, sections, shlex.join(command), __version__,
         datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"), claims)
     _write(target, lambda handle: handle.write(html.encode("utf-8")))
@@ -415,39 +372,27 @@ def contacts(
 ) -> None:
     """Map the arm's body: port passivity, perceived stiffness and environment margin at
     points along every link (or joint segment) and the tip; exit 1 if any is not passive."""
-    from fts_analysis.api import contact_map
-
     plot_format = _figure_path("--plot", plot) if plot else None
     if not 1 <= points <= 50:
         fail(f"--points = {points}: expected a whole number from 1 to 50")
     plot_target, csv_target = _output("--plot", plot), _output("--csv", csv)
     loaded = _load(case, set_)
-    result = contact_map(loaded, points)
+    result = fa.contact_map(loaded, points)
     if plot:
-        from fts_analysis.plotting.contacts import contact_map_figure
-
-        figure = contact_map_figure(result, title=loaded.name)
+        figure = fa.contact_map_figure(result, title=loaded.name)
         _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if csv:
-        import csv as csv_module
-
-        from fts_analysis.analysis.contacts import CSV_COLUMNS, csv_rows
-
         def write(tmp: Path) -> None:
             with open(tmp, "w", newline="") as handle:
                 writer = csv_module.writer(handle)
-                writer.writerow(CSV_COLUMNS)
-                writer.writerows(csv_rows(result))
+                writer.writerow(fa.CONTACT_CSV_COLUMNS)
+                writer.writerows(fa.contact_csv_rows(result))
 
-        from fts_analysis.output import write_output
-
-        write_output(csv_target, write, by_path=True)
+        fa.write_output(csv_target, write, by_path=True)
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        from fts_analysis.analysis.contacts import contact_text
-
-        typer.echo(contact_text(result))
+        typer.echo(fa.contact_text(result))
     if any(p.verdict == "not-passive" for p in result.points):
         raise typer.Exit(code=1)
 
@@ -455,10 +400,8 @@ def contacts(
 @app.command()
 def presets() -> None:
     """List the built-in presets."""
-    from fts_analysis.case.document import preset_description, preset_names
-
-    for name in preset_names():
-        typer.echo(f"{name}\t{preset_description(name)}")
+    for name in fa.preset_names():
+        typer.echo(f"{name}\t{fa.preset_description(name)}")
     for name, description in REPORT_ONLY_PRESETS.items():
         typer.echo(f"{name}\t{description}")
 
@@ -466,10 +409,8 @@ def presets() -> None:
 @app.command()
 def show(case: CaseArg, set_: SetOpt = None) -> None:
     """Print the resolved case (preset or file, overrides and defaults applied) as TOML."""
-    from fts_analysis.case.toml_text import case_toml
-
     loaded = _load(case, set_)
-    typer.echo(case_toml(loaded.document), nl=False)
+    typer.echo(fa.case_toml(loaded.document), nl=False)
     if "d" in loaded.document["position_controller"]:
         return
     if loaded.kind == "one-dof":
@@ -488,9 +429,7 @@ def version() -> None:
 
 def main() -> None:
     """Console-script entry point: one BLAS thread unless the user set a thread count."""
-    from fts_analysis.numerics.threads import limit_environment
-
-    limit_environment()  # before anything imports NumPy (see fts_analysis/threads.py)
+    fa.limit_environment()  # before anything imports NumPy (fts_analysis/numerics/threads.py)
     app(prog_name="fts-analyze")
 
 

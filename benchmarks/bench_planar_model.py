@@ -9,7 +9,8 @@ import timeit
 
 import numpy as np
 
-from fts_analysis.models import Contact, PlanarArm
+from fts_analysis.case.sections import Contact
+from fts_analysis.models import PlanarArm
 from fts_analysis.models.base import base_wrench_from_terms, tip_torques
 
 

@@ -35,9 +35,9 @@ def inner(repeat: int, overrides: list[str]) -> None:
     """One setting: print one line per route (fused, general)."""
     import numpy as np
 
-    from fts_analysis.simulation import continuous as sim
     from fts_analysis.api import closed_loop
     from fts_analysis.case.document import load_case
+    from fts_analysis.simulation import continuous as sim
 
     case = load_case("paper-L", overrides)
     loop = closed_loop(case)

@@ -17,12 +17,13 @@ import time
 
 import numpy as np
 
-from fts_analysis.analysis.cartesian import planar_loop
 from fts_analysis.case.document import build_case, load_case
-from fts_analysis.sweep.evaluate import document_at, evaluate_chunk, parse_grids, run_sweep
+from fts_analysis.loops.build import planar_loop
+from fts_analysis.sweep.evaluate import document_at, parse_grids, run_sweep
 from fts_analysis.sweep.output import CsvRows, JsonRows
-from fts_analysis.sweep.stream import chunk_points, chunk_size, stream_sweep
+from fts_analysis.sweep.points import evaluate_chunk
 from fts_analysis.sweep.row_text import RowText
+from fts_analysis.sweep.stream import chunk_points, chunk_size, stream_sweep
 
 
 def best_of(runs: int, sweep) -> float:

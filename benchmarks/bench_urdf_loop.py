@@ -25,9 +25,9 @@ import time
 import numpy as np
 
 from fts_analysis import api
-from fts_analysis.simulation import continuous as sim
 from fts_analysis.case.document import load_case
 from fts_analysis.numerics.threads import one_blas_thread
+from fts_analysis.simulation import continuous as sim
 
 
 def per_call(fn, number=2000, repeat=5) -> float:

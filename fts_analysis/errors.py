@@ -72,3 +72,28 @@ def clip(text: str, limit: int = 80) -> str:
     """``text`` cut to ``limit`` characters, for messages that quote user input."""
     text = str(text)
     return text if len(text) <= limit else f"{text[:limit - 20]}...({len(text)} characters)"
+
+
+def finite_numerics(run):
+    """``run()``, with a numerical breakdown (a singular or non-finite matrix) as a
+    ConfigurationError (exit 2 in the CLI; a sweep point where nothing passes):
+    the schema keeps every number within 1e-12 to 1e12, but their combinations can still
+    overflow the loop's matrices."""
+    import numpy as np  # not at the top: the CLI imports errors before it limits BLAS threads
+
+    try:
+        return run()
+    except FtsError:
+        raise
+    except (np.linalg.LinAlgError, FloatingPointError, OverflowError, ZeroDivisionError,
+            ValueError) as err:
+        if isinstance(err, ValueError) and not _non_finite(str(err)):
+            raise
+        raise ConfigurationError(
+            f"the case's closed loop cannot be computed: a matrix is singular or not finite "
+            f"({type(err).__name__}: {err}); expected gains, masses and lengths of magnitudes "
+            "that work together (see docs/guide/ci.md, Limits)") from None
+
+
+def _non_finite(message: str) -> bool:
+    return "inf" in message.lower() or "nan" in message.lower()

@@ -1,8 +1,7 @@
 """Running the command line with a list of --set overrides, for the tests."""
 
-from typer.testing import CliRunner
-
 from fts_analyze.cli import app
+from typer.testing import CliRunner
 
 runner = CliRunner()
 

@@ -4,14 +4,14 @@ import json
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 from typer.testing import CliRunner
 
-from fts_analysis.analysis.cartesian import planar_loop
 from fts_analysis.api import analyze
 from fts_analysis.case.document import load_case
-from fts_analyze.cli import app
+from fts_analysis.loops.build import planar_loop
 
 runner = CliRunner()
 COMPENSATED = ["admittance.variant=compensated"]

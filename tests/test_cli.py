@@ -5,9 +5,8 @@ import subprocess
 import sys
 
 import pytest
-from typer.testing import CliRunner
-
 from fts_analyze.cli import app
+from typer.testing import CliRunner
 
 runner = CliRunner()
 

@@ -3,9 +3,8 @@
 import json
 
 import pytest
-from typer.testing import CliRunner
-
 from fts_analyze.cli import app
+from typer.testing import CliRunner
 
 runner = CliRunner()
 

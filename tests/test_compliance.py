@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
@@ -9,7 +10,6 @@ from fts_analysis.analysis.compliance import compliant_eigenvalues
 from fts_analysis.analysis.linear import is_hurwitz
 from fts_analysis.case.document import load_case
 from fts_analysis.loops.compliant import compliant_loop
-from fts_analyze.cli import app
 from tests.cli_runs import run_with_overrides
 
 runner = CliRunner()

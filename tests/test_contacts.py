@@ -7,12 +7,12 @@ import json
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.analysis.contacts import contact_map
 from fts_analysis.case.document import load_case
-from fts_analyze.cli import app
 
 runner = CliRunner()
 
@@ -88,7 +88,7 @@ def test_contacts_bad_options(args, message):
 
 
 def test_report_shows_the_contact_map_with_its_worst_point():
-    from fts_analysis.report.sections import contacts_panel
+    from fts_analysis.report.panels import contacts_panel
 
     case = load_case("paper-L")
     panel = contacts_panel(case, points=1)

@@ -17,7 +17,8 @@ from fts_analysis.analysis.sampled import (
     period_parts,
     sampled_verdict,
 )
-from fts_analysis.case.document import Implementation, load_case
+from fts_analysis.case.document import load_case
+from fts_analysis.case.sections import Implementation
 
 RADIUS = 1.0 - UNIT_CIRCLE_TOLERANCE
 

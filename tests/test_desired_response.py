@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from fts_analysis.case.document import Impedance
-from fts_analysis.simulation.continuous import linear_flow, desired_response
+from fts_analysis.case.sections import Impedance
+from fts_analysis.numerics.flow import linear_flow
+from fts_analysis.simulation.continuous import desired_response
 
 
 def expm_per_sample(impedance: Impedance, force: np.ndarray, times: np.ndarray) -> np.ndarray:

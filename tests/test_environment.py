@@ -14,8 +14,9 @@ from fts_analysis.analysis.environment import (
     environment_margin,
     rigid_coupling,
 )
-from fts_analysis.analysis.ports import perceived_stiffness, port_rows
+from fts_analysis.analysis.ports import perceived_stiffness
 from fts_analysis.case.document import load_case
+from fts_analysis.loops.environment import port_rows
 from tests.cli_runs import run_with_overrides
 
 
@@ -180,8 +181,9 @@ def test_bad_environment_input(key, value, message):
 def test_sweep_over_environment_stiffness(tmp_path):
     """Sweeps take environment.* keys: on link 1 the coupled loop is stable below the static
     margin (329 N/m along the worst direction) and not above it."""
-    from tests.cli_runs import runner
     from fts_analyze.cli import app
+
+    from tests.cli_runs import runner
 
     out = tmp_path / "sweep.csv"
     result = runner.invoke(app, ["sweep", "paper-L", "--set", LINK1[0], "--set", LINK1[1],

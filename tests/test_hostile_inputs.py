@@ -22,7 +22,6 @@ import pytest
 from tests.hostile import ARM6, Hostile, Run, leftover_temporary_files
 
 
-
 def _write(name: str, text: str):
     def prepare(tmp: Path) -> None:
         (tmp / name).write_text(text)

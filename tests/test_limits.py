@@ -4,10 +4,17 @@ import numpy as np
 import pytest
 
 from fts_analysis.case.document import load_case, parse_override, simulation_samples
+from fts_analysis.case.limits import (
+    MAX_SAMPLES,
+    MAX_SWEEP_POINTS,
+    PLOT_BYTES_PER_POINT,
+    SWEEP_WORKING_SET,
+    check_sweep,
+    simulation_bytes_per_sample,
+    sweep_bytes,
+    sweep_bytes_per_point,
+)
 from fts_analysis.errors import CaseError, ResourceError, error_key
-from fts_analysis.case.limits import (MAX_SAMPLES, MAX_SWEEP_POINTS, PLOT_BYTES_PER_POINT,
-                                  SWEEP_WORKING_SET, check_sweep, simulation_bytes_per_sample,
-                                  sweep_bytes, sweep_bytes_per_point)
 
 
 def test_the_sample_cap_is_the_boundary():

@@ -2,13 +2,13 @@
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
-from fts_analysis.analysis.cartesian import planar_loop
 from fts_analysis.case.document import load_case
+from fts_analysis.loops.build import planar_loop
 from fts_analysis.loops.one_dof import one_dof_loop
-from fts_analyze.cli import app
 
 runner = CliRunner()
 PAYLOAD, G = 0.5, 9.81

@@ -11,12 +11,12 @@ import zlib
 import numpy as np
 import pytest
 
-from fts_analysis.simulation import continuous as sim
 from fts_analysis.api import closed_loop
 from fts_analysis.case.document import load_case
+from fts_analysis.case.sections import Contact
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.models.base import Contact
 from fts_analysis.models.planar_arm import PlanarArm
+from fts_analysis.simulation import continuous as sim
 
 RTOL = 1e-12
 SCALES = np.r_[[0.1] * 3, [1.0] * 3, [0.05] * 3, [0.3] * 3]  # q, q', x_d, x_d' spread
@@ -64,7 +64,7 @@ def _close(fused, general):
 def test_every_fused_evaluation_equals_the_general_loop(name):
     loop = VARIANTS[name]
     general = dataclasses.replace(loop, fused_evaluation=False)
-    assert loop.fused is not None and general.fused is None
+    assert loop.twin is not None and general.twin is None
     rng = np.random.default_rng(zlib.crc32(name.encode()))  # the same seed in every process
     rest = loop.rest_state()
     for _ in range(60):
@@ -101,9 +101,9 @@ def test_sampled_outputs_equal_the_general_loop(name):
     expected = (np.array([general.pose(z) for z in states]),
                 np.array([general.setpoint(z) for z in states]),
                 np.array([general.measured_wrench(z, f) for z, f in zip(states, forces)]))
-    batched = batched_outputs(loop.fused, states, forces)
+    batched = batched_outputs(loop.twin, states, forces)
     assert batched is not None
-    for outputs in (batched, loop.fused.sample_outputs(states, forces)):
+    for outputs in (batched, loop.twin.sample_outputs(states, forces)):
         for got, want in zip(outputs, expected):
             error = np.abs(got - want) / np.maximum(np.abs(want).max(axis=0), 1e-300)
             assert error.max() <= RTOL, f"{error.max():.3g} of the column's size"
@@ -123,19 +123,19 @@ def test_sampled_outputs_out_of_reach_raise_the_general_error():
 
 
 def test_configurations_outside_the_fused_code_run_the_general_loop():
-    assert _paper("admittance.variant=compensated", "admittance.solver=exact").fused is None
-    assert _paper("plant.payload=0.2").fused is None  # the plant is Pinocchio's model
+    assert _paper("admittance.variant=compensated", "admittance.solver=exact").twin is None
+    assert _paper("plant.payload=0.2").twin is None  # the plant is Pinocchio's model
     four = closed_loop(load_case("paper-L", ["robot.link_lengths=[0.4, 0.4, 0.4, 0.3]",
                                              "robot.link_masses=[1, 1, 1, 1]",
                                              "robot.q0=[0.7, -1.2, 0.6, 0.3]",
                                              "position_controller.p=[3000, 3000, 3000, 3000]"]))
-    assert four.fused is None
+    assert four.twin is None
     base = _paper()
-    assert dataclasses.replace(base, contact=Contact(4, 0.1)).fused is None
+    assert dataclasses.replace(base, contact=Contact(4, 0.1)).twin is None
     asymmetric = base.p.copy()
     asymmetric[0, 1] = 1.0
-    assert dataclasses.replace(base, p=asymmetric).fused is None
-    assert isinstance(base.model, PlanarArm) and base.fused is not None
+    assert dataclasses.replace(base, p=asymmetric).twin is None
+    assert isinstance(base.model, PlanarArm) and base.twin is not None
 
 
 @pytest.mark.parametrize("x_d", [[2.0, 0.0, 0.0], [1.5, 0.0, 0.0]])

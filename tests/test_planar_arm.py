@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from fts_analysis.case.sections import Contact
 from fts_analysis.errors import ConfigurationError
-from fts_analysis.models import Contact, PlanarArm
+from fts_analysis.models import PlanarArm
 
 LENGTHS = (0.5, 0.4, 0.3)
 MASSES = (1.0, 1.7, 0.6)

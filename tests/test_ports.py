@@ -9,8 +9,9 @@ import pytest
 
 from fts_analysis import api
 from fts_analysis.analysis.linear import frequency_response
-from fts_analysis.analysis.ports import perceived_stiffness, port_rows
+from fts_analysis.analysis.ports import perceived_stiffness
 from fts_analysis.case.document import load_case
+from fts_analysis.loops.environment import port_rows
 
 
 def planar_point(q: np.ndarray, lengths, link: int, distance: float) -> np.ndarray:

@@ -3,8 +3,8 @@ roots against np.roots are in test_sweep.py."""
 
 import numpy as np
 
-from fts_analysis.numerics import quartic
 from fts_analysis.analysis.one_dof_batch import _functions
+from fts_analysis.numerics import quartic
 
 
 def same_bits(a: np.ndarray, b: np.ndarray) -> bool:

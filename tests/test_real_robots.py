@@ -10,6 +10,7 @@ import re
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis.api import analyze, closed_loop, simulate
@@ -17,7 +18,6 @@ from fts_analysis.case.document import load_case
 from fts_analysis.errors import CaseError
 from fts_analysis.models.urdf_arm import load_urdf_arm
 from fts_analysis.models.urdf_source import example_robot_data_share, resolve_uri
-from fts_analyze.cli import app
 
 pin = pytest.importorskip("pinocchio")
 SHARE = example_robot_data_share()

@@ -7,9 +7,9 @@ from scipy.integrate import solve_ivp
 from fts_analysis.analysis.nullspace import nullspace_modes
 from fts_analysis.api import analyze, closed_loop
 from fts_analysis.case.document import build_case, load_case
+from fts_analysis.case.schema import validate_document
 from fts_analysis.errors import CaseError
 from fts_analysis.loops.setpoint import nullspace_basis
-from fts_analysis.case.schema import validate_document
 
 PLANAR4 = {
     "kind": "planar", "name": "planar 4-link",

@@ -6,11 +6,19 @@ from pathlib import Path
 
 import html5lib
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
-from fts_analyze.cli import app
-from tests.browser import (BROKEN_LINKS, chromium, open_page, overlapping_texts, page_problems,
-                           pdf_headings, print_pdf, svg_text_sizes)
+from tests.browser import (
+    BROKEN_LINKS,
+    chromium,
+    open_page,
+    overlapping_texts,
+    page_problems,
+    pdf_headings,
+    print_pdf,
+    svg_text_sizes,
+)
 
 runner = CliRunner()
 GOLD = Path(__file__).parent / "gold" / "one-dof-report.html"

@@ -4,8 +4,8 @@ report, byte for byte, and keeps a run only where the serial route would have ma
 import pytest
 
 from fts_analysis.case.document import load_case
-from fts_analysis.report.sections import render_report
 from fts_analysis.report.parts import SectionSpec, compute_sections
+from fts_analysis.report.sections import render_report
 
 NOT_BUILT = ["admittance.variant=compensated", "impedance.stiffness=[1e7, 1e7, 1e7]"]
 

@@ -4,11 +4,11 @@ import json
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.case.document import load_case
-from fts_analyze.cli import app
 
 runner = CliRunner()
 

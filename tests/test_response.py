@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fts_analysis.analysis.response import _recurrence
-from fts_analysis.simulation.continuous import FLOW_BLOCK
+from fts_analysis.numerics.flow import FLOW_BLOCK
 
 
 def step_by_step(phi, gamma, c, steps):

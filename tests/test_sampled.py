@@ -2,17 +2,18 @@
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from scipy.signal import cont2discrete
 from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.analysis.sampled import discrete_matrix, discrete_system, sampled_verdict
-from fts_analysis.case.document import Implementation, load_case
+from fts_analysis.case.document import load_case
+from fts_analysis.case.sections import Implementation
 from fts_analysis.loops.one_dof import one_dof_loop
-from fts_analysis.simulation.sampled import simulate_sampled
 from fts_analysis.simulation.continuous import LoadStep
+from fts_analysis.simulation.sampled import simulate_sampled
 from fts_analysis.text.summaries import analysis_text
-from fts_analyze.cli import app
 from tests.cli_runs import run_with_overrides
 
 runner = CliRunner()

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 from fts_analysis.symbolic import section3
 from fts_analysis.symbolic.section3_codegen import TARGET, generate
-from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 
 
 def test_generated_module_is_up_to_date():

@@ -5,12 +5,12 @@ import json
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from scipy.linalg import expm
 from typer.testing import CliRunner
 
 from fts_analysis.api import analyze, closed_loop, simulate
 from fts_analysis.case.document import load_case
-from fts_analyze.cli import app
 
 runner = CliRunner()
 COMPENSATED = ["admittance.variant=compensated"]

@@ -6,8 +6,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from fts_analysis.numerics import small
 from fts_analysis.loops.cartesian import double_diagonalization_damping
+from fts_analysis.numerics import small
 
 entries = st.floats(min_value=-10, max_value=10)
 

@@ -4,13 +4,13 @@ import json
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
-from fts_analyze.cli import app
 from fts_analysis.analysis.one_dof import analyze_one_dof
-from fts_analysis.numerics.quartic import rightmost_root, routh_hurwitz
 from fts_analysis.case.document import build_case, load_case, read_document
 from fts_analysis.case.schema import validate_document
+from fts_analysis.numerics.quartic import rightmost_root, routh_hurwitz
 from fts_analysis.sweep.evaluate import parse_grids, run_sweep
 
 runner = CliRunner()
@@ -231,7 +231,7 @@ def test_sample_time_sweep_switches_at_the_analysis_bound():
     sampled_stable column flips exactly at the bisection's largest stable sample time."""
     from fts_analysis.analysis.sampled import sampled_verdict
     from fts_analysis.api import closed_loop
-    from fts_analysis.case.document import Implementation
+    from fts_analysis.case.sections import Implementation
     from fts_analysis.plotting.sweep import verdict_grid
 
     doc, result = sweep_of("paper-L", ["implementation.sample_time=0.0009:0.0012:4"])
@@ -270,8 +270,9 @@ def test_sampled_sweep_rows_are_those_of_the_full_analysis(name, overrides, grid
     """A Cartesian sweep point stops at cartesian.loop_verdict; its row is the one the whole
     analyze (requirements, sampled views, Bode data too) gives, to the bit."""
     from fts_analysis.api import analyze
+    from fts_analysis.sweep.columns import sweep_columns
     from fts_analysis.sweep.grid import document_at
-    from fts_analysis.sweep.evaluate import _analysis_row, _row, sweep_columns
+    from fts_analysis.sweep.points import _analysis_row, _row
     from fts_analysis.sweep.stream import chunk_points
 
     doc = load_case(name, overrides).document

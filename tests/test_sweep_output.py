@@ -8,8 +8,8 @@ import json
 import numpy as np
 import pytest
 
-from fts_analysis.sweep import output as sweep_output
 from fts_analysis.case.document import load_case
+from fts_analysis.sweep import output as sweep_output
 from fts_analysis.sweep.evaluate import SweepResult, parse_grids, run_sweep
 
 

@@ -11,14 +11,15 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
-from fts_analysis.sweep import evaluate as sweeping
 from fts_analysis.case.document import load_case
+from fts_analysis.sweep import evaluate as sweeping
+from fts_analysis.sweep import points
 from fts_analysis.sweep.grid import grid_points
 from fts_analysis.sweep.output import CsvRows, JsonRows, write_json_spooled
 from fts_analysis.sweep.stream import chunk_points, stream_sweep
-from fts_analyze.cli import app
 
 # M_d = M = 1 kg exactly at the middle inertia: undefined points (NaN columns, every check 0);
 # the design (M_d = 5, K_d = 100) inside the grid, a log axis
@@ -59,7 +60,7 @@ def whole_table_head(result) -> dict:
 
 @pytest.mark.parametrize("workers", [2, 0], ids=["workers-beside", "one-process"])
 def test_the_cli_streams_the_bytes_of_the_held_table(tmp_path, monkeypatch, workers):
-    monkeypatch.setitem(sweeping.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
+    monkeypatch.setitem(points.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
     monkeypatch.setattr("fts_analysis.sweep.stream._workers", lambda cores: workers)
     out = CliRunner().invoke(app, ["sweep", "one-dof", *[a for g in GRID for a in ("--grid", g)],
                                    "--log", LOG[0], "--csv", str(tmp_path / "map.csv"),
@@ -114,7 +115,7 @@ def test_chunk_points_are_the_rows_of_the_whole_grid():
 def test_chunks_of_whole_grid_rows_give_the_bits_of_any_chunking(variant):
     """A chunk of whole rows is computed on a column and a row of axis values (broadcast);
     chunks that cut rows, single rows and one point each on the points' columns."""
-    from fts_analysis.sweep.evaluate import _grid_block, evaluate_chunk
+    from fts_analysis.sweep.points import _grid_block, evaluate_chunk
 
     doc = load_case("one-dof", [f"admittance.variant={variant}"]).document
     axes = sweeping.parse_grids(["impedance.inertia=0.2:3:40", "impedance.stiffness=10:1e4:50"],

@@ -5,15 +5,18 @@ import tomllib
 import numpy as np
 import pytest
 import sympy as sp
-from sympy.parsing.sympy_parser import (implicit_multiplication_application, parse_expr,
-                                        standard_transformations)
+from fts_analyze.cli import app
+from sympy.parsing.sympy_parser import (
+    implicit_multiplication_application,
+    parse_expr,
+    standard_transformations,
+)
 from typer.testing import CliRunner
 
 from fts_analysis.case.document import load_case, preset_names
 from fts_analysis.case.toml_text import case_toml
 from fts_analysis.formulas import unicode_formula
 from fts_analysis.text.summaries import duration, matrix_lines
-from fts_analyze.cli import app
 
 runner = CliRunner()
 

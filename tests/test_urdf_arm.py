@@ -5,14 +5,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.case.document import load_case
-from fts_analysis.models import Contact, PlanarArm
+from fts_analysis.case.sections import Contact, FrameContact
+from fts_analysis.models import PlanarArm
 from fts_analysis.models.planar_urdf import planar_urdf
-from fts_analysis.models.urdf_arm import FrameContact, load_urdf_arm
-from fts_analyze.cli import app
+from fts_analysis.models.urdf_arm import load_urdf_arm
 from tests.cli_runs import run_with_overrides
 
 pin = pytest.importorskip("pinocchio")
@@ -182,7 +183,7 @@ def _x_with_root_moved(arm, q, sensor_twist):
     moved = root * sensor * pin.exp6(pin.Motion(sensor_twist)) * sensor.inverse()
     pin.framesForwardKinematics(model, data, np.r_[pin.SE3ToXYZQUAT(moved), q])
     placement = data.oMf[arm.end_effector]
-    relative = placement.rotation @ arm._rotation_ref_t
+    relative = placement.rotation @ arm.rotation_ref_t
     return np.r_[placement.translation, pin.log3(relative)]
 
 

@@ -12,8 +12,8 @@ import pytest
 
 from fts_analysis import api
 from fts_analysis.case.document import load_case
-from fts_analysis.loops.cartesian import double_diagonalization_damping
 from fts_analysis.fast.urdf import damped_acceleration, fused_urdf
+from fts_analysis.loops.cartesian import double_diagonalization_damping
 from tests.test_urdf_arm import paper_case, planar_file  # noqa: F401 (fixture)
 
 pytest.importorskip("pinocchio")
@@ -23,7 +23,7 @@ RTOL = 1e-12
 def twins(case):
     fast = api.closed_loop(case)
     reference = dataclasses.replace(fast, fused_evaluation=False)
-    assert fast.fused is not None and reference.fused is None
+    assert fast.twin is not None and reference.twin is None
     return fast, reference
 
 
@@ -48,7 +48,7 @@ def compare_steps(fast, reference, rng, count=12, cold=False):
     for z in random_states(fast, rng, count):
         f_ext = f_scale * rng.normal(size=fast.m)
         if cold:
-            fast.model._solved = reference.model._solved = None
+            fast.model.workspace.solved = reference.model.workspace.solved = None
         q, dq, x_d, dx_d = fast.split(z)
         (q_f, dq_f), (q_r, dq_r) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
         # both solve f(q_d) = x_d to IK_TOLERANCE (1e-12), from the same warm start
@@ -132,7 +132,7 @@ def test_the_second_order_predictor_is_third_order_along_the_set_point_rate():
     """Along x(s) = f(q + s q'), q' = J^-1 x_d', the predictor left by a right-hand side misses
     f^-1(x(s)) by O(s^3) (halving s divides it by ~8), the first-order one by O(s^2) (~4)."""
     loop = api.closed_loop(load_case("arm6"))
-    fused, arm = loop.fused, loop.model
+    fused, arm = loop.twin, loop.model
     rng = np.random.default_rng(12)
     z = random_states(loop, rng, 1, spread=0.1)[0]
     n, m = loop.n, loop.m
@@ -171,4 +171,4 @@ def test_the_damped_acceleration_by_one_generalized_eigenproblem():
 
 def test_loops_the_fused_steps_do_not_cover_run_the_general_code():
     assert fused_urdf(api.closed_loop(load_case("paper-L"))) is None
-    assert api.closed_loop(load_case("arm6", ["plant.mass_scale=1.1"])).fused is None
+    assert api.closed_loop(load_case("arm6", ["plant.mass_scale=1.1"])).twin is None

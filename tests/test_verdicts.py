@@ -5,11 +5,11 @@ import json
 
 import numpy as np
 import pytest
+from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
 from fts_analysis.case.document import load_case
-from fts_analyze.cli import app
 
 runner = CliRunner()
 UNSTABLE = ["--set", "impedance.inertia=0.8"]  # M_d < M: one-dof is unstable
@@ -159,7 +159,7 @@ def test_set_overrides_read_override_in_show_and_report(tmp_path):
 
 
 def test_paper_report_labels_figs_7_and_8_as_28():
-    from fts_analysis.report.sections import PAPER_SECTIONS
+    from fts_analysis.report.panels import PAPER_SECTIONS
 
     for title, preset, overrides in PAPER_SECTIONS:
         case = load_case(preset, overrides)

@@ -18,6 +18,9 @@ from fts_analysis.analysis.checks import (
     stability_check,
 )
 from fts_analysis.analysis.hardware import hardware_checks
+from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
+from fts_analysis.analysis.nullspace import nullspace_check
+from fts_analysis.analysis.ports import contact_label, perceived_stiffness, port_passivity_check
 from fts_analysis.analysis.requirements import (
     not_meaningful_reason,
     requirement_checks,
@@ -25,65 +28,12 @@ from fts_analysis.analysis.requirements import (
     sampled_views,
 )
 from fts_analysis.analysis.response import loop_models
-from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
-from fts_analysis.analysis.ports import port_passivity_check, port_rows
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
-from fts_analysis.case.document import PlanarCase, UrdfCase
+from fts_analysis.case.sections import PlanarCase, UrdfCase
+from fts_analysis.errors import CaseError, ConfigurationError, shown
+from fts_analysis.loops.build import CONDITION_LIMIT, cartesian_loop
 from fts_analysis.loops.cartesian import CartesianLoop
-from fts_analysis.loops.plant import plant_model
-from fts_analysis.models.planar_arm import PlanarArm, require_regular
-
-CONDITION_LIMIT = 1e4  # cond(J), cond(J_b) above this at q0 fail the conditioning check
-
-
-def planar_loop(case: PlanarCase) -> CartesianLoop:
-    """The closed loop of a planar case; raises ConfigurationError at a singular q0."""
-    r = case.robot
-    arm = PlanarArm(r.link_lengths, r.link_masses, r.gravity, r.link_inertias)
-    require_regular(arm, r.q0)
-    return CartesianLoop(
-        model=arm,
-        impedance=case.impedance,
-        p=case.controller.p,
-        d=case.controller.d,
-        damping_ratio=case.controller.damping_ratio or 0.0,
-        q0=r.q0,
-        variant=case.variant,
-        solver=case.solver,
-        contact=case.load.contact,
-        elbow=r.elbow,
-        plant_model=plant_model(case),
-        nullspace_stiffness=case.nullspace_stiffness,
-    )
-
-
-def urdf_loop(case: UrdfCase) -> CartesianLoop:
-    """The closed loop of a URDF case; CaseError for bad frames, ConfigurationError at a
-    singular q0."""
-    from fts_analysis.errors import CaseError, ConfigurationError
-    from fts_analysis.models.urdf_arm import load_urdf_arm
-
-    r = case.robot
-    arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
-                        r.sensor_frame, locked_joints=r.locked_joints)
-    contact = case.load.contact
-    if contact is not None and not arm.model.existFrame(contact.frame):
-        raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "
-                        "frame in the URDF")
-    cond = float(np.linalg.cond(arm.kinematics(r.q0).jacobian))
-    if cond > CONDITION_LIMIT:
-        raise ConfigurationError(f"q0 = {np.round(r.q0, 6).tolist()}: the Jacobian J is "
-                                 f"singular or nearly so (cond {cond:.3g})")
-    return CartesianLoop(model=arm, impedance=case.impedance, p=case.controller.p,
-                         d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
-                         q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
-                         plant_model=plant_model(case),
-                         nullspace_stiffness=case.nullspace_stiffness)
-
-
-def cartesian_loop(case) -> CartesianLoop:
-    """The closed loop of a planar or URDF case."""
-    return urdf_loop(case) if case.kind == "urdf" else planar_loop(case)
+from fts_analysis.loops.environment import port_rows
 
 
 def output_rows(loop: CartesianLoop) -> tuple[np.ndarray, np.ndarray]:
@@ -127,8 +77,6 @@ def linear_verdict(loop: CartesianLoop, variant: str, refine: bool = True) -> Li
     stable = is_hurwitz(eigenvalues)
     checks.append(stability_check(eigenvalues, stable))
     if loop.redundant:
-        from fts_analysis.analysis.nullspace import nullspace_check
-
         checks.append(nullspace_check(loop, a))
     checks.append(lyapunov_equation(a, stable))
     checks.append(port_passivity_check(a, b, port_rows(loop)[1], eigenvalues, loop.contact,
@@ -144,8 +92,6 @@ def stiffness_at_rest(loop: CartesianLoop, a: np.ndarray, b: np.ndarray) -> np.n
 def _loaded_equilibrium(loop: CartesianLoop, force: np.ndarray) -> np.ndarray:
     """The equilibrium under the case's load; a load that pushes the set-point out of the
     workspace (or lets Newton's method diverge) is a CaseError naming load.force."""
-    from fts_analysis.errors import CaseError, ConfigurationError, shown
-
     try:
         return loop.equilibrium(force)
     except (ConfigurationError, np.linalg.LinAlgError) as err:
@@ -235,8 +181,6 @@ def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = Tr
 def contact_port(loop: CartesianLoop, verdict: LinearVerdict) -> dict:
     """Where the load acts, what ``effective_stiffness`` compares, and the perceived static
     stiffness at the load's point (analysis/ports.py)."""
-    from fts_analysis.analysis.ports import contact_label, perceived_stiffness
-
     perceived = perceived_stiffness(loop, verdict.a, verdict.b)
     tip = loop.contact is None
     compares = ("the tip pose x per tip wrench, against K_d" if tip else

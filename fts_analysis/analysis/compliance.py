@@ -10,6 +10,7 @@ from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.linear import is_hurwitz
 from fts_analysis.analysis.margins import first_loss
 from fts_analysis.loops.compliant import CompliantLoop, with_stiffness
+from fts_analysis.loops.composed import CompliantBase
 
 LOWEST_SCALE = 1e-8  # the stiffness search goes down to this fraction of the case's
 SCAN_RATIO = 1.5  # stiffness scan step: a stable pocket narrower than this may be missed
@@ -76,8 +77,6 @@ class PlantLinear:
 
 def compliant_plant(compliant: CompliantLoop, step: float = 1e-7) -> PlantLinear:
     """The compliant base (xi, q, xi', q') under the PD, by central differences."""
-    from fts_analysis.loops.composed import CompliantBase
-
     base, loop = CompliantBase(compliant), compliant.loop
     m, rest = loop.m, base.rest()
     size = rest.size

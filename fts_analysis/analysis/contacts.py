@@ -14,8 +14,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from fts_analysis.analysis.environment import environment_margin, rigid_coupling
+from fts_analysis.analysis.environment import MARGIN_CAP, environment_margin, rigid_coupling
 from fts_analysis.analysis.ports import contact_label, perceived_stiffness, port_passivity_check
+from fts_analysis.case.sections import Contact, FrameContact
+from fts_analysis.loops.environment import PointMotion, port_rows
 
 MAP_DIRECTIONS = 12  # spring directions per point (half circle; 24 on the half sphere)
 MAP_RATIO = 2.0  # stiffness scan step of the map (then bisected to 0.1%)
@@ -66,8 +68,6 @@ class ContactMap:
 
 
 def _planar_points(model, count: int) -> list:
-    from fts_analysis.models.base import Contact
-
     points = []
     for link, length in enumerate(model.link_lengths, start=1):
         for i in range(count):
@@ -81,8 +81,6 @@ def contact_points(loop, count: int) -> list:
     if hasattr(model, "link_lengths"):
         return [*_planar_points(model, count), None]
     if hasattr(model, "joint_segments"):
-        from fts_analysis.models.urdf_arm import FrameContact
-
         points = []
         for frame, start, end, rotation, origin in model.joint_segments(loop.q0):
             for i in range(count):
@@ -94,8 +92,6 @@ def contact_points(loop, count: int) -> list:
 
 
 def _position(loop, contact) -> list:
-    from fts_analysis.loops.environment import PointMotion
-
     model = loop.model
     if hasattr(model, "contact_placement"):
         position = model.contact_placement(loop.q0, contact)[0]
@@ -107,7 +103,6 @@ def map_point(loop, contact, implementation=None) -> ContactPoint:
     """The port, the perceived stiffness and the margin at one contact."""
     at = replace(loop, contact=contact)
     a, b = at.linearize_at_rest()
-    from fts_analysis.analysis.ports import port_rows
 
     eigenvalues = np.linalg.eigvals(a)
     check = port_passivity_check(a, b, port_rows(at)[1], eigenvalues, contact, refine=False)
@@ -139,8 +134,6 @@ def _worst(points) -> int:
 
 def contact_map(case, loop, count: int = 5) -> ContactMap:
     """The map of a planar or URDF case (``count`` points per link or segment, plus the tip)."""
-    from fts_analysis.analysis.environment import MARGIN_CAP
-
     points = tuple(map_point(loop, c, case.implementation) for c in contact_points(loop, count))
     return ContactMap(case.name, points, arm_polyline(loop), MARGIN_CAP,
                       case.implementation is not None, _worst(points))

@@ -16,14 +16,21 @@ from typing import Callable
 
 import numpy as np
 
+from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.linear import hurwitz_rows, is_hurwitz
 from fts_analysis.analysis.margins import first_loss
-from fts_analysis.analysis.sampled import UNIT_CIRCLE_TOLERANCE
-from fts_analysis.analysis.ports import contact_jacobian, port_rows
+from fts_analysis.analysis.ports import contact_label
+from fts_analysis.analysis.result import complex_pairs
+from fts_analysis.analysis.sampled import UNIT_CIRCLE_TOLERANCE, discrete_system, pd_pieces
+from fts_analysis.analysis.spring_locus import locus_tests
+from fts_analysis.analysis.spring_scan import SampledSpringLine
+from fts_analysis.errors import CaseError
 from fts_analysis.loops.environment import (
     Environment,
+    contact_jacobian,
     couple_blocks,
     feedback_rows,
+    port_rows,
     spring_along,
     translation_rows,
 )
@@ -89,15 +96,12 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
             return _spring_line(matrix, free, direction, loop.m)
 
         return CoupledLinear(eigenvalues, False, loop.m, spring_line, _line_tests(spring_line))
-    from fts_analysis.analysis.sampled import discrete_system, pd_pieces
 
     sampled_pd = implementation.pd_sample_time is not None
     pieces = pd_pieces(loop) if sampled_pd else None
 
     def one_period(environment):
         if sampled_pd and environment.mass:
-            from fts_analysis.errors import CaseError
-
             raise CaseError("environment.mass with implementation.pd_sample_time: the "
                             "mass couples to the held torque; not composed yet")
         new_blocks, rows = coupled(environment)
@@ -117,8 +121,6 @@ def _line_tests(spring_line):
     """The continuous batched test: decided from the spring's rank-one structure
     (analysis/spring_locus.py), else the eigenvalues of A_0 + k Delta for every k at once
     (the same matrices as the one-by-one test, so the same answers)."""
-    from fts_analysis.analysis.spring_locus import locus_tests
-
     def tests(direction):
         line = spring_line(direction)
         if line is None:
@@ -131,8 +133,6 @@ def _line_tests(spring_line):
 
 def _sampled_tests(loop, implementation, coupled: CoupledLinear, one_period, rows_of):
     """The sampled batched test (analysis/spring_scan.py) around the reference one_period."""
-    from fts_analysis.analysis.spring_scan import SampledSpringLine
-
     m = loop.m
     line = SampledSpringLine(loop, implementation, lambda d: rows_of(_spring(d, 1.0, m)),
                              lambda d, k: one_period(_spring(d, k, m)),
@@ -236,14 +236,6 @@ def _or_inf(value: float | None) -> float:
     return np.inf if value is None else value
 
 
-def rigid_coupling_matrix(loop, environment: Environment) -> np.ndarray:
-    """A of the rigid continuous loop coupled to ``environment`` at rest (closed form)."""
-    blocks = loop.rest_blocks()
-    c_p, c_v = port_rows(loop)
-    rows = feedback_rows(environment, blocks, c_p, c_v, contact_jacobian(loop))
-    return loop.state_matrices(couple_blocks(blocks, rows))[0]
-
-
 def coupled_eigenvalues(loop, environment: Environment, implementation=None) -> np.ndarray:
     """Eigenvalues of the loop coupled to ``environment`` (sampled: of the one-period map)."""
     return rigid_coupling(loop, implementation).eigenvalues_with(environment)
@@ -256,8 +248,6 @@ def environment_report(loop, case, environment: Environment | None) -> tuple[tup
     [environment] (coupled stability; its stiffness below the margin) or with
     ``requirements.min_environment_stiffness`` (the margin at least that).
     """
-    from fts_analysis.analysis.ports import contact_label
-
     implementation = case.implementation
     minimum = (case.document.get("requirements") or {}).get("min_environment_stiffness")
     margins = {"continuous": environment_margin(rigid_coupling(loop))}
@@ -275,9 +265,6 @@ def environment_report(loop, case, environment: Environment | None) -> tuple[tup
 
 
 def _coupled_check(loop, environment, implementation, values: dict):
-    from fts_analysis.analysis.checks import Check
-    from fts_analysis.analysis.result import complex_pairs
-
     lam = coupled_eigenvalues(loop, environment)
     stable = is_hurwitz(lam)
     values["coupled_eigenvalues"] = complex_pairs(lam)
@@ -296,8 +283,6 @@ def _coupled_check(loop, environment, implementation, values: dict):
 
 
 def _margin_check(margin: Margin, environment, minimum, point: str):
-    from fts_analysis.analysis.checks import Check
-
     given = None
     if environment is not None:
         rows = translation_rows(environment.m)

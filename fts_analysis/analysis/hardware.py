@@ -6,8 +6,13 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.compliance import compliant_plant, sensor_checks
+from fts_analysis.analysis.environment import environment_report
 from fts_analysis.analysis.linear import is_hurwitz
+from fts_analysis.analysis.sampled import sampled_verdict
 from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.compliant import compliant_loop
+from fts_analysis.loops.environment import environment_of
 
 
 def hardware_checks(loop: CartesianLoop, case, checks: tuple,
@@ -19,15 +24,10 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
     checks, extra = tuple(checks), {}
     compliant = None
     if case.kind != "one-dof":
-        from fts_analysis.loops.compliant import compliant_loop
-
         compliant = compliant_loop(case, loop)
     if case.implementation is not None:
-        from fts_analysis.analysis.sampled import sampled_verdict
-
         plant = None
         if compliant is not None:  # the sampled controller on the compliant base
-            from fts_analysis.analysis.compliance import compliant_plant
 
             plant = compliant_plant(compliant)
         sampled = sampled_verdict(loop, case.implementation, plant)
@@ -37,15 +37,10 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
         check, extra["model_error"] = model_error(loop)
         checks += (check,)
     if compliant is not None:
-        from fts_analysis.analysis.compliance import sensor_checks
-
         sensor, extra["sensor"] = sensor_checks(compliant)
         checks += sensor
     if report_margin or case.document.get("environment") or (
             case.document.get("requirements") or {}).get("min_environment_stiffness"):
-        from fts_analysis.analysis.environment import environment_report
-        from fts_analysis.loops.environment import environment_of
-
         contact, extra["environment"] = environment_report(loop, case,
                                                            environment_of(case, loop.m))
         checks += contact

@@ -8,6 +8,8 @@ from typing import Callable
 
 import numpy as np
 
+from fts_analysis.numerics.bounded_minimum import bounded_minimum
+
 STABILITY_TOLERANCE = 1e-9  # real parts above -tol * max(1, |lambda|) count as not stable
 PASSIVITY_TOLERANCE = 1e-6  # Hermitian eigenvalues above -tol * peak dissipation count as >= 0
 
@@ -112,8 +114,6 @@ def positive_real_test(a, b, c, d, eigenvalues: np.ndarray, refine: bool = True)
     i = int(np.argmin(values))
     worst, at = float(values[i]), float(points[i])
     if refine and at > 0:
-        from fts_analysis.numerics.bounded_minimum import bounded_minimum
-
         neighbours = np.sort(points)
         k = int(np.searchsorted(neighbours, at))
         lo = np.log10(neighbours[max(k - 1, 1)]) if k > 1 else np.log10(at) - 1.0

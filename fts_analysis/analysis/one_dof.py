@@ -5,13 +5,24 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.checks import Check, passivity_check, stability_check
+from fts_analysis.analysis.hardware import hardware_checks
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
+from fts_analysis.analysis.requirements import (
+    not_meaningful_reason,
+    requirement_checks,
+    requirements_json,
+    sampled_views,
+)
+from fts_analysis.analysis.response import loop_models
 from fts_analysis.analysis.result import AnalysisResult, FrequencyResponse
-from fts_analysis.case.document import OneDofCase
+from fts_analysis.case.sections import OneDofCase
+from fts_analysis.formulas import unicode_formula
+from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 from fts_analysis.loops.one_dof import (
     OUTPUT_NAMES,
     STATE_NAMES,
     is_defined,
+    one_dof_loop,
     state_space_matrices,
 )
 
@@ -42,15 +53,6 @@ def analyze_one_dof(case: OneDofCase, environment_margin: bool = True) -> Analys
     checks.append(stability_check(eigenvalues, stable))
     checks.extend(proof_checks(case))
     checks.append(passivity_check(a, b, c[1:], eigenvalues))
-    from fts_analysis.analysis.hardware import hardware_checks
-    from fts_analysis.analysis.requirements import (
-        not_meaningful_reason,
-        requirement_checks,
-        requirements_json,
-        sampled_views,
-    )
-    from fts_analysis.analysis.response import loop_models
-    from fts_analysis.loops.one_dof import one_dof_loop
 
     loop = one_dof_loop(case)
     checks, extra = hardware_checks(loop, case, tuple(checks), environment_margin)
@@ -140,9 +142,6 @@ def proof_checks(case: OneDofCase) -> list[Check]:
     The identities and the forms come from symbolic/section3.py through its generated closed
     forms (generated/section3_forms.py), so no sympy runs here.
     """
-    from fts_analysis.formulas import unicode_formula
-    from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
-
     values = (case.mass, case.impedance.inertia, case.impedance.damping,
               case.impedance.stiffness, case.controller.p, case.controller.d)
     checks = []

@@ -15,6 +15,7 @@ from functools import lru_cache
 import numpy as np
 
 from fts_analysis.analysis.linear import STABILITY_TOLERANCE
+from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 from fts_analysis.numerics.quartic import rightmost_root, routh_hurwitz
 
 PARAMETERS = ("M", "M_d", "D_d", "K_d", "P", "D")
@@ -49,8 +50,6 @@ def prepare(variant: str) -> None:
 
 @lru_cache(maxsize=None)
 def _functions(variant: str) -> dict:
-    from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
-
     functions = dict(FUNCTIONS[variant])
     functions["holds"] = {name: PROOFS[(variant, name)][0] for name in ("lyapunov", "storage")}
     return functions

@@ -23,24 +23,9 @@ import numpy as np
 
 from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.linear import PASSIVITY_TOLERANCE, positive_real_test
+from fts_analysis.loops.environment import contact_jacobian, port_rows
 
 RANK_TOLERANCE = 1e-9  # singular values of C below this fraction of the largest count as zero
-
-
-def contact_jacobian(loop) -> np.ndarray:
-    """J_c (m, n) at q0: the contact point's twist per joint rate (J at the tip)."""
-    return loop.wrench_maps(loop.q0)[1].T
-
-
-def port_rows(loop) -> tuple[np.ndarray, np.ndarray]:
-    """(C_p, C_v), each (m, N) on the rigid loop's state (q, q', x_d, x_d'): the contact
-    point's displacement J_c dq and twist J_c dq'."""
-    n, m = loop.n, loop.m
-    jc = contact_jacobian(loop)
-    c_p, c_v = np.zeros((m, 2 * n + 2 * m)), np.zeros((m, 2 * n + 2 * m))
-    c_p[:, :n] = jc
-    c_v[:, n:2 * n] = jc
-    return c_p, c_v
 
 
 def contact_label(contact) -> str:

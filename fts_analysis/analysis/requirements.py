@@ -21,7 +21,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.analysis.checks import Check
-from fts_analysis.analysis.response import LinearModel, desired_model, step_responses
+from fts_analysis.analysis.response import (
+    LinearModel,
+    desired_model,
+    sampled_frequency_response,
+    step_responses,
+)
+from fts_analysis.analysis.result import complex_pairs
 from fts_analysis.errors import CaseError
 
 DEFAULTS = {"max_response_error": 0.25, "min_decay_ratio": 0.5}
@@ -216,8 +222,6 @@ def sampled_views(model: LinearModel, extra: dict):
     written into ``extra["sampled"]`` for the JSON; (None, None) for a continuous model."""
     if model.period is None:
         return None, None
-    from fts_analysis.analysis.response import sampled_frequency_response
-    from fts_analysis.analysis.result import complex_pairs
 
     values = model.eigenvalues
     response = sampled_frequency_response(model) if model.stable else None

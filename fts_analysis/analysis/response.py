@@ -15,10 +15,13 @@ from functools import cached_property
 
 import numpy as np
 
+from fts_analysis.analysis.compliance import compliant_plant
 from fts_analysis.analysis.linear import eigenvalues_of, hurwitz_rows
 from fts_analysis.analysis.result import FrequencyResponse
-from fts_analysis.loops.controller import zero_order_hold
-from fts_analysis.simulation.continuous import blocked_orbit
+from fts_analysis.analysis.sampled import discrete_system
+from fts_analysis.analysis.shift_reduction import discrete_response
+from fts_analysis.loops.compliant import compliant_loop
+from fts_analysis.numerics.flow import blocked_orbit, second_order_matrix, zero_order_hold
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
 STEP_SAMPLES = 4000  # output samples of a continuous step response over its horizon
@@ -71,12 +74,9 @@ class LinearModel:
 
 def desired_model(impedance) -> LinearModel:
     """The desired impedance (19) Lambda_d x'' + D_d x' + K_d x = F as a LinearModel."""
-    inertia = np.atleast_2d(impedance.inertia)
-    m = inertia.shape[0]
-    inverse = np.linalg.inv(inertia)
-    a = np.block([[np.zeros((m, m)), np.eye(m)],
-                  [-inverse @ np.atleast_2d(impedance.stiffness),
-                   -inverse @ np.atleast_2d(impedance.damping)]])
+    inverse = np.linalg.inv(np.atleast_2d(impedance.inertia))
+    m = inverse.shape[0]
+    a = second_order_matrix(impedance.inertia, impedance.damping, impedance.stiffness)
     b = np.vstack([np.zeros((m, m)), inverse])
     c = np.hstack([np.eye(m), np.zeros((m, m))])
     return LinearModel(a, b, c, None, "desired impedance (19)", tuple(range(m)), impedance,
@@ -152,7 +152,6 @@ def sampled_frequency_response(model: LinearModel, points: int = 400) -> Frequen
     rates = np.abs(desired_model(model.impedance).eigenvalues)
     omega = np.logspace(np.log10(rates.min()) - 2.0, np.log10(nyquist), points)
     z = np.exp(1j * omega * period)
-    from fts_analysis.analysis.shift_reduction import discrete_response
 
     g = discrete_response(model.a, model.b, model.c, z)  # the delay line eliminated exactly
     imp = model.impedance
@@ -191,8 +190,6 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
     ideal = LinearModel(a, b, _pose_rows(jacobian, a.shape[0]), None, label, **common)
     compliant = None
     if case.kind != "one-dof":
-        from fts_analysis.loops.compliant import compliant_loop
-
         compliant = compliant_loop(case, loop)
     if case.implementation is not None:
         return ideal, _sampled_model(loop, kin, case.implementation, compliant, common)
@@ -212,14 +209,11 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
 def _sampled_model(loop, kin, implementation, compliant, common: dict) -> LinearModel:
     """The exact discrete loop; on a compliant sensor its plant states (xi, q, xi', q') lead
     the state, as sampled.discrete_system orders them. ``kin``: the kinematics at q0."""
-    from fts_analysis.analysis.sampled import discrete_system
-
     period = implementation.sample_time
     if compliant is None:
         phi, gamma = discrete_system(loop, implementation)
         return LinearModel(phi, gamma, _pose_rows(kin.jacobian, phi.shape[0]), period,
                            f"sampled loop (T = {period:g} s)", **common)
-    from fts_analysis.analysis.compliance import compliant_plant
 
     phi, gamma = discrete_system(loop, implementation, plant=compliant_plant(compliant))
     return LinearModel(phi, gamma, _compliant_rows(loop, kin, phi.shape[0]), period,

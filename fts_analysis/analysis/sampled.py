@@ -26,9 +26,11 @@ from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.delay_count import delay_core, stable_at_delay
 from fts_analysis.analysis.linear import eigenvalues_of
 from fts_analysis.analysis.margins import first_loss
-from fts_analysis.case.document import Implementation
-from fts_analysis.loops.controller import admittance_matrices, filter_pole, zero_order_hold
+from fts_analysis.case.sections import Implementation
+from fts_analysis.errors import CaseError
 from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.controller import admittance_matrices, filter_pole
+from fts_analysis.numerics.flow import zero_order_hold
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
 COUNTED_FROM = 75  # states from which a scan counts windings (dense eigvals: 0.8 ms at 72, 4 ms at 96)
@@ -95,8 +97,6 @@ def period_parts(loop: CartesianLoop, implementation: Implementation, blocks=Non
                          np.hstack([blocks.ddq[:, 2 * n:], blocks.ddq_f])])
     if plant is not None:
         if pd_plant is not None:
-            from fts_analysis.errors import CaseError
-
             raise CaseError("[sensor] with implementation.pd_sample_time: the sampled PD on "
                             "the compliant base is simulated, not analysed yet")
         plant_a, plant_b = plant.a, np.hstack([plant.b_setpoint, plant.b_load])

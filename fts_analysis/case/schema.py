@@ -9,9 +9,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from fts_analysis.errors import CaseError, shown
 from fts_analysis.case.limits import MAX_DELAY
-
+from fts_analysis.errors import CaseError, shown
 
 # Every number of a case is at most MAGNITUDE in size, and every positive one at least TINY:
 # beyond these the closed loop's matrices overflow (1e-308 kg gives 1/M = inf) or lose every

@@ -1,1 +1,35 @@
-"""TODO"""
+"""fast/: tested twins of the closed loop's hot paths, found through one registry.
+
+A twin evaluates the same equations as the readable loop in loops/cartesian.py, fused for one
+model kind (scalar code around the generated terms of the 3-link arm; the fewest passes over a
+URDF arm's Pinocchio data), with the readable loop's signatures and results: ``rhs``,
+``setpoints``, ``plant``, ``admittance``, ``measured_wrench`` and the batched
+``sample_outputs``. ``CartesianLoop`` asks ``twin_for`` once and each of those methods hands
+over to the twin in its first lines; nothing replaces a method. A twin that does not cover a
+loop (a [plant], a redundant arm, another link count, the exact solver of (27)) is None, and
+the readable loop runs. tests/fast/ holds every twin to the readable loop to 1e-12
+(``CartesianLoop(..., fused_evaluation=False)`` is the reference).
+
+May import: numerics, generated, case, models, errors (never loops: a twin reads the loop it
+is given by its public fields).
+"""
+
+from __future__ import annotations
+
+from fts_analysis.fast import planar3, urdf
+
+
+def _urdf_twin(loop):
+    # imported here: fast/urdf.py loads Pinocchio and LAPACK, needed only for URDF arms
+
+    return urdf.fused_urdf(loop)
+
+
+TWINS = {"planar": planar3.fused_loop, "urdf": _urdf_twin}  # model kind -> twin builder
+
+
+def twin_for(loop):
+    """The tested twin of ``loop``'s evaluations for its model's kind, or None where no twin
+    covers the loop (then the readable loop in loops/cartesian.py runs)."""
+    build = TWINS.get(loop.model.kind)
+    return None if build is None else build(loop)

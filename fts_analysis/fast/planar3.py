@@ -11,7 +11,7 @@ general loop to 1e-12 on random states and loads.
 
 Covered: PlanarArm with 3 links as the controller's model and the plant (no [plant]), rigid
 base, the load at the tip or at a contact point, (24), or (28) with the first-order solution
-of (27). Everything else runs the general loop (``fused_loop`` returns None).
+of (27). Everything else runs the general loop (``fused_loop`` returns None; fast/__init__.py).
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ from math import acos, atan2, cos, sin, sqrt
 
 import numpy as np
 
+from fts_analysis.errors import ConfigurationError
+from fts_analysis.fast.planar3_batch import batched_outputs
 from fts_analysis.generated.planar3_terms import (
     planar3_admittance_terms,
     planar3_kinematics,
@@ -40,10 +42,8 @@ def fused_loop(loop) -> FusedPlanar3 | None:
             or (loop.variant == "compensated" and loop.solver != "first-order")):
         return None
     if loop.contact is not None:
-        from fts_analysis.errors import ConfigurationError
-
         try:
-            model._contact_point(loop.contact)
+            model.contact_point(loop.contact)
         except ConfigurationError:  # the general loop raises it where the load is applied
             return None
     return FusedPlanar3(loop)
@@ -120,7 +120,7 @@ class FusedPlanar3:
     def __init__(self, loop) -> None:
         model, imp = loop.model, loop.impedance
         self.model, self.elbow, self.negative = model, loop.elbow, loop.elbow == "up"
-        self.params = tuple(float(v) for v in model._parameters)  # l (3), m (3), I (3), g
+        self.params = tuple(float(v) for v in model.parameters)  # l (3), m (3), I (3), g
         self.lengths = self.params[:3]
         self.p = _flat(loop.p)
         self.d = None if loop.d is None else _flat(loop.d)
@@ -134,7 +134,7 @@ class FusedPlanar3:
         self.stiffness = _flat(imp.stiffness)
         self.x0 = tuple(float(v) for v in loop.x0)
         self.compensated = loop.variant == "compensated"
-        self.contact = None if loop.contact is None else model._contact_point(loop.contact)
+        self.contact = None if loop.contact is None else model.contact_point(loop.contact)
 
     # --- the loop's pieces on floats ------------------------------------------------------
     def _inverse_kinematics(self, px: float, py: float, phi: float) -> tuple:
@@ -354,8 +354,6 @@ class FusedPlanar3:
     def sample_outputs(self, states: np.ndarray, forces: np.ndarray):
         """(pose, x_d, F_b), each (N, 3), of the sampled states (N, 12) under forces (N, 3):
         batched over the samples (fast/planar3_batch.py), else sample by sample."""
-        from fts_analysis.fast.planar3_batch import batched_outputs
-
         batched = batched_outputs(self, states, forces)
         if batched is not None:
             return batched

@@ -6,7 +6,7 @@ costs 25-60 us, mostly in building arrays Pinocchio has already computed. Here t
 equations run on the Pinocchio data directly:
 
 - set-points: the inverse kinematics of UrdfArm (same predictor, iteration, tolerance and warm
-  start ``arm._solved``; the predictor's q is kept only below PREDICTOR_TOLERANCE), each
+  start ``arm.workspace.solved``; the predictor's q is kept only below PREDICTOR_TOLERANCE), each
   iterate one kinematics pass; the converged pass leaves J(q_d),
   J_b(q_d), the rotation-vector map and the LU of J, and q_d' = J^-1 x_d' uses that LU;
 - admittance (24)/(28) at (q_d, q_d'): one crba and one nonLinearEffects at q_d (only their
@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 from scipy.linalg.lapack import dgesv, dgetrf, dgetrs, dsygv
 
 from fts_analysis.errors import ConfigurationError
@@ -108,19 +109,19 @@ class FusedUrdf:
     def __init__(self, loop) -> None:
         arm = loop.model
         self.loop, self.arm = loop, arm
-        self.pin, self.model, self.data = arm._pin, arm.model, arm._data
+        self.pin, self.model, self.data = pin, arm.model, arm.workspace.data
         self.frame_id, self.n, self.m = arm.end_effector, arm.n_joints, arm.task_dim
         self.spatial = arm.task == "spatial"
-        self.config, self.velocity = arm._config, np.zeros(arm.model.nv)
+        self.config, self.velocity = arm.workspace.config, np.zeros(arm.model.nv)
         self.zero = np.zeros(arm.model.nv)
-        self.dual = arm._dual  # X^T or None (sensor at the root)
+        self.dual = arm.sensor_dual  # X^T or None (sensor at the root)
         # wrench coordinates W of the plant's F_b and the admittance: a spatial task's in the
         # root's (J_b^T = X^T B^T, B the frame Jacobian's root columns, so (24) times J_b^T
         # carries X^T on every term and is solved without it); a planar task's the sensor's rows
         self.undual = (np.linalg.inv(self.dual) if self.spatial and self.dual is not None
                        else None)
         self.adjoint = arm.sensor_adjoint
-        self.frame = arm._pin.LOCAL_WORLD_ALIGNED
+        self.frame = pin.LOCAL_WORLD_ALIGNED
         self.p, self.d, self.two_zeta = loop.p, loop.d, 2.0 * loop.damping_ratio
         diagonal = np.diag(np.diag(loop.p))
         self.p_diagonal = np.diag(loop.p).copy() if np.array_equal(diagonal, loop.p) else None
@@ -145,7 +146,7 @@ class FusedUrdf:
         placement = data.oMf[self.frame_id].homogeneous  # set by computeFrameJacobian
         rotation, translation = placement[:3, :3], placement[:3, 3]
         if self.spatial:
-            relative = rotation.dot(self.arm._rotation_ref_t)
+            relative = rotation.dot(self.arm.rotation_ref_t)
             r = pin.log3(relative)
             # A = Jlog3(R) R^T = Jr^-1(r) R^T = Jl^-1(r) = Jr^-1(r)^T: the transpose, no product
             a = pin.Jlog3(relative).T
@@ -153,7 +154,7 @@ class FusedUrdf:
             np.dot(a, frame[3:], out=rows[3:])
             return _Pose(q, np.concatenate((translation, r)), rows[:, 6:], rows[:, :6],
                          frame[3:, 6:], r, a, self)
-        ref = self.arm._phi_ref
+        ref = self.arm.phi_ref
         phi = math.atan2(rotation[1, 0], rotation[0, 0])
         phi = ref + (phi - ref + math.pi) % TWO_PI - math.pi
         rows = frame[PLANAR_ROWS]
@@ -223,7 +224,7 @@ class FusedUrdf:
         """UrdfArm.inverse_kinematics from its warm start; the converged pass is returned and
         left as the arm's warm start."""
         arm = self.arm
-        solved, last = arm._solved, self._last
+        solved, last = arm.workspace.solved, self._last
         if solved is None:
             q = arm.q_ref.copy()
         elif last is not None and solved[0] is last[0].q:  # our own pass: its LU is known
@@ -232,13 +233,13 @@ class FusedUrdf:
             q = solved[0] + _solve(solved[1].jacobian, x - solved[1].x)
         tolerance = PREDICTOR_TOLERANCE ** 2  # on |f(q) - x|_2^2: it bounds the max-norm's square
         for _ in range(IK_MAX_ITERATIONS):  # every q here is a fresh array, which the pose keeps
-            arm._solved = None
+            arm.workspace.solved = None
             pose = self._pose(q)
             error = pose.x - x
             if not self.spatial:
                 error[2] = (error[2] + math.pi) % TWO_PI - math.pi
             if error.dot(error) < tolerance:  # (NaN fails: the iteration goes on, as in UrdfArm)
-                arm._solved = (pose.q, pose)  # read as its Kinematics
+                arm.workspace.solved = (pose.q, pose)  # read as its Kinematics
                 return pose
             jac = pose.jacobian
             try:
@@ -360,7 +361,7 @@ class FusedUrdf:
         pin, model, data = self.pin, self.model, self.data
         frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)  # sets oMf too
         if self.spatial and moment:
-            relative = data.oMf[self.frame_id].rotation.dot(self.arm._rotation_ref_t)
+            relative = data.oMf[self.frame_id].rotation.dot(self.arm.rotation_ref_t)
             wrench = np.concatenate((f_ext[:3], pin.Jlog3(relative).dot(f_ext[3:])))  # T^T F
         elif self.spatial:  # a pure force: T^T F = F
             wrench = f_ext

@@ -15,11 +15,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fts_analysis.case.document import Impedance
+from fts_analysis.case.sections import Contact, Impedance
 from fts_analysis.errors import ConfigurationError, FtsError
-from fts_analysis.numerics import small
+from fts_analysis.fast import twin_for
 from fts_analysis.loops.setpoint import NullspaceSetpoint
-from fts_analysis.models.base import Contact, RobotModel, base_wrench_from_terms
+from fts_analysis.models.base import RobotModel, base_wrench_from_terms
+from fts_analysis.numerics import small
 
 EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
 EXACT_MAX_ITERATIONS = 50
@@ -27,7 +28,6 @@ CONTINUATION_SMALLEST = 1e-4  # the smallest load fraction the continuation trie
 NEWTON_HALVINGS = 12  # step halvings of the damped Newton before it gives up
 SECANT_MAX_ITERATIONS = 40  # Broyden steps of the equilibrium before load continuation
 SECANT_FD_STEP = 1e-6  # central-difference step of its first Jacobian, as linearize
-FUSED_METHODS = ("rhs", "setpoints", "plant", "admittance", "measured_wrench")
 
 
 def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
@@ -118,7 +118,7 @@ class CartesianLoop:
     fused_evaluation: bool = True  # False: always the general code below (tests compare)
     x0: np.ndarray = field(init=False, repr=False, compare=False)
     setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
-    fused: object = field(init=False, repr=False, compare=False)
+    twin: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # virtual equilibrium x_0 = f(q0), shape (m,); read on every right-hand side
@@ -126,12 +126,9 @@ class CartesianLoop:
         redundant = self.model.n_joints > self.model.task_dim
         object.__setattr__(self, "setpoint_map", NullspaceSetpoint(
             self.model, self.q0, self.nullspace_stiffness) if redundant else None)
-        # A model may offer a fused evaluation of this loop (PlanarArm.fused_loop: scalar code
-        # for the 3-link arm, the same equations); its methods then stand in for these.
-        offer = getattr(self.model, "fused_loop", None) if self.fused_evaluation else None
-        object.__setattr__(self, "fused", offer(self) if offer else None)
-        for name in FUSED_METHODS if self.fused is not None else ():
-            object.__setattr__(self, name, getattr(self.fused, name))
+        # fast/'s tested twin of rhs, setpoints, plant, admittance and measured_wrench for this
+        # model kind, or None; each of those methods hands over to it in its first lines
+        object.__setattr__(self, "twin", twin_for(self) if self.fused_evaluation else None)
 
     @property
     def n(self) -> int:
@@ -164,6 +161,8 @@ class CartesianLoop:
 
         Redundant arms: q_d(x_d) with the posture task, q_d' = J^#(q_d) x_d' (loops/setpoint.py).
         """
+        if self.twin is not None:  # fast/: the tested twin of the code below
+            return self.twin.setpoints(x_d, dx_d)
         if self.setpoint_map is not None:
             return self.setpoint_map.setpoints(x_d, dx_d)
         q_d = self.model.inverse_kinematics(x_d, elbow=self.elbow)
@@ -182,6 +181,8 @@ class CartesianLoop:
         The plant runs ``plant_model`` where one is given; the PD's gravity compensation and
         damping design always use the controller's ``model``. Returns (ddq (n,), f_b (m,)).
         """
+        if self.twin is not None:  # fast/: the tested twin of the code below
+            return self.twin.plant(q, dq, q_d, dq_d, f_ext)
         plant = self.plant_model or self.model
         kin, dyn = plant.terms(q, dq)
         controller = dyn if self.plant_model is None else self.model.dynamics(q, dq)
@@ -259,6 +260,8 @@ class CartesianLoop:
 
     def admittance(self, x_d, dx_d, q_d, dq_d, f_b):
         """x_d'' from (24) or (28), every term at (q_d, q_d') as the paper writes it."""
+        if self.twin is not None:  # fast/: the tested twin of the code below
+            return self.twin.admittance(x_d, dx_d, q_d, dq_d, f_b)
         kin, dyn = self.model.terms(q_d, dq_d)
         jb_inv_t = small.inv(kin.base_jacobian).T
         coupling = dyn.coupling @ self.setpoint_inverse(kin.jacobian, small.inv)  # M_c J^-1
@@ -271,6 +274,8 @@ class CartesianLoop:
 
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         """z' of the closed loop under the wrench ``f_ext`` (m,) at the tip or the contact."""
+        if self.twin is not None:  # fast/: the tested twin of the code below
+            return self.twin.rhs(t, z, f_ext)
         q, dq, x_d, dx_d = self.split(z)
         q_d, dq_d = self.setpoints(x_d, dx_d)
         ddq, f_b = self.plant(q, dq, q_d, dq_d, f_ext)
@@ -497,6 +502,8 @@ class CartesianLoop:
 
     def measured_wrench(self, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         """F_b (m,) the sensor reads in state z under the wrench f_ext."""
+        if self.twin is not None:  # fast/: the tested twin of the code below
+            return self.twin.measured_wrench(z, f_ext)
         q, dq, x_d, dx_d = self.split(z)
         q_d, dq_d = self.setpoints(x_d, dx_d)
         return self.plant(q, dq, q_d, dq_d, f_ext)[1]

@@ -18,7 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fts_analysis.errors import CaseError
 from fts_analysis.loops.cartesian import CartesianLoop, central_differences
+from fts_analysis.loops.plant import planar_pinocchio_arm
 
 
 @dataclass(frozen=True)
@@ -46,8 +48,6 @@ class CompliantLoop:
         mass, _, _ = self.arm.floating_terms(np.zeros(k), np.zeros(k), self.loop.q0,
                                              np.zeros(self.loop.n))
         if np.linalg.eigvalsh(mass + plate)[0] <= 1e-9 * np.abs(mass).max():
-            from fts_analysis.errors import CaseError
-
             raise CaseError("[sensor]: the base has no mass or no rotational inertia to move "
                             "with the sensor plate; set sensor.base_mass and "
                             "sensor.base_inertia > 0")
@@ -130,8 +130,6 @@ def with_stiffness(compliant: CompliantLoop, scale: float) -> CompliantLoop:
 
 def compliant_loop(case, loop: CartesianLoop) -> CompliantLoop | None:
     """The loop of a case with a [sensor] section on its compliant sensor (None without one)."""
-    from fts_analysis.errors import CaseError
-
     section = case.document.get("sensor")
     if not section:
         return None
@@ -154,6 +152,5 @@ def plant_arm(case, loop: CartesianLoop):
         return loop.plant_model
     if case.kind == "urdf":
         return loop.model
-    from fts_analysis.loops.plant import planar_pinocchio_arm
 
     return planar_pinocchio_arm(case.robot)

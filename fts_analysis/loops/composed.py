@@ -18,7 +18,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.loops.environment import Environment, PointMotion, environment_wrench
+from fts_analysis.errors import CaseError
+from fts_analysis.loops.cartesian import central_differences
+from fts_analysis.loops.compliant import compliant_loop
+from fts_analysis.loops.environment import (
+    Environment,
+    PointMotion,
+    environment_of,
+    environment_wrench,
+    rigid_coupling_matrix,
+    wall_depth,
+)
 
 
 class RigidBase:
@@ -106,8 +116,6 @@ class EnvironmentForce:
 
     def contact_state(self, y: np.ndarray) -> tuple[float, np.ndarray]:
         """(penetration depth of a wall [m] (<= 0: apart), the wrench)."""
-        from fts_analysis.loops.environment import wall_depth
-
         q, _ = self.base.joints(y)
         extra_p, _ = self.base.point_offset(y)
         return wall_depth(self.environment, self.motion, q, extra_p), self(y)
@@ -156,7 +164,6 @@ class ContinuousLoop:
     def linearize_at_rest(self):
         if self._jacobian is not None:
             return self._jacobian, None
-        from fts_analysis.loops.cartesian import central_differences
 
         return central_differences(self.rhs, self.rest_state(), np.zeros(self.m), 1e-7)
 
@@ -187,13 +194,8 @@ class Composition:
 def compose(case, loop) -> Composition:
     """The composition of a case: robot (loop, with [plant]), base ([sensor]) and
     environment ([environment]); the controller part is chosen by [implementation]."""
-    from fts_analysis.errors import CaseError
-    from fts_analysis.loops.environment import environment_of
-
     compliant = None
     if case.kind != "one-dof":
-        from fts_analysis.loops.compliant import compliant_loop
-
         compliant = compliant_loop(case, loop)
     base = RigidBase(loop) if compliant is None else CompliantBase(compliant)
     environment = environment_of(case, loop.m)
@@ -204,8 +206,6 @@ def compose(case, loop) -> Composition:
                         "simulation does not yet (set it to 0 to simulate)")
     jacobian = None
     if compliant is None:
-        from fts_analysis.analysis.environment import rigid_coupling_matrix
-
         jacobian = rigid_coupling_matrix(loop, environment)
     continuous = ContinuousLoop(loop, base, environment, jacobian)
     return Composition(loop, base, continuous.force, continuous)

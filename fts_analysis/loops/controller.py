@@ -24,19 +24,10 @@ import math
 from collections import deque
 
 import numpy as np
-from scipy.linalg import expm
 
-from fts_analysis.case.document import Implementation
+from fts_analysis.case.sections import Implementation
 from fts_analysis.loops.cartesian import CartesianLoop
-
-
-def zero_order_hold(a: np.ndarray, b: np.ndarray, period: float) -> tuple[np.ndarray, np.ndarray]:
-    """(Phi, Gamma) of z' = A z + B u with u held over ``period``: expm of [[A, B], [0, 0]] T."""
-    n, k = b.shape
-    block = np.zeros((n + k, n + k))
-    block[:n, :n], block[:n, n:] = a, b
-    full = expm(block * period)
-    return full[:n, :n], full[:n, n:]
+from fts_analysis.numerics.flow import zero_order_hold
 
 
 def admittance_matrices(inertia: np.ndarray, damping: np.ndarray, stiffness: np.ndarray):

@@ -204,3 +204,27 @@ def environment_wrench(environment: Environment, motion: PointMotion, q, dq, ext
 def with_environment(environment: Environment, stiffness: np.ndarray) -> Environment:
     """The same environment with another stiffness matrix (margin scans)."""
     return replace(environment, stiffness=stiffness)
+
+
+def contact_jacobian(loop) -> np.ndarray:
+    """J_c (m, n) at q0: the contact point's twist per joint rate (J at the tip)."""
+    return loop.wrench_maps(loop.q0)[1].T
+
+
+def port_rows(loop) -> tuple[np.ndarray, np.ndarray]:
+    """(C_p, C_v), each (m, N) on the rigid loop's state (q, q', x_d, x_d'): the contact
+    point's displacement J_c dq and twist J_c dq'."""
+    n, m = loop.n, loop.m
+    jc = contact_jacobian(loop)
+    c_p, c_v = np.zeros((m, 2 * n + 2 * m)), np.zeros((m, 2 * n + 2 * m))
+    c_p[:, :n] = jc
+    c_v[:, n:2 * n] = jc
+    return c_p, c_v
+
+
+def rigid_coupling_matrix(loop, environment: Environment) -> np.ndarray:
+    """A of the rigid continuous loop coupled to ``environment`` at rest (closed form)."""
+    blocks = loop.rest_blocks()
+    c_p, c_v = port_rows(loop)
+    rows = feedback_rows(environment, blocks, c_p, c_v, contact_jacobian(loop))
+    return loop.state_matrices(couple_blocks(blocks, rows))[0]

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.case.document import Impedance, OneDofCase
+from fts_analysis.case.sections import Impedance, OneDofCase
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.plant import plant_model
 from fts_analysis.models.mass_on_sensor import MassOnSensor

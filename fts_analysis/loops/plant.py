@@ -9,7 +9,11 @@
 
 from __future__ import annotations
 
+from fts_analysis.errors import CaseError
 from fts_analysis.models.base import RobotModel
+from fts_analysis.models.mass_on_sensor import MassOnSensor
+from fts_analysis.models.planar_urdf import planar_urdf
+from fts_analysis.models.urdf_arm import load_urdf_arm, planar_arm_from_xml
 
 
 def plant_model(case) -> RobotModel | None:
@@ -18,19 +22,14 @@ def plant_model(case) -> RobotModel | None:
     if not section:
         return None
     if case.kind == "one-dof":
-        from fts_analysis.models.mass_on_sensor import MassOnSensor
-
         return MassOnSensor(section.get("mass", case.mass) + section.get("payload", 0.0))
     if case.kind == "planar":
         r = case.robot
         masses = section.get("link_masses", list(r.link_masses))
         if len(masses) != len(r.link_lengths):
-            from fts_analysis.errors import CaseError
-
             raise CaseError(f"case key 'plant.link_masses' has {len(masses)} entries; expected "
                             f"{len(r.link_lengths)}, one per link")
         return planar_pinocchio_arm(r, masses, section.get("payload", 0.0))
-    from fts_analysis.models.urdf_arm import load_urdf_arm
 
     r = case.robot
     return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
@@ -41,9 +40,6 @@ def plant_model(case) -> RobotModel | None:
 def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0):
     """A case's planar arm (PlanarRobot) through its URDF in Pinocchio, a UrdfArm with the
     planar task: optionally other link masses and a point-mass payload at the tip."""
-    from fts_analysis.models.planar_urdf import planar_urdf
-    from fts_analysis.models.urdf_arm import planar_arm_from_xml
-
     xml = planar_urdf(robot.link_lengths, robot.link_masses if masses is None else masses,
                       robot.link_inertias, payload)
     return planar_arm_from_xml(xml, robot.q0, robot.gravity)

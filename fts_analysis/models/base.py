@@ -16,13 +16,7 @@ from typing import Protocol
 
 import numpy as np
 
-
-@dataclass(frozen=True)
-class Contact:
-    """A point on link ``link`` (1-based, as the paper numbers them), ``distance`` from its joint."""
-
-    link: int
-    distance: float
+from fts_analysis.case.sections import Contact
 
 
 @dataclass(frozen=True)
@@ -58,6 +52,7 @@ class Dynamics:
 class RobotModel(Protocol):
     """What a closed loop needs from a robot; implementations hold no state."""
 
+    kind: str  # "one-dof", "planar" or "urdf": the key of fast/'s registry of loop twins
     n_joints: int
     task_dim: int
 

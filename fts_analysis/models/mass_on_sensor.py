@@ -24,6 +24,7 @@ class MassOnSensor:
         M [kg], > 0.
     """
 
+    kind = "one-dof"
     mass: float
     n_joints = 1
     task_dim = 1

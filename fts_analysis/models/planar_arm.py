@@ -22,10 +22,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fts_analysis.case.sections import Contact
 from fts_analysis.errors import ConfigurationError
 from fts_analysis.generated.planar3_terms import planar3_kinematics, planar3_terms
 from fts_analysis.models.base import (
-    Contact,
     Dynamics,
     Kinematics,
     base_wrench_from_terms,
@@ -80,7 +80,9 @@ class PlanarArm:
     _masses: np.ndarray = field(init=False, repr=False, compare=False)
     _inertias: np.ndarray = field(init=False, repr=False, compare=False)
     _lower: np.ndarray = field(init=False, repr=False, compare=False)
-    _parameters: tuple = field(init=False, repr=False, compare=False)
+    parameters: tuple = field(init=False, repr=False, compare=False)  # l (n), m (n), I (n), g
+
+    kind = "planar"
 
     def __post_init__(self) -> None:
         lengths = np.asarray(self.link_lengths, dtype=float)
@@ -103,7 +105,7 @@ class PlanarArm:
         object.__setattr__(self, "_inertias", inertias)
         # _lower[k, i] = 1 where joint i moves link k (i <= k)
         object.__setattr__(self, "_lower", np.tril(np.ones((lengths.size, lengths.size))))
-        object.__setattr__(self, "_parameters", (*lengths.tolist(), *masses.tolist(),
+        object.__setattr__(self, "parameters", (*lengths.tolist(), *masses.tolist(),
                                                  *inertias.tolist(), float(self.gravity)))
 
     @property
@@ -139,20 +141,11 @@ class PlanarArm:
         if self.n_joints != 3:
             return self._kinematics_numpy(q, dq), self._dynamics_numpy(q, dq)
         v = np.array(planar3_terms(*np.asarray(q, float).tolist(),
-                                   *np.asarray(dq, float).tolist(), *self._parameters))
+                                   *np.asarray(dq, float).tolist(), *self.parameters))
         x, jac, jdq, mass, coupling = v[0:3], v[3:12], v[12:15], v[15:24], v[24:33]
         return (Kinematics(x, jac.reshape(3, 3), _base_jacobian(v[0], v[1]), jdq),
                 Dynamics(mass.reshape(3, 3), coupling.reshape(3, 3), v[33:36], v[36:39],
                          v[39:42], v[42:45]))
-
-    def fused_loop(self, loop):
-        """The loop's evaluations fused into scalar code (fast/planar3.py) for the
-        3-link arm, or None where that does not cover the loop (CartesianLoop asks)."""
-        if self.n_joints != 3:
-            return None
-        from fts_analysis.fast.planar3 import fused_loop
-
-        return fused_loop(loop)
 
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         """Tip pose x = (x, y, phi), J (3, n), J_b (3, 3) and J' q' (3,) (zero without q')."""
@@ -160,7 +153,7 @@ class PlanarArm:
             return self._kinematics_numpy(q, dq)
         if dq is not None:
             return self.terms(q, dq)[0]
-        v = planar3_kinematics(*np.asarray(q, float).tolist(), *self._parameters[:3])
+        v = planar3_kinematics(*np.asarray(q, float).tolist(), *self.parameters[:3])
         return Kinematics(np.array(v[:3]), np.array(v[3:]).reshape(3, 3),
                           _base_jacobian(v[0], v[1]), np.zeros(3))
 
@@ -221,7 +214,7 @@ class PlanarArm:
         if contact is None:
             return tip_torques(self.kinematics(q), f_ext)
         geo = self._geometry(q)
-        link, distance = self._contact_point(contact)
+        link, distance = self.contact_point(contact)
         point = geo.joints[link] + distance * geo.unit[link]
         lever = _perp(point[None, :] - geo.joints[: link + 1])  # (link+1, 2)
         tau_m = np.zeros(self.n_joints)
@@ -232,11 +225,11 @@ class PlanarArm:
     def contact_pose(self, q: np.ndarray, contact: Contact | None = None) -> np.ndarray:
         """(p_x, p_y, the link's angle) of the contact point (the tip when None), shape (3,)."""
         geo = self._geometry(np.asarray(q, dtype=float))
-        link, distance = self._contact_point(contact)
+        link, distance = self.contact_point(contact)
         point = geo.joints[link] + distance * geo.unit[link]
         return np.array([point[0], point[1], geo.theta[link]])
 
-    def _contact_point(self, contact: Contact | None) -> tuple[int, float]:
+    def contact_point(self, contact: Contact | None) -> tuple[int, float]:
         """0-based link index and distance of a contact; the tip when ``contact`` is None."""
         if contact is None:
             return self.n_joints - 1, float(self._lengths[-1])

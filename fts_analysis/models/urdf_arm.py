@@ -28,9 +28,18 @@ from pathlib import Path
 
 import numpy as np
 
+from fts_analysis.case.sections import Contact, FrameContact
 from fts_analysis.errors import CaseError, ConfigurationError
+from fts_analysis.models.base import Dynamics, Kinematics, base_wrench_from_terms
+from fts_analysis.models.urdf_check import check_mass_matrix, check_urdf_file, massless_links
+from fts_analysis.models.urdf_source import (
+    frame_id,
+    prepared_xml,
+    reduced_model,
+    resolve_uri,
+    resolved_locks,
+)
 from fts_analysis.numerics import small
-from fts_analysis.models.base import Contact, Dynamics, Kinematics
 
 SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
 PLANAR_AXES = ("x", "y", "phi")
@@ -40,12 +49,20 @@ IK_MAX_ITERATIONS = 60
 IK_MAX_STEP = 0.5  # [rad]: a larger Newton step means a near-singular J; damp it instead
 
 
-@dataclass(frozen=True)
-class FrameContact:
-    """A point ``point`` (3,) [m], in the axes and about the origin of URDF frame ``frame``."""
+@dataclass(eq=False)
+class UrdfWorkspace:
+    """The mutable part of a UrdfArm, as Pinocchio keeps ``Data`` beside its constant ``Model``:
+    the data its algorithms write, the preallocated configuration (7 + n,) with the root's
+    placement, velocity and acceleration buffers (n + 6,), the task-map buffer (6, 6), and
+    ``solved``: (q, Kinematics) of the last inverse kinematics, a warm start only (never read
+    for a q it was not computed at). fast/urdf.py works on the same workspace."""
 
-    frame: str
-    point: tuple = (0.0, 0.0, 0.0)
+    data: object
+    config: np.ndarray
+    velocity: np.ndarray
+    zero_acceleration: np.ndarray
+    task_matrix: np.ndarray
+    solved: tuple | None = None
 
 
 @dataclass(eq=False)
@@ -57,7 +74,15 @@ class UrdfArm:
     n_joints : int
     task_dim : int (6 spatial, 3 planar)
     axes : tuple of task-axis names
+    sensor_dual : ndarray (6, 6) or None
+        X^T, wrenches of the root -> the sensor's axes and origin (None: the sensor at the root)
+    rotation_ref_t, phi_ref : the end effector's rotation (3, 3, transposed) and planar angle
+        [rad] at ``q_ref``, the origins of the task's orientation coordinates
+    workspace : UrdfWorkspace
+        What Pinocchio's algorithms write; everything else is constant after construction.
     """
+
+    kind = "urdf"
 
     model: object
     end_effector: int
@@ -70,42 +95,33 @@ class UrdfArm:
     axes: tuple = field(init=False)
 
     def __post_init__(self) -> None:
-        import pinocchio as pin
+        import pinocchio as pin  # heavy (about 0.2 s); loaded only for URDF cases
 
         self._pin = pin
-        self._data = self.model.createData()
         self.n_joints = self.model.nv - 6
         self.task_dim = 6 if self.task == "spatial" else 3
         self.axes = SPATIAL_AXES if self.task == "spatial" else PLANAR_AXES
         self._wrench_rows = slice(None) if self.task == "spatial" else PLANAR_ROWS
-        self._dual = None if np.allclose(self.sensor_adjoint, np.eye(6)) else self.sensor_adjoint.T
-        # preallocated configuration, velocity and task-map buffers (the hot path)
-        self._config = np.concatenate([self.root_placement, np.zeros(self.n_joints)])
-        self._v, self._zero_a = np.zeros(self.model.nv), np.zeros(self.model.nv)
-        self._task_matrix = np.eye(6)
-        self._solved = None  # (q, kinematics) of the last inverse kinematics: warm start only
+        self.sensor_dual = (None if np.allclose(self.sensor_adjoint, np.eye(6))
+                            else self.sensor_adjoint.T)
+        self.workspace = UrdfWorkspace(self.model.createData(), np.concatenate(
+            [self.root_placement, np.zeros(self.n_joints)]), np.zeros(self.model.nv),
+            np.zeros(self.model.nv), np.eye(6))
         rotation = self._frame_rotation(np.asarray(self.q_ref, dtype=float))
-        self._rotation_ref_t = rotation.T.copy()
-        self._phi_ref = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
-        full = pin.crba(self.model, self._data, self._config)
+        self.rotation_ref_t = rotation.T.copy()
+        self.phi_ref = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+        full = pin.crba(self.model, self.workspace.data, self.workspace.config)
         if not np.allclose(full, full.T):  # Pinocchio < 3 fills only the upper triangle
             raise ConfigurationError("this Pinocchio returns a triangular mass matrix; "
                                      "fts-analyze needs pin >= 3")
 
-    def fused_loop(self, loop):
-        """The loop's set-points, plant and admittance on this arm's Pinocchio data with the
-        fewest passes (fast/urdf.py), or None where that does not cover the loop."""
-        from fts_analysis.fast.urdf import fused_urdf
-
-        return fused_urdf(loop)
-
     def _configuration(self, q: np.ndarray) -> np.ndarray:
-        self._config[7:] = q
-        return self._config
+        self.workspace.config[7:] = q
+        return self.workspace.config
 
     def _frame_rotation(self, q: np.ndarray) -> np.ndarray:
-        self._pin.framesForwardKinematics(self.model, self._data, self._configuration(q))
-        return self._data.oMf[self.end_effector].rotation.copy()
+        self._pin.framesForwardKinematics(self.model, self.workspace.data, self._configuration(q))
+        return self.workspace.data.oMf[self.end_effector].rotation.copy()
 
     def _to_sensor(self, wrench_rows: np.ndarray) -> np.ndarray:
         """Rows of root wrenches (6, ...) -> sensor axes and origin, task rows.
@@ -113,15 +129,15 @@ class UrdfArm:
         With the sensor at the root and a spatial task this is ``wrench_rows`` itself: pass
         arrays of your own, not views of Pinocchio's data.
         """
-        moved = wrench_rows if self._dual is None else self._dual @ wrench_rows
+        moved = wrench_rows if self.sensor_dual is None else self.sensor_dual @ wrench_rows
         return moved[self._wrench_rows] if self.task != "spatial" else moved
 
     # -- task coordinates --------------------------------------------------------------------
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         """x = f(q), J, J_b and J' q' (zero without dq)."""
-        if dq is None and self._solved is not None and np.array_equal(q, self._solved[0]):
-            return self._solved[1]  # the inverse kinematics' last evaluation, at this q
-        pin, model, data = self._pin, self.model, self._data
+        if dq is None and self.workspace.solved is not None and np.array_equal(q, self.workspace.solved[0]):
+            return self.workspace.solved[1]  # the inverse kinematics' last evaluation, at this q
+        pin, model, data = self._pin, self.model, self.workspace.data
         config = self._configuration(q)
         pin.computeJointJacobians(model, data, config)
         pin.updateFramePlacement(model, data, self.end_effector)
@@ -129,22 +145,22 @@ class UrdfArm:
 
     def _kinematics_from_data(self, dq) -> Kinematics:
         """Kinematics from a data whose joint Jacobians and end-effector frame are current."""
-        pin, data = self._pin, self._data
+        pin, data = self._pin, self.workspace.data
         frame = pin.getFrameJacobian(self.model, data, self.end_effector, pin.LOCAL_WORLD_ALIGNED)
         placement = data.oMf[self.end_effector]
         rotation, translation = placement.rotation, placement.translation
         moving = dq is not None and dq.any()
         if self.task == "planar":
             phi = np.arctan2(rotation[1, 0], rotation[0, 0])
-            phi = self._phi_ref + (phi - self._phi_ref + np.pi) % (2 * np.pi) - np.pi
+            phi = self.phi_ref + (phi - self.phi_ref + np.pi) % (2 * np.pi) - np.pi
             x = np.array([translation[0], translation[1], phi])
             mapped = frame[PLANAR_ROWS]
             jdot_qdot = self._acceleration(dq)[PLANAR_ROWS] if moving else np.zeros(3)
         else:
-            relative = rotation @ self._rotation_ref_t
+            relative = rotation @ self.rotation_ref_t
             r = pin.log3(relative)
             x = np.concatenate((translation, r))
-            task_matrix = self._task_matrix
+            task_matrix = self.workspace.task_matrix
             task_matrix[3:, 3:] = pin.Jlog3(relative) @ relative.T
             mapped = task_matrix @ frame
             jdot_qdot = np.zeros(6)
@@ -152,7 +168,7 @@ class UrdfArm:
                 jdot_qdot = task_matrix @ self._acceleration(dq)
                 jdot_qdot[3:] += _inverse_left_jacobian_rate(r, frame[3:, 6:] @ dq,
                                                              task_matrix[3:, 3:])
-        base = mapped[:, :6] if self._dual is None else mapped[:, :6] @ self.sensor_adjoint
+        base = mapped[:, :6] if self.sensor_dual is None else mapped[:, :6] @ self.sensor_adjoint
         if self.task == "planar":
             base = base[:, PLANAR_ROWS]
         return Kinematics(x, mapped[:, 6:], base, jdot_qdot)  # views of fresh arrays
@@ -163,17 +179,17 @@ class UrdfArm:
         With the rotation vector, J' q' = T a + (A' w) in its rotation rows, A = Jl^-1(r) the
         inverse left Jacobian of SO(3) and A' w in closed form (_inverse_left_jacobian_rate).
         """
-        pin, model, data = self._pin, self.model, self._data
-        self._v[6:] = dq
-        pin.forwardKinematics(model, data, self._config, self._v, self._zero_a)
+        pin, model, data = self._pin, self.model, self.workspace.data
+        self.workspace.velocity[6:] = dq
+        pin.forwardKinematics(model, data, self.workspace.config, self.workspace.velocity, self.workspace.zero_acceleration)
         return pin.getFrameClassicalAcceleration(model, data, self.end_effector,
                                                  pin.LOCAL_WORLD_ALIGNED).vector
 
     # -- dynamics ------------------------------------------------------------------------------
     def terms(self, q: np.ndarray, dq: np.ndarray) -> tuple[Kinematics, Dynamics]:
         """Kinematics and every floating-base term at (q, q'), base at rest."""
-        pin, model, data = self._pin, self.model, self._data
-        config, velocity = self._config, self._v
+        pin, model, data = self._pin, self.model, self.workspace.data
+        config, velocity = self.workspace.config, self.workspace.velocity
         config[7:], velocity[6:] = q, dq
         pin.computeAllTerms(model, data, config, velocity)  # M (full), nle, J
         pin.updateFramePlacement(model, data, self.end_effector)
@@ -200,7 +216,7 @@ class UrdfArm:
 
         Returns (M (k+n, k+n), nle (k+n,), g (k+n,)).
         """
-        pin, model, data = self._pin, self.model, self._data
+        pin, model, data = self._pin, self.model, self.workspace.data
         t = self.base_map()
         displacement = t @ np.concatenate([base, np.zeros(self.n_joints)])
         config = pin.integrate(model, self._configuration(q), displacement)
@@ -216,7 +232,7 @@ class UrdfArm:
     def base_gravity_jacobian(self, q: np.ndarray) -> np.ndarray:
         """dg_b/dq (m, n), from Pinocchio's gravity derivatives."""
         derivative = self._pin.computeGeneralizedGravityDerivatives(
-            self.model, self._data, self._configuration(q))
+            self.model, self.workspace.data, self._configuration(q))
         return self._to_sensor(derivative[:6, 6:].copy())
 
     def external_torques(self, q: np.ndarray, f_ext: np.ndarray, contact=None):
@@ -236,7 +252,7 @@ class UrdfArm:
         in its axes) then the joints'; ``f_ext`` as in ``external_torques``."""
         if isinstance(contact, Contact):  # a planar arm's contact, on the URDF planar_urdf writes
             contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
-        pin, model, data = self._pin, self.model, self._data
+        pin, model, data = self._pin, self.model, self.workspace.data
         contact_id = _frame_id(model, contact.frame)
         pin.computeJointJacobians(model, data, self._configuration(q))
         pin.updateFramePlacement(model, data, contact_id)
@@ -251,7 +267,7 @@ class UrdfArm:
         """Per arm joint: (its link's frame name, the joint's origin, the next joint's origin
         (the end effector's after the last), the link frame's rotation and origin), in base
         axes at q; the segments along which ``contacts`` places its points."""
-        pin, model, data = self._pin, self.model, self._data
+        pin, model, data = self._pin, self.model, self.workspace.data
         pin.framesForwardKinematics(model, data, self._configuration(q))
         joints = [j for j in range(1, model.njoints) if model.joints[j].nq == 1]
         tip = data.oMf[self.end_effector].translation
@@ -273,14 +289,12 @@ class UrdfArm:
             if isinstance(contact, Contact):
                 contact = FrameContact(f"link{contact.link}", (contact.distance, 0.0, 0.0))
             frame_id, point = _frame_id(self.model, contact.frame), np.asarray(contact.point)
-        self._pin.framesForwardKinematics(self.model, self._data, self._configuration(q))
-        placement = self._data.oMf[frame_id]
+        self._pin.framesForwardKinematics(self.model, self.workspace.data, self._configuration(q))
+        placement = self.workspace.data.oMf[frame_id]
         return placement.translation + placement.rotation @ point, placement.rotation.copy()
 
     def base_wrench(self, q, dq, ddq, f_ext=None, contact=None) -> np.ndarray:
         """F_b of (5) for any motion (q, q', q''), shape (m,)."""
-        from fts_analysis.models.base import base_wrench_from_terms
-
         _, dyn = self.terms(q, dq)
         tau_b = np.zeros(self.task_dim)
         if f_ext is not None:
@@ -298,19 +312,19 @@ class UrdfArm:
         del elbow
         if q_guess is not None:
             q = np.array(q_guess, dtype=float)
-        elif self._solved is not None:  # predictor: the last solution moved by J^-1 dx
-            last_q, last = self._solved
+        elif self.workspace.solved is not None:  # predictor: the last solution moved by J^-1 dx
+            last_q, last = self.workspace.solved
             q = last_q + small.solve(last.jacobian, x - last.x)
         else:
             q = self.q_ref.copy()
         for _ in range(IK_MAX_ITERATIONS):
-            self._solved = None
+            self.workspace.solved = None
             kin = self.kinematics(q)
             error = kin.x - x
             if self.task == "planar":  # phi is an angle: any turn of 2 pi reaches the target
                 error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
             if abs(error).max() < IK_TOLERANCE:
-                self._solved = (q.copy(), kin)
+                self.workspace.solved = (q.copy(), kin)
                 return q
             jac = kin.jacobian
             try:
@@ -362,8 +376,6 @@ def inverse_left_jacobian_rate(r: list, omega: list, dr: list) -> tuple:
 
 
 def _frame_id(model, name: str) -> int:
-    from fts_analysis.models.urdf_source import frame_id
-
     return frame_id(model, name)
 
 
@@ -376,8 +388,6 @@ def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
     """The free-flyer model of a URDF file with ``locked`` ((name, value), ...) joints fixed."""
     import pinocchio as pin
 
-    from fts_analysis.models.urdf_check import check_urdf_file
-    from fts_analysis.models.urdf_source import prepared_xml, reduced_model, resolved_locks
 
     check_urdf_file(path, urdf)  # before Pinocchio: a kinematic loop would crash it
     xml, mimics, renamed = prepared_xml(Path(path), urdf)
@@ -401,7 +411,6 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
     """
     import pinocchio as pin
 
-    from fts_analysis.models.urdf_source import resolve_uri
 
     path = resolve_uri(urdf)
     if not path.is_file():
@@ -410,7 +419,6 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
     model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime, urdf, locked))
     arm = arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
                          payload, mass_scale)
-    from fts_analysis.models.urdf_check import check_mass_matrix, massless_links
 
     mass = arm.dynamics(arm.q_ref, np.zeros(arm.n_joints)).mass
     check_mass_matrix(mass, f"case key 'robot.urdf' = '{urdf}'",
@@ -433,7 +441,6 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
     """Check frames and joint count of a free-flyer Pinocchio model, then wrap it."""
     import pinocchio as pin
 
-    from fts_analysis.models.urdf_source import frame_id
 
     names = [f.name for f in model.frames]
     for key, name in (("base_link", base_link), ("end_effector", end_effector),

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.result import FrequencyResponse
-from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, plain_log_labels, styled
+from fts_analysis.case.sections import UNITS
+from fts_analysis.plotting.style import columns_for, grid_figure, plain_log_labels, styled
 
 FORCES = {1: ("F_ext",), 3: ("F_x", "F_y", "M_z"), 6: ("F_x", "F_y", "F_z", "M_x", "M_y", "M_z")}
 

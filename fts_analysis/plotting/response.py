@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.plotting.style import UNITS, columns_for, grid_figure, scaled, styled
+from fts_analysis.case.sections import UNITS
+from fts_analysis.plotting.style import columns_for, grid_figure, scaled, styled
 from fts_analysis.simulation.continuous import SimulationResult
 
 WRENCH_NAMES = {1: ("F_b",), 3: ("f_x", "f_y", "m_z"),

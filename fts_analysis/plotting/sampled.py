@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.case.sections import UNITS
 from fts_analysis.plotting.style import grid_figure, styled
 
 
@@ -46,8 +47,6 @@ def discrete_step_figure(response, axes_names: tuple, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    from fts_analysis.plotting.style import UNITS
-
     count = len(axes_names)
     every = max(1, response.t.size // 1500)  # a readable, small SVG: at most ~1500 steps
     t, achieved, desired = (response.t[::every], response.achieved[::every],

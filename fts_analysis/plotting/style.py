@@ -21,8 +21,6 @@ STYLE = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
          "axes.formatter.limits": (-3, 4),
          "axes.titley": 1.0,  # a fixed title position: the automatic one costs a layout pass
          "xtick.minor.visible": False, "ytick.minor.visible": False}
-UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
-STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}  # K_d's unit by its axis's unit
 PREFIXES = ((1.0, ""), (1e-3, "m"), (1e-6, "µ"), (1e-9, "n"))
 
 

@@ -5,7 +5,8 @@ overlays the paper compares by eye ((24) against (28), gains L against H)."""
 from __future__ import annotations
 
 from fts_analysis.case.document import load_case
-from fts_analysis.report.sections import PAPER_SECTIONS, ReportSection
+from fts_analysis.loops.build import closed_loop
+from fts_analysis.report.panels import PAPER_SECTIONS, ReportSection, report_figure
 from fts_analysis.report.parts import SectionSpec, compute_sections
 
 
@@ -30,10 +31,8 @@ ORDER = ((4, "contacts"), (3, "contacts"), (2, "contacts"), (4, "run"), (2, "run
 
 def overlay(index: int, runs: dict) -> dict:
     """One overlay figure: ``runs`` maps a label to a SimulationResult."""
-    from fts_analysis.report.sections import _svg
-
     anchor, title, _ = OVERLAYS[index]
-    return {"anchor": anchor, "title": title, "figure": _svg("overlay", runs, "")}
+    return {"anchor": anchor, "title": title, "figure": report_figure("overlay", runs, "")}
 
 
 def overlay_of_sections(index: int, runs: dict) -> dict:
@@ -77,9 +76,8 @@ def _rest_eigenvalues(preset: str, overrides: list[str]):
     """Eigenvalues of a loop linearized at rest (a design the paper says must fail)."""
     import numpy as np
 
-    from fts_analysis import api
 
-    jacobian, _ = api.closed_loop(load_case(preset, overrides)).linearize_at_rest()
+    jacobian, _ = closed_loop(load_case(preset, overrides)).linearize_at_rest()
     return np.linalg.eigvals(jacobian)
 
 

@@ -19,7 +19,29 @@ from typing import Callable
 
 import numpy as np
 
-from fts_analysis.case.document import Case
+from fts_analysis.analysis.run import analyze
+from fts_analysis.case.sections import Case
+from fts_analysis.case.toml_text import case_folder, case_toml, relative_paths
+from fts_analysis.report.panels import (
+    ReportSection,
+    contacts_panel,
+    desired_poles,
+    eigenvalue_rows,
+    equilibrium_rows,
+    implementation_panel,
+    measurements,
+    model_error_panel,
+    parameter_rows,
+    report_figure,
+    rest_wrench,
+    sampled_panel,
+    section_figures,
+    sensor_panel,
+    simulation_panel,
+    sweep_panel,
+)
+from fts_analysis.report.summary import summary_row
+from fts_analysis.simulation.run import simulate
 
 PART_NAMES = ("analysis", "run", "contacts")
 
@@ -49,12 +71,9 @@ class RunPart:
 
 
 def analysis_part(case: Case) -> AnalysisPart:
-    from fts_analysis import api
-    from fts_analysis.report.sections import sampled_panel, section_figures
-
-    analysis = api.analyze(case)
+    analysis = analyze(case)
     return AnalysisPart(analysis, section_figures(case, analysis),
-                        sampled_panel(case, analysis, api.task_axes(case)))
+                        sampled_panel(case, analysis, case.axes))
 
 
 def wants_run(analysis) -> bool:
@@ -64,21 +83,16 @@ def wants_run(analysis) -> bool:
 
 def run_part(case: Case, speculative: bool = False) -> RunPart:
     """The run and its figure; ``speculative``: a failure is returned, not raised."""
-    from fts_analysis import api
-    from fts_analysis.report.sections import _svg, rest_wrench
-
     try:
-        run = api.simulate(case)
+        run = simulate(case)
     except Exception:  # noqa: BLE001  (raised again by the serial route where it matters)
         if not speculative:
             raise
         return RunPart(None, None, failed=True)
-    return RunPart(run, _svg("response", run, rest=rest_wrench(case, run)))
+    return RunPart(run, report_figure("response", run, rest=rest_wrench(case, run)))
 
 
 def contacts_part(case: Case) -> dict | None:
-    from fts_analysis.report.sections import contacts_panel
-
     return contacts_panel(case)
 
 
@@ -99,17 +113,9 @@ def parts_of(spec: SectionSpec) -> tuple[str, ...]:
 def assemble(spec: SectionSpec, parts: dict):
     """The ReportSection of ``spec`` from its parts (``parts`` maps a part name to its value;
     a run that is wanted but missing or failed is computed here)."""
-    from fts_analysis import api
-    from fts_analysis.case.toml_text import case_folder, case_toml, relative_paths
-    from fts_analysis.report.sections import (ReportSection, contacts_panel, desired_poles,
-                                     eigenvalue_rows, equilibrium_rows, implementation_panel,
-                                     measurements, model_error_panel, parameter_rows,
-                                     sensor_panel, simulation_panel, sweep_panel)
-    from fts_analysis.report.summary import summary_row
-
     case = spec.case
     found = parts["analysis"]
-    analysis, axes = found.analysis, api.task_axes(case)
+    analysis, axes = found.analysis, case.axes
     failures = [{"name": c.name, "detail": c.detail} for c in analysis.checks if not c.passed]
     figures, simulation, run = dict(found.figures), None, None
     if wants_run(analysis):
@@ -167,23 +173,11 @@ def workers_for(jobs: int, tasks: int) -> int:
 
 def preload(kinds: set) -> None:
     """Import, before the pool forks, what the parts of cases of ``kinds`` need: the workers
-    then share it instead of each paying the imports (about 0.7 s of CPU each)."""
+    then share it instead of each paying the imports (about 0.7 s of CPU each). The
+    package's own modules are imported already, at the top of this module."""
     import matplotlib.backends.backend_svg  # noqa: F401
     import matplotlib.figure  # noqa: F401
     import scipy.integrate  # noqa: F401
-
-    import fts_analysis.plotting.bode  # noqa: F401
-    import fts_analysis.plotting.poles  # noqa: F401
-    import fts_analysis.plotting.response  # noqa: F401
-    import fts_analysis.simulation.continuous  # noqa: F401
-
-    if "one-dof" in kinds:
-        import fts_analysis.analysis.one_dof  # noqa: F401
-    if kinds - {"one-dof"}:
-        import fts_analysis.analysis.cartesian  # noqa: F401
-        import fts_analysis.analysis.contacts  # noqa: F401
-        import fts_analysis.loops.composed  # noqa: F401
-        import fts_analysis.plotting.contacts  # noqa: F401
     if "urdf" in kinds:
         import pinocchio  # noqa: F401  (0.3 s)
 

@@ -4,7 +4,6 @@ libraries themselves: their installed metadata is enough and costs nothing)."""
 from __future__ import annotations
 
 import platform
-import sys
 from importlib import metadata
 
 LIBRARIES = ("numpy", "scipy", "control", "pin", "sympy", "matplotlib", "jinja2")

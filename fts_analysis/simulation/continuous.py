@@ -22,10 +22,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.errors import FtsError
 from fts_analysis.case.limits import MAX_SIMULATION_SECONDS
+from fts_analysis.errors import FtsError
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.load_jacobian import load_path_jacobian
+from fts_analysis.numerics.flow import linear_flow, second_order_matrix
 
 DEFAULT_RTOL = 1e-7  # with DEFAULT_ATOL, positions are accurate to about 3e-9 on paper-L
 DEFAULT_ATOL = 1e-10
@@ -191,63 +192,16 @@ def desired_response(impedance, force: np.ndarray, times: np.ndarray) -> np.ndar
     loaded equilibrium flows as exp(A t); see :func:`linear_flow`.
     """
     m = force.size
-    inertia_inv = np.linalg.inv(impedance.inertia)
-    a = np.block([[np.zeros((m, m)), np.eye(m)],
-                  [-inertia_inv @ impedance.stiffness, -inertia_inv @ impedance.damping]])
+    a = second_order_matrix(impedance.inertia, impedance.damping, impedance.stiffness)
     static = np.linalg.solve(impedance.stiffness, force)
     start = np.concatenate([-static, np.zeros(m)])  # deviation from the loaded equilibrium
     return static + linear_flow(a, start, np.maximum(times, 0.0))[:, :m]
 
 
-FLOW_BLOCK = 64  # samples advanced per matrix product in linear_flow's recurrence
-GRID_TOLERANCE = 1e-9  # |t_k - (t_1 + k h)| / h below which times count as a uniform grid
-
-
-def linear_flow(a: np.ndarray, start: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """exp(A t_k) start for every t_k >= 0: rows (N, n).
-
-    Where the positive times form a uniform grid t_1 + k h (to GRID_TOLERANCE h, so the times
-    used differ from the given ones by at most 1e-9 h), one expm(A t_1), one expm(A h) and the
-    recurrence s_{k+1} = exp(A h) s_k give every sample, FLOW_BLOCK samples per product with
-    the powers exp(A h)^j; round-off does not grow along a stable flow. Other times take one
-    expm each.
-    """
-    from scipy.linalg import expm
-
-    out = np.tile(np.asarray(start, dtype=float), (times.size, 1))
-    positive = np.flatnonzero(times > 0.0)
-    t = times[positive]
-    if t.size < 3:
-        out[positive] = expm(a[None] * t[:, None, None]) @ start
-        return out
-    h = (t[-1] - t[0]) / (t.size - 1)
-    if h <= 0.0 or np.max(np.abs(t - (t[0] + h * np.arange(t.size)))) > GRID_TOLERANCE * h:
-        out[positive] = expm(a[None] * t[:, None, None]) @ start
-        return out
-    out[positive] = blocked_orbit(expm(a * h), expm(a * t[0]) @ start, t.size)
-    return out
-
-
-def blocked_orbit(step: np.ndarray, state: np.ndarray, count: int) -> np.ndarray:
-    """step^k state for k = 0 .. count - 1, rows (count, n): the powers step^0 ... step^(B-1),
-    B = min(FLOW_BLOCK, count), give a block of B states from its first by one product."""
-    block = min(FLOW_BLOCK, count)
-    powers = [np.eye(step.shape[0])]
-    for _ in range(block - 1):
-        powers.append(step @ powers[-1])
-    powers = np.array(powers)  # (B, n, n)
-    advance = step @ powers[-1]  # step^B
-    rows = []
-    for first in range(0, count, block):
-        rows.append((powers @ state)[:min(block, count - first)])
-        state = advance @ state
-    return np.concatenate(rows)
-
-
 def _sample_outputs(loop, states: np.ndarray, forces: np.ndarray):
     """(pose, x_d, F_b) (N, m) of the samples: the loop's fused evaluation where it has one
     (fast/planar3.py), else the loop's own methods per sample."""
-    fused = getattr(loop, "fused", None)
+    fused = getattr(loop, "twin", None)  # a composed loop (environment, sensor) has none
     if fused is not None:
         return fused.sample_outputs(states, forces)
     poses = np.array([loop.pose(z) for z in states])

@@ -20,9 +20,11 @@ import time
 
 import numpy as np
 
-from fts_analysis.errors import FtsError, ResourceError
 from fts_analysis.case.limits import MAX_SIMULATION_SECONDS
-from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.errors import FtsError, ResourceError
+from fts_analysis.loops.cartesian import CartesianLoop, central_differences
+from fts_analysis.loops.composed import RigidBase
+from fts_analysis.loops.controller import AdmittanceController
 from fts_analysis.simulation.continuous import (
     DIVERGENCE_NORM,
     MAX_RHS,
@@ -43,8 +45,6 @@ class SampledPlant:
     continuous or a sampled PD, and the environment's wrench added to the load."""
 
     def __init__(self, loop: CartesianLoop, implementation, base=None, force=None) -> None:
-        from fts_analysis.loops.composed import RigidBase
-
         self.loop, self.n = loop, loop.n
         self.base = base or RigidBase(loop)
         self.force = force
@@ -58,14 +58,10 @@ class SampledPlant:
 
     def _fastest_rate(self) -> float:
         """|lambda| of the plant's fastest mode at rest, set-point held (environment on)."""
-        from fts_analysis.loops.composed import RigidBase
-
         n, loop = self.n, self.loop
         if isinstance(self.base, RigidBase) and self.force is None:
             jac = _rigid_jacobian(loop)
         else:
-            from fts_analysis.loops.cartesian import central_differences
-
             rest = self.base.rest()
             jac = central_differences(
                 lambda t, y, f: self.base.response(y, loop.q0, np.zeros(n), self._total(y, f))[0],
@@ -76,8 +72,6 @@ class SampledPlant:
         """ExponentialSteps for a compliant base under the continuous PD with no environment
         (its stiff sensor modes set the Runge-Kutta substeps; the exponential steps take the
         rigid arm's count), else None."""
-        from fts_analysis.loops.composed import RigidBase
-
         if isinstance(self.base, RigidBase) or self.force is not None or self.sampled_pd:
             return None
         slow = float(np.abs(np.linalg.eigvals(_rigid_jacobian(self.loop))).max())
@@ -207,8 +201,6 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
                      axes: tuple[str, ...], base=None, force=None) -> SimulationResult:
     """Run the sampled loop from rest under ``load`` (see the module docstring) on a base
     part (default rigid) with an environment's wrench ``force(y)`` (default none)."""
-    from fts_analysis.loops.controller import AdmittanceController
-
     controller = AdmittanceController(loop, implementation)
     plant = SampledPlant(loop, implementation, base, force)
     steps = int(round(load.duration / implementation.sample_time))

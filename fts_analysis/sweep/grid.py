@@ -15,11 +15,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.case.document import build_case
-from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
 from fts_analysis.case.limits import MAX_SWEEP_POINTS, check_sweep, human_bytes
 from fts_analysis.case.limits import count as show_count
-from fts_analysis.case.schema import (SCHEMAS, Integer, Matrix, Number, Stiffness, Vector,
-                                 validate_document)
+from fts_analysis.case.schema import (
+    SCHEMAS,
+    Integer,
+    Matrix,
+    Number,
+    Stiffness,
+    Vector,
+    validate_document,
+)
+from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
+from fts_analysis.sweep.columns import sweep_columns
 
 GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
 MAX_POINTS = MAX_SWEEP_POINTS
@@ -162,8 +170,6 @@ def parse_grids(texts: list[str], doc: dict, log_keys: list[str] | tuple = (),
 def check_points(points: int, doc: dict, axes: tuple, plot: str | None = None,
                  table: bool = True) -> None:
     """The sweep's points and memory within the limits (fts_analysis/limits.py)."""
-    from fts_analysis.sweep.evaluate import sweep_columns
-
     check_sweep(points, len(sweep_columns(doc, axes)[0]), table, plot)
 
 

@@ -18,6 +18,7 @@ from typing import BinaryIO, TextIO
 
 import numpy as np
 
+from fts_analysis.errors import OutputError
 from fts_analysis.sweep.row_text import RowText
 
 CHUNK_ROWS = 32_768  # rows of a held table formatted at once
@@ -80,8 +81,6 @@ class JsonRows(TextSink):
         self.spool = spool
 
     def write(self, text: bytes) -> None:
-        from fts_analysis.errors import OutputError
-
         try:
             self.spool.write(text)
         except OSError as err:

@@ -18,7 +18,11 @@ from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
+from fts_analysis.analysis.one_dof_batch import prepare
 from fts_analysis.errors import CaseError
+from fts_analysis.sweep.columns import hardware_sections, sweep_columns
+from fts_analysis.sweep.grid import value_at
+from fts_analysis.sweep.points import CHUNK, evaluate_chunk
 from fts_analysis.sweep.summary import SweepSummary, SweepTally
 
 IN_FLIGHT_PER_WORKER = 2  # chunks submitted ahead per worker: keeps workers busy, memory bounded
@@ -35,8 +39,6 @@ def chunk_points(axes: tuple, first: int, stop: int) -> np.ndarray:
 def chunk_size(doc: dict, axes: tuple) -> int:
     """Points per chunk; 1-DOF chunks of a two-axis grid hold whole rows of it where a row
     fits (sweep._grid_block then computes the terms of one axis once per value)."""
-    from fts_analysis.sweep.evaluate import CHUNK, hardware_sections
-
     if hardware_sections(doc, axes):
         return 8
     step, row = CHUNK[doc["kind"]], axes[-1].values.size
@@ -62,9 +64,6 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     computing overlaps the writing here). Neither includes the one-time derivation of the
     1-DOF closed forms.
     """
-    from fts_analysis.sweep.grid import value_at
-    from fts_analysis.sweep.evaluate import sweep_columns
-
     columns, checks = sweep_columns(doc, axes)
     tally = SweepTally(doc["kind"], doc["admittance"]["variant"], axes, columns, checks,
                        tuple(value_at(doc, a) for a in axes), grids)
@@ -72,8 +71,6 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     step = chunk_size(doc, axes)
     bounds = ((first, min(first + step, total)) for first in range(0, total, step))
     if doc["kind"] == "one-dof":
-        from fts_analysis.analysis.one_dof_batch import prepare
-
         prepare(doc["admittance"]["variant"])  # one-time symbolic derivation, not timed
     sinks = list(sinks)
     texts = [s for s in sinks if hasattr(s, "text")]
@@ -104,7 +101,6 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     ``texts``: the text sinks that worker processes may format for, None: no overlap."""
     import os
 
-    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     if executor == "dask":
         return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler)), True
@@ -186,7 +182,6 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
     and a stack: about 116 MB of address space, measured)."""
     import multiprocessing
 
-    from fts_analysis.sweep.evaluate import sweep_columns
 
     width = len(sweep_columns(doc, axes)[0])
     bounds = list(bounds)
@@ -261,8 +256,6 @@ _ROWS, _RESULT, _FAILED = b"rows....", b"result..", b"failed.."  # 8 bytes: rows
 def _compute_into(doc, axes, bounds, texts, send) -> None:
     """A child of _beside: each of its chunks' rows (column by column) into ``send``, each
     followed by its text for every text sink; or the error."""
-    from fts_analysis.sweep.evaluate import evaluate_chunk
-
     _keep_freed_memory()
     try:
         for first, stop in bounds:
@@ -309,7 +302,6 @@ def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.nd
 def _in_pool(doc, axes, bounds, jobs) -> Iterator[np.ndarray]:
     from concurrent.futures import ProcessPoolExecutor
 
-    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     pool = ProcessPoolExecutor(max_workers=jobs)
     try:
@@ -334,7 +326,6 @@ def _on_dask(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
 def _dask_parts(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
     from distributed import Client
 
-    from fts_analysis.sweep.evaluate import evaluate_chunk
 
     try:
         client = Client(scheduler, timeout="10s")

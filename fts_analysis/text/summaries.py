@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.result import AnalysisResult
-from fts_analysis.case.document import PLANAR_TASK, SPATIAL_TASK
-from fts_analysis.plotting.style import STIFFNESS_UNITS, UNITS as LENGTH_UNITS
+from fts_analysis.case.sections import PLANAR_TASK, SPATIAL_TASK, STIFFNESS_UNITS
+from fts_analysis.case.sections import UNITS as LENGTH_UNITS
+from fts_analysis.sweep.summary import as_summary
 
 AXES = {1: ("x",), 3: PLANAR_TASK, 6: SPATIAL_TASK}
 FORCE_UNITS = {"m": "N", "rad": "N m"}
@@ -186,8 +187,6 @@ def simulation_text(result) -> str:
 def sweep_text(result) -> str:
     """How many points are stable and pass, per check, and how fast the sweep ran
     (a SweepSummary, or a SweepResult)."""
-    from fts_analysis.sweep.summary import as_summary
-
     result = as_summary(result)
     points = result.points
     axes = ", ".join(f"{a.label} {a.values[0]:g} to {a.values[-1]:g} ({a.values.size}"

@@ -1,0 +1,68 @@
+"""The closed loop of a case: the robot model its [robot] names, under the joint PD and the
+admittance it sets (loops/cartesian.py), on the 1-DOF, planar or URDF model."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fts_analysis.case.sections import Case, PlanarCase, UrdfCase
+from fts_analysis.errors import CaseError, ConfigurationError
+from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.one_dof import one_dof_loop
+from fts_analysis.loops.plant import plant_model
+from fts_analysis.models.planar_arm import PlanarArm, require_regular
+from fts_analysis.models.urdf_arm import load_urdf_arm
+
+CONDITION_LIMIT = 1e4  # cond(J), cond(J_b) above this at q0 fail the conditioning check
+
+
+def planar_loop(case: PlanarCase) -> CartesianLoop:
+    """The closed loop of a planar case; raises ConfigurationError at a singular q0."""
+    r = case.robot
+    arm = PlanarArm(r.link_lengths, r.link_masses, r.gravity, r.link_inertias)
+    require_regular(arm, r.q0)
+    return CartesianLoop(
+        model=arm,
+        impedance=case.impedance,
+        p=case.controller.p,
+        d=case.controller.d,
+        damping_ratio=case.controller.damping_ratio or 0.0,
+        q0=r.q0,
+        variant=case.variant,
+        solver=case.solver,
+        contact=case.load.contact,
+        elbow=r.elbow,
+        plant_model=plant_model(case),
+        nullspace_stiffness=case.nullspace_stiffness,
+    )
+
+
+def urdf_loop(case: UrdfCase) -> CartesianLoop:
+    """The closed loop of a URDF case; CaseError for bad frames, ConfigurationError at a
+    singular q0."""
+    r = case.robot
+    arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
+                        r.sensor_frame, locked_joints=r.locked_joints)
+    contact = case.load.contact
+    if contact is not None and not arm.model.existFrame(contact.frame):
+        raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "
+                        "frame in the URDF")
+    cond = float(np.linalg.cond(arm.kinematics(r.q0).jacobian))
+    if cond > CONDITION_LIMIT:
+        raise ConfigurationError(f"q0 = {np.round(r.q0, 6).tolist()}: the Jacobian J is "
+                                 f"singular or nearly so (cond {cond:.3g})")
+    return CartesianLoop(model=arm, impedance=case.impedance, p=case.controller.p,
+                         d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
+                         q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
+                         plant_model=plant_model(case),
+                         nullspace_stiffness=case.nullspace_stiffness)
+
+
+def cartesian_loop(case) -> CartesianLoop:
+    """The closed loop of a planar or URDF case."""
+    return urdf_loop(case) if case.kind == "urdf" else planar_loop(case)
+
+
+def closed_loop(case: Case) -> CartesianLoop:
+    """The closed loop of a case (the 1-DOF case runs the same loop with n = m = 1)."""
+    return one_dof_loop(case) if case.kind == "one-dof" else cartesian_loop(case)

@@ -1,0 +1,52 @@
+"""simulate a case: the loop composed of its parts under the case's [load], continuous or
+sampled, on one BLAS thread (errors.finite_numerics reports a numerical breakdown)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from fts_analysis.case.document import simulation_samples
+from fts_analysis.case.sections import Case
+from fts_analysis.errors import CaseError, finite_numerics
+from fts_analysis.loops.build import closed_loop
+from fts_analysis.loops.composed import compose, contact_summary
+from fts_analysis.loops.one_dof import is_defined
+from fts_analysis.numerics.threads import single_threaded
+from fts_analysis.simulation import continuous
+from fts_analysis.simulation.continuous import SimulationResult
+from fts_analysis.simulation.sampled import simulate_sampled
+
+
+@single_threaded
+def simulate(case: Case, rtol: float | None = None, atol: float | None = None
+             ) -> SimulationResult:
+    """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult.
+
+    The loop is composed of its parts (loops/composed.py): the robot, the base (rigid or
+    [sensor]), the environment ([environment]) and the controller, continuous (integrated by
+    LSODA) or sampled ([implementation]: AdmittanceController on the continuous plant).
+    """
+    simulation_samples(case)  # ResourceError before any work where the run would not fit
+    return finite_numerics(lambda: _simulate(case, rtol, atol))
+
+
+def _simulate(case: Case, rtol: float | None, atol: float | None) -> SimulationResult:
+    loop = closed_loop(case)
+    if case.kind == "one-dof" and not is_defined(case):
+        raise CaseError("the 1-DOF loop is not defined (M_d = M, or K_d = P for (18)); "
+                        "nothing to simulate")
+    force = np.atleast_1d(np.asarray(case.load.force, dtype=float))
+    load = continuous.LoadStep(force, case.load.step_time, case.load.duration)
+    parts = compose(case, loop)
+    if case.implementation is not None:
+        result = simulate_sampled(loop, case.implementation, load, case.axes, parts.base,
+                                  parts.force)
+    else:
+        result = continuous.simulate(
+            parts.continuous, load, case.axes,
+            rtol=continuous.DEFAULT_RTOL if rtol is None else rtol,
+            atol=continuous.DEFAULT_ATOL if atol is None else atol)
+    contact = contact_summary(parts, result, force)
+    return result if contact is None else dataclasses.replace(result, contact=contact)
