@@ -4,7 +4,7 @@ The symbolic layer derives, from the same loop (7)-(9), (13)/(18) that ``analyze
 the characteristic quartic, the even polynomial whose sign is the sign of Re G(jw) for
 F_ext -> x', the static compliance and the 2x2 forms of the Lyapunov and storage functions;
 here they are evaluated on NumPy arrays. The verdicts match ``analyze_one_dof`` point by point
-(tests/test_sweep.py), without a Python loop over the points.
+(tests/sweep/test_evaluate.py), without a Python loop over the points.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ CartesianLoop (loops/cartesian.py) writes the loop once for every robot model in
 closed-form inverse kinematics of PlanarArm), the plant (4) under the PD (25) with its
 double-diagonalization damping, the measured F_b (5) and the admittance (24) or (28) with the
 first-order q^ of (27), around the generated terms of generated/planar3_terms.py. Same equations,
-same order of evaluation where it matters; tests/test_planar3_fused.py holds them to the
+same order of evaluation where it matters; tests/fast/test_planar3.py holds them to the
 general loop to 1e-12 on random states and loads.
 
 Covered: PlanarArm with 3 links as the controller's model and the plant (no [plant]), rigid

@@ -28,7 +28,7 @@ Covered: a UrdfArm with n = m (spatial or planar task) as the controller's model
 (24) and (28) with either solver of (27) (the exact one through CartesianLoop). Everything else
 runs the general code (``fused_urdf`` returns None). CartesianLoop takes the fused methods
 (rhs, setpoints, plant, admittance, measured_wrench) through UrdfArm.fused_loop, as it takes
-the planar arm's (fast/planar3.py). tests/test_urdf_fused.py holds every step to the
+the planar arm's (fast/planar3.py). tests/fast/test_urdf.py holds every step to the
 general route (``fused_evaluation=False``) to 1e-12.
 """
 
@@ -54,7 +54,7 @@ TWO_PI = 2.0 * math.pi
 # The predictor's q is kept only where f(q) is this close to x_d (2-norm); after a Newton step
 # the general IK_TOLERANCE holds (2-norm, at most stricter than UrdfArm's max-norm). At 1e-12 the kept q depends, within the tolerance, on where the
 # iteration started (the last set-point): the PD's P M^-1 (up to 1e8 1/s^2 on arm6's wrist)
-# turned that into noise of ~3e-6 in q'' (2e-10 at 1e-14, tests/test_urdf_fused.py), and
+# turned that into noise of ~3e-6 in q'' (2e-10 at 1e-14, tests/fast/test_urdf.py), and
 # LSODA spent ~15 % more right-hand sides on average for it (benchmarks/bench_urdf_loop.py).
 PREDICTOR_TOLERANCE = 1e-14
 

@@ -3,7 +3,7 @@
 - 1-DOF: ``mass`` replaces M, ``payload`` adds to it.
 - planar: ``link_masses`` replace the masses, ``payload`` is a point mass at the tip; the plant
   is then the arm written as a URDF (models/planar_urdf.py) and run by Pinocchio, which
-  reproduces PlanarArm term by term (tests/test_urdf_arm.py).
+  reproduces PlanarArm term by term (tests/models/test_urdf_arm.py).
 - urdf: ``mass_scale`` scales every body, ``payload`` is a point mass at the end effector.
 """
 

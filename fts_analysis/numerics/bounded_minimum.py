@@ -5,7 +5,7 @@ importing scipy.optimize for it costs about 0.18 s CPU on every ``analyze``/``ch
 arm. This is the same algorithm (scipy.optimize._optimize._minimize_scalar_bounded, SciPy's
 BSD-3-Clause licence, Copyright (c) 2001-2002 Enthought, Inc., 2003 SciPy Developers), step for
 step with the same defaults (xatol 1e-5, 500 evaluations), so its result is bitwise the same;
-tests/test_bounded_minimum.py compares them.
+tests/numerics/test_bounded_minimum.py compares them.
 """
 
 from __future__ import annotations

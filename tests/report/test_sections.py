@@ -21,7 +21,7 @@ from tests.browser import (
 )
 
 runner = CliRunner()
-GOLD = Path(__file__).parent / "gold" / "one-dof-report.html"
+GOLD = Path(__file__).parents[1] / "gold" / "one-dof-report.html"
 TIMESTAMP = re.compile(r'<p class="meta" id="generated">Generated at [^<]*</p>')
 ENVIRONMENT = re.compile(r'<table class="environment">.*?</table>', re.S)  # versions vary by host
 NEEDS_CHROMIUM = pytest.mark.skipif(chromium() is None,
@@ -332,7 +332,7 @@ def test_the_report_records_what_produced_it(tmp_path, monkeypatch):
     from fts_analysis.case.document import load_case
 
     text = render(tmp_path, monkeypatch, "arm6")
-    assert str(Path(__file__).parent.parent) not in text  # no absolute paths of this checkout
+    assert str(Path(__file__).parents[2]) not in text  # no absolute paths of this checkout
     tree = parse_strict(text)
     table = next(t for t in tree.iter(f"{{{NS['h']}}}table") if t.get("class") == "environment")
     versions = dict(tuple("".join(c.itertext()) for c in row.findall("h:td", NS))

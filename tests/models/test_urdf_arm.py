@@ -18,7 +18,7 @@ from tests.cli_runs import run_with_overrides
 
 pin = pytest.importorskip("pinocchio")
 runner = CliRunner()
-ARM6 = Path(__file__).parent.parent / "fts_analysis" / "case" / "presets" / "arm6.urdf"
+ARM6 = Path(__file__).parents[2] / "fts_analysis" / "case" / "presets" / "arm6.urdf"
 Q0 = np.array([0.0, -1.2, 1.5, -1.87, -1.5708, 0.0])
 LENGTHS, MASSES, INERTIAS = [0.5, 0.5, 0.5], [1.0, 1.2, 0.8], [0.01, 0.02, 0.005]
 PAPER_Q0 = [0.7853981633974483, -1.5707963267948966, 0.7853981633974483]

@@ -14,7 +14,7 @@ from fts_analysis.analysis import spring_locus
 from fts_analysis.analysis.environment import MARGIN_CAP, environment_margin, rigid_coupling
 from fts_analysis.analysis.linear import hurwitz_rows
 from fts_analysis.case.document import load_case
-from tests.test_spring_scan import random_design
+from tests.analysis.test_spring_scan import random_design
 
 DESIGNS = [("paper-L", random_design(zlib.crc32(f"locus {i}".encode()))) for i in range(8)] + [
     ("paper-H", ["load.contact_link=1", "load.contact_distance=0.45"]),

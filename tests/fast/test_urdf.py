@@ -14,7 +14,7 @@ from fts_analysis import api
 from fts_analysis.case.document import load_case
 from fts_analysis.fast.urdf import damped_acceleration, fused_urdf
 from fts_analysis.loops.cartesian import double_diagonalization_damping
-from tests.test_urdf_arm import paper_case, planar_file  # noqa: F401 (fixture)
+from tests.models.test_urdf_arm import paper_case, planar_file  # noqa: F401 (fixture)
 
 pytest.importorskip("pinocchio")
 RTOL = 1e-12

@@ -146,7 +146,7 @@ def test_margins_are_those_of_the_dense_scans(overrides, monkeypatch):
     assert counted.checks == dense.checks
 
 
-GANTRY = Path(__file__).parent / "data" / "gantry.toml"
+GANTRY = Path(__file__).parents[1] / "data" / "gantry.toml"
 
 
 def test_double_roots_of_two_equal_axes_keep_the_dense_margins(monkeypatch):

@@ -249,7 +249,7 @@ def test_integer_keys_sweep_whole_numbers_only():
                            overrides=["implementation.sample_time=0.001"])
     np.testing.assert_array_equal(result.column("implementation.delay"), [0, 20, 40, 60])
     # not monotone: paper-L at 1 kHz is unstable for delays of 18 to 23 samples and again
-    # from 55 (tests/test_sampled.py), stable in between
+    # from 55 (tests/analysis/test_sampled.py), stable in between
     assert list(result.column("sampled_stable")) == [1.0, 0.0, 1.0, 0.0]
     out = runner.invoke(app, ["sweep", "paper-L", "--set", "implementation.sample_time=0.001",
                               "--grid", "implementation.delay=0:5:4"])
