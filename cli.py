@@ -124,7 +124,7 @@ def bode(
     typer.echo(f"wrote {output}")
 
 
-fa.CONTACT_CSV_COLUMNS = {
+SIMULATION_CSV_COLUMNS = {
     "planar": ["t", "q1", "q2", "q3", "x", "y", "phi", "x_d", "y_d", "phi_d", "fb_x", "fb_y",
                "fb_mz"],
     "one-dof": ["t", "x", "x_d", "fb"],
@@ -136,9 +136,9 @@ def csv_columns(case) -> list[str]:
     """Simulation CSV header: the planar and 1-DOF contracts, and for URDF cases the same
     pattern (joints, pose, set-point, base wrench) in the case's task coordinates."""
     if case.kind != "urdf":
-        return fa.CONTACT_CSV_COLUMNS[case.kind]
+        return SIMULATION_CSV_COLUMNS[case.kind]
     if case.robot.task == "planar":
-        return fa.CONTACT_CSV_COLUMNS["planar"]
+        return SIMULATION_CSV_COLUMNS["planar"]
     axes = list(case.axes)
     joints = [f"q{i + 1}" for i in range(len(case.robot.q0))]
     return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *SPATIAL_WRENCH]

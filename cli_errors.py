@@ -23,7 +23,7 @@ try:  # Typer >= 0.20 carries its own copy of Click
 except ImportError:  # pragma: no cover - older Typer on Click
     from click import exceptions as usage
 
-from fts_analysis.errors import FtsError, error_key
+from fts_analysis import FtsError, error_key
 
 MESSAGE_LIMIT = 600  # characters of one error line (a hostile value is cut, not echoed whole)
 

@@ -1,60 +1,54 @@
-"""In-process CPU time of `analyze` and of its environment-margin scans (issue 15's "sampled
+"""In-process time of `analyze` and of its environment-margin scans (issue 15's "sampled
 analysis: 0.1 s or less per design for paper-L").
 
-Run by hand: python benchmarks/bench_analyze.py [--repeat N] [CASE [OVERRIDE ...]]
-(default: paper-L with implementation.sample_time=0.001). One warm-up call, then N timed
-calls of each item in this process; prints min and median of time.process_time (CPU, less
-sensitive to the machine's other load than wall time), the thread setting and ``uptime``.
+One warm-up call, then timed calls of each item in this process (wall and CPU time; CPU is
+less sensitive to the machine's other load). The scans run inside one BLAS thread, as
+fts_analysis.analyze runs them. Package names come from internals.py.
+
+Run: python benchmarks/run.py --benchmark analyze [--only NAME ...]
+(or python benchmarks/bench_analyze.py [run.py's options]).
 """
 
 from __future__ import annotations
 
-import argparse
-import os
-import statistics
-import subprocess
-import time
+import sys
+
+SAMPLED = ["implementation.sample_time=0.001"]
+DESIGNS = {"paper-L": [], "paper-L sampled": SAMPLED}
+ITEMS = {}
+for _design in DESIGNS:
+    ITEMS[f"in-process analyze {_design}"] = ("<= 0.1 s per design" if "sampled" in _design
+                                              else "the continuous analysis")
+    ITEMS[f"in-process analyze {_design} without the margin"] = "the analysis but the scans"
+    ITEMS[f"in-process continuous margin scan {_design}"] = "24 directions"
+ITEMS["in-process sampled margin scan paper-L sampled"] = "the sampled loop's scan"
 
 
-def timed(call, repeat: int) -> tuple[float, float]:
-    call()
-    times = []
-    for _ in range(repeat):
-        start = time.process_time()
-        call()
-        times.append(time.process_time() - start)
-    return min(times), statistics.median(times)
+def run(rec) -> None:
+    from internals import (
+        analyze,
+        closed_loop,
+        environment_margin,
+        load_case,
+        rigid_coupling,
+        single_threaded,
+    )
 
-
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("case", nargs="?", default="paper-L")
-    parser.add_argument("overrides", nargs="*", default=["implementation.sample_time=0.001"])
-    parser.add_argument("--repeat", type=int, default=7)
-    args = parser.parse_args()
-    from fts_analysis.analysis.environment import environment_margin, rigid_coupling
-    from fts_analysis.api import analyze, closed_loop
-    from fts_analysis.case.document import load_case
-
-    case = load_case(args.case, args.overrides)
-    loop = closed_loop(case)
-    from fts_analysis.numerics.threads import single_threaded  # as api.analyze runs the scans
-
-    items = {"analyze": lambda: analyze(case),
-             "analyze without the margin": lambda: analyze(case, environment_margin=False),
-             "continuous margin scan": single_threaded(
-                 lambda: environment_margin(rigid_coupling(loop)))}
-    if case.implementation is not None:
-        items["sampled margin scan"] = single_threaded(lambda: environment_margin(
-            rigid_coupling(loop, case.implementation)))
-    print(f"{args.case} {' '.join(args.overrides)}; OPENBLAS_NUM_THREADS="
-          f"{os.environ.get('OPENBLAS_NUM_THREADS', '(unset)')};"
-          f" {subprocess.run(['uptime'], capture_output=True, text=True).stdout.strip()}")
-    print("| item | CPU min [ms] | CPU median [ms] |\n|---|---|---|")
-    for name, call in items.items():
-        low, middle = timed(call, args.repeat)
-        print(f"| {name} | {low * 1e3:.1f} | {middle * 1e3:.1f} |")
+    for design, overrides in DESIGNS.items():
+        case = load_case("paper-L", overrides)
+        loop = closed_loop(case)
+        rec.measure(f"in-process analyze {design}", lambda: analyze(case), repeat=7)
+        rec.measure(f"in-process analyze {design} without the margin",
+                    lambda: analyze(case, environment_margin=False), repeat=7)
+        rec.measure(f"in-process continuous margin scan {design}", single_threaded(
+            lambda: environment_margin(rigid_coupling(loop))), repeat=7)
+        if case.implementation is not None:
+            rec.measure(f"in-process sampled margin scan {design}", single_threaded(
+                lambda: environment_margin(rigid_coupling(loop, case.implementation))),
+                repeat=7)
 
 
 if __name__ == "__main__":
-    main()
+    import run as runner
+
+    sys.exit(runner.main(["--benchmark", "analyze", *sys.argv[1:]]))

@@ -1,60 +1,61 @@
-"""Time one AdmittanceController.step (the runtime reference implementation) per robot.
+"""One AdmittanceController.step (the runtime reference implementation) per robot.
 
-Run by hand: python benchmarks/bench_controller.py [--general]
-(``--general``: without the fused evaluations of fast/urdf.py and planar3_fused.py,
-for before numbers.)
 Targets: under 50 us per step for the planar arm, under 100 us for the 6-DOF arm (1 kHz in
 Python with room for the driver). Each step filters and delays F_b, evaluates (24) at q_d,
 takes the exact step of the admittance and solves the inverse kinematics for the next q_d.
+Microseconds per step (5 repeats of 2,000 steps after 200 start-up steps; wall and CPU).
+The "(general loop)" items, run when named, build the loop without the fused evaluations
+(fast/urdf.py and fast/planar3.py): the before numbers. Package names come from
+internals.py.
+
+Run: python benchmarks/run.py --benchmark controller [--only general]
+(or python benchmarks/bench_controller.py [run.py's options]).
 """
 
 from __future__ import annotations
 
 import sys
-import time
-import timeit
 
-import numpy as np
-
-from fts_analysis import api
-from fts_analysis.case.document import load_case
-from fts_analysis.loops.controller import AdmittanceController
-
-
-def time_steps(preset: str, overrides: list[str], timer=time.perf_counter) -> float:
-    case = load_case(preset, overrides)
-    loop = api.closed_loop(case)
-    controller = AdmittanceController(loop, case.implementation)
-    rest = loop.measured_wrench(loop.rest_state(), np.zeros(loop.m))
-    rng = np.random.default_rng(0)
-    wrenches = rest + 0.5 * rng.normal(size=(2000, loop.m))
-    for w in wrenches[:200]:  # leave the start-up (filter and delay initialisation)
-        controller.step(w)
-    index = iter(range(10**9))
-
-    def one_step():
-        controller.step(wrenches[next(index) % 2000])
-
-    number = 2000
-    return min(timeit.repeat(one_step, number=number, repeat=5, timer=timer)) / number
+SETTINGS = ["implementation.sample_time=0.001", "implementation.filter_cutoff=100.0",
+            "implementation.delay=1"]
+ROBOTS = [("paper-L", "basic", "< 50 us"), ("paper-L", "compensated", "< 50 us"),
+          ("arm6", "basic", "< 100 us"), ("arm6", "compensated", "< 100 us")]
+ITEMS = {}
+for _preset, _variant, _target in ROBOTS:
+    ITEMS[f"controller step {_preset} {_variant}"] = _target
+    ITEMS[f"controller step {_preset} {_variant} (general loop)"] = {
+        "target": "before numbers: no fused evaluation", "optional": True}
 
 
-def main() -> None:
-    if "--general" in sys.argv:  # the general CartesianLoop code only (before numbers)
-        from fts_analysis.models.planar_arm import PlanarArm
-        from fts_analysis.models.urdf_arm import UrdfArm
+def run(rec) -> None:
+    import numpy as np
+    from internals import AdmittanceController, closed_loop, general_loop, load_case
 
-        PlanarArm.fused_loop = UrdfArm.fused_loop = lambda self, loop: None
-    settings = ["implementation.sample_time=0.001", "implementation.filter_cutoff=100.0",
-                "implementation.delay=1"]
-    for preset, variant in (("paper-L", "basic"), ("paper-L", "compensated"), ("arm6", "basic"),
-                            ("arm6", "compensated")):
-        overrides = [*settings, f"admittance.variant={variant}"]
-        seconds = time_steps(preset, overrides)
-        cpu = time_steps(preset, overrides, time.process_time)
-        print(f"{preset:8s} {variant:12s} step: {seconds * 1e6:7.1f} us wall, "
-              f"{cpu * 1e6:7.1f} us CPU (best of 5 x 2,000)")
+    def controller(preset, overrides, general=False):
+        case = load_case(preset, overrides)
+        loop = general_loop(closed_loop(case)) if general else closed_loop(case)
+        control = AdmittanceController(loop, case.implementation)
+        rest = loop.measured_wrench(loop.rest_state(), np.zeros(loop.m))
+        wrenches = rest + 0.5 * np.random.default_rng(0).normal(size=(2000, loop.m))
+        for w in wrenches[:200]:  # leave the start-up (filter and delay initialisation)
+            control.step(w)
+        index = iter(range(10**9))
+        return lambda: control.step(wrenches[next(index) % 2000])
+
+    number = 200 if rec.quick else 2000
+    for preset, variant, _ in ROBOTS:
+        overrides = [*SETTINGS, f"admittance.variant={variant}"]
+        name = f"controller step {preset} {variant}"
+        if rec.wanted(name):
+            rec.measure(name, controller(preset, overrides), repeat=5, number=number,
+                        scale=1e6, unit="us")
+        if rec.wanted(f"{name} (general loop)"):
+            step = controller(preset, overrides, general=True)
+            rec.measure(f"{name} (general loop)", step, repeat=5, number=number, scale=1e6,
+                        unit="us")
 
 
 if __name__ == "__main__":
-    main()
+    import run as runner
+
+    sys.exit(runner.main(["--benchmark", "controller", *sys.argv[1:]]))

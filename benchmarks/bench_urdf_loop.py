@@ -1,116 +1,110 @@
-"""The arm6 loop in process: one right-hand side, the 3 s simulation's integration, CPU time.
+"""The arm6 loop in process: the 3 s simulation's integration, the spread of its count of
+right-hand sides over round-off, and one right-hand side and its three steps.
 
-Run by hand: python benchmarks/bench_urdf_loop.py [--general] [--repeat N] [--ensemble K]
 Target (issue 15): arm6's 3 s step in 60 ms or less of integration
-(SimulationResult.compute_seconds). The machine is shared, so beside the wall-clock
-compute_seconds this prints the CPU time of the same integration (process time, best of
---repeat), and the per-call CPU time of the right-hand side and its three steps
-(set-points, plant, admittance). ``--general`` runs the general CartesianLoop code (no fused
-URDF steps) for the before numbers.
+(SimulationResult.compute_seconds). Items per route ("fused": fast/urdf.py; "general",
+run when named: the general CartesianLoop code, the before numbers):
+- "integration": wall = ``compute_seconds`` of fresh runs (a new loop and warm start per run,
+  as fts_analysis.simulate), CPU = the same span read with simulation/continuous.py's clock on
+  process time;
+- "ensemble": LSODA's count of right-hand sides is a discontinuous function of round-off: the
+  same run with the load scaled by 1 + k 1e-14 (k = 0..K-1, K = 20; far below every tolerance)
+  spends anywhere between about 750 and 1,100 right-hand sides on arm6, so one run's count is
+  a single draw. The record holds the K counts (``n_rhs``) and integration CPU times:
+  compare code by their spread, not by one run's count;
+- "rhs (moving x_d)", "setpoints (moving x_d)", "plant", "admittance": CPU microseconds per
+  call (best of 5 x 2,000).
+Everything runs inside one BLAS thread, as fts_analysis.simulate does. Package names come from
+internals.py.
 
-LSODA's count of right-hand sides is a discontinuous function of round-off: the same run with
-the load scaled by 1 + k 1e-14 (a change far below every tolerance) spends anywhere between
-about 750 and 1,100 right-hand sides on arm6, so the one unperturbed run is a single draw and
-any change of the evaluation's round-off draws again. ``--ensemble K`` (default 20) therefore
-also runs K such runs (k = 0..K-1) and prints the count's and the integration CPU's spread:
-compare code by these, not by one run's count.
+Run: python benchmarks/run.py --benchmark urdf_loop [--only general]
+(or python benchmarks/bench_urdf_loop.py [run.py's options]).
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
+import sys
 import time
 
-import numpy as np
+from harness import load as load_average
 
-from fts_analysis import api
-from fts_analysis.case.document import load_case
-from fts_analysis.numerics.threads import one_blas_thread
-from fts_analysis.simulation import continuous as sim
-
-
-def per_call(fn, number=2000, repeat=5) -> float:
-    """Best CPU microseconds per call of fn()."""
-    fn()
-    best = np.inf
-    for _ in range(repeat):
-        started = time.process_time()
-        for _ in range(number):
-            fn()
-        best = min(best, (time.process_time() - started) / number)
-    return best * 1e6
+PRESET = "arm6"
+PARTS = {"integration": "integration <= 60 ms",
+         "ensemble": "n_rhs spread over loads F (1 + k 1e-14)",
+         "rhs (moving x_d)": "us per call", "setpoints (moving x_d)": "us per call",
+         "plant": "us per call", "admittance": "us per call"}
+ITEMS = {}
+for _route in ("fused", "general"):
+    for _part, _target in PARTS.items():
+        ITEMS[f"urdf loop {PRESET} {_route}: {_part}"] = (
+            _target if _route == "fused" else {"target": _target, "optional": True})
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser()
-    parser.add_argument("--general", action="store_true")
-    parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--preset", default="arm6")
-    parser.add_argument("--ensemble", type=int, default=20)
-    args = parser.parse_args()
-    case = load_case(args.preset)
+def run(rec) -> None:
+    import numpy as np
+    from internals import (
+        closed_loop,
+        general_loop,
+        integration_clock,
+        load_case,
+        load_step,
+        one_blas_thread,
+        simulate_loop,
+    )
 
-    def fresh_loop():  # as api.simulate: a new loop (and warm start) per run
-        loop = api.closed_loop(case)
-        return dataclasses.replace(loop, fused_evaluation=False) if args.general else loop
-
-    loop = fresh_loop()
-    load = sim.LoadStep(np.asarray(case.load.force, dtype=float), case.load.step_time,
-                        case.load.duration)
+    case = load_case(PRESET)
+    load = load_step(case)
     with one_blas_thread():
-        wall, cpu = [], []
-        for _ in range(args.repeat):
-            clock = sim.time.perf_counter
-            sim.time.perf_counter = time.process_time  # the same span, in CPU time
-            try:
-                cpu.append(sim.simulate(fresh_loop(), load, case.axes).compute_seconds)
-            finally:
-                sim.time.perf_counter = clock
-            result = sim.simulate(fresh_loop(), load, case.axes)
-            wall.append(result.compute_seconds)
-        rng = np.random.default_rng(0)
-        z = loop.rest_state() + 1e-3 * rng.normal(size=loop.rest_state().size)
-        f = load.force
-        q, dq, x_d, dx_d = loop.split(z)
-        steps = iter(1e-7 * rng.normal(size=(10**6, loop.m)))
-        q_d, dq_d = loop.setpoints(x_d, dx_d)
-        ddq, f_b = loop.plant(q, dq, q_d, dq_d, f)
-        timings = {
-            "rhs (moving x_d)": per_call(lambda: loop.rhs(0.0, z + np.concatenate(
-                [np.zeros(2 * loop.n), next(steps), np.zeros(loop.m)]), f)),
-            "setpoints (moving x_d)": per_call(lambda: loop.setpoints(x_d + next(steps), dx_d)),
-            "plant": per_call(lambda: loop.plant(q, dq, q_d, dq_d, f)),
-            "admittance": per_call(lambda: loop.admittance(x_d, dx_d, q_d, dq_d, f_b)),
-        }
-        counts, seconds = ensemble(fresh_loop, load, case.axes, args.ensemble)
-    route = "general" if args.general else "fused"
-    print(f"{args.preset} ({route}): n_rhs {result.n_rhs}, integration CPU best "
-          f"{min(cpu) * 1e3:.1f} ms (median {np.median(cpu) * 1e3:.1f}), compute_seconds "
-          f"best {min(wall) * 1e3:.1f} ms (median {np.median(wall) * 1e3:.1f})")
-    print(f"  over {args.ensemble} loads F (1 + k 1e-14): n_rhs min {counts.min()} median "
-          f"{np.median(counts):.0f} mean {counts.mean():.0f} max {counts.max()}; integration CPU "
-          f"median {np.median(seconds) * 1e3:.1f} ms, mean {seconds.mean() * 1e3:.1f} ms, "
-          f"{(seconds / counts).mean() * 1e6:.1f} us per right-hand side")
-    for name, us in timings.items():
-        print(f"  {name:24s} {us:7.1f} us CPU")
+        for route in ("fused", "general"):
+            name = f"urdf loop {PRESET} {route}"
+            if not any(rec.wanted(f"{name}: {part}") for part in PARTS):
+                continue
 
+            def fresh_loop():  # as fts_analysis.simulate: a new loop (and warm start) per run
+                loop = closed_loop(case)
+                return general_loop(loop) if route == "general" else loop
 
-def ensemble(fresh_loop, load, axes, count: int):
-    """(n_rhs (K,), integration CPU seconds (K,)) of the run under the loads F (1 + k 1e-14)."""
-    counts, seconds = [], []
-    clock = sim.time.perf_counter
-    sim.time.perf_counter = time.process_time
-    try:
-        for k in range(count):
-            scaled = dataclasses.replace(load, force=load.force * (1.0 + k * 1e-14))
-            result = sim.simulate(fresh_loop(), scaled, axes)
-            counts.append(result.n_rhs)
-            seconds.append(result.compute_seconds)
-    finally:
-        sim.time.perf_counter = clock
-    return np.array(counts), np.array(seconds)
+            if rec.wanted(f"{name}: integration"):
+                before, wall, cpu, counts = load_average(), [], [], []
+                for _ in range(rec.repeats(5)):
+                    with integration_clock(time.process_time):
+                        cpu.append(simulate_loop(fresh_loop(), load, case.axes).compute_seconds)
+                    result = simulate_loop(fresh_loop(), load, case.axes)
+                    wall.append(result.compute_seconds)
+                    counts.append(result.n_rhs)
+                rec.add(f"{name}: integration", wall, cpu, len(wall), before, n_rhs=counts)
+            if rec.wanted(f"{name}: ensemble"):
+                before, counts, cpu = load_average(), [], []
+                with integration_clock(time.process_time):
+                    for k in range(3 if rec.quick else 20):
+                        scaled = dataclasses.replace(load, force=load.force * (1.0 + k * 1e-14))
+                        result = simulate_loop(fresh_loop(), scaled, case.axes)
+                        counts.append(result.n_rhs)
+                        cpu.append(result.compute_seconds)
+                rec.add(f"{name}: ensemble", None, cpu, len(cpu), before, n_rhs=counts,
+                        us_per_rhs=float(np.mean(np.array(cpu) / np.array(counts)) * 1e6))
+            loop = fresh_loop()
+            rng = np.random.default_rng(0)
+            z = loop.rest_state() + 1e-3 * rng.normal(size=loop.rest_state().size)
+            f = load.force
+            q, dq, x_d, dx_d = loop.split(z)
+            steps = iter(1e-7 * rng.normal(size=(10**6, loop.m)))
+            q_d, dq_d = loop.setpoints(x_d, dx_d)
+            ddq, f_b = loop.plant(q, dq, q_d, dq_d, f)
+            calls = {
+                "rhs (moving x_d)": lambda: loop.rhs(0.0, z + np.concatenate(
+                    [np.zeros(2 * loop.n), next(steps), np.zeros(loop.m)]), f),
+                "setpoints (moving x_d)": lambda: loop.setpoints(x_d + next(steps), dx_d),
+                "plant": lambda: loop.plant(q, dq, q_d, dq_d, f),
+                "admittance": lambda: loop.admittance(x_d, dx_d, q_d, dq_d, f_b),
+            }
+            for part, call in calls.items():
+                rec.measure(f"{name}: {part}", call, repeat=5, number=200 if rec.quick else 2000,
+                            scale=1e6, unit="us")
 
 
 if __name__ == "__main__":
-    main()
+    import run as runner
+
+    sys.exit(runner.main(["--benchmark", "urdf_loop", *sys.argv[1:]]))

@@ -1,9 +1,11 @@
 """Dump `analyze`'s JSON for many designs, to compare two checkouts result by result.
 
-Run by hand, once per tree, then compare the two files:
+Run by hand, once per tree, then compare the two files (the package is imported from
+PYTHONPATH's first entry; with an editable install, set it for both trees):
     PYTHONPATH=/work/main python benchmarks/compare_analyze.py /tmp/main.jsonl
-    python benchmarks/compare_analyze.py /tmp/new.jsonl
+    PYTHONPATH=. python benchmarks/compare_analyze.py /tmp/new.jsonl
     python benchmarks/compare_analyze.py --compare /tmp/main.jsonl /tmp/new.jsonl
+Not a timing benchmark (run.py does not run it); it records each design's analyze CPU time.
 
 The designs: every preset with [implementation], [sensor], [environment] and requirement
 variants, and seeded random perturbations of paper-L, paper-H, one-dof and arm6 (gains,
@@ -76,8 +78,7 @@ def random_variants(count: int, seed: int = 15) -> list:
 
 
 def dump(path: str, count: int) -> None:
-    from fts_analysis.api import analyze
-    from fts_analysis.case.document import load_case
+    from internals import analyze, load_case
 
     with open(path, "w") as handle:
         for preset, over in VARIANTS + random_variants(count):

@@ -211,8 +211,8 @@ def pdf_headings(pdf: bytes) -> list[dict]:
     pages = [leaf for root in nodes if root not in children for leaf in leaves(root)]
     order = {ref: i + 1 for i, ref in enumerate(pages)}
     headings = []
-    for found in re.finditer(rb"/Title \(([^\n]*?)\)\s*/Dest \[(\d+) 0 R /XYZ (-?[\d.]+) (-?[\d.]+)",
-                             pdf, re.S):
+    for found in re.finditer(rb"/Title \(([^\n]*?)\)\s*/Dest \[(\d+) 0 R "
+                             rb"/XYZ (-?[\d.]+) (-?[\d.]+)", pdf, re.S):
         if int(found.group(2)) in order:
             headings.append({"title": found.group(1).decode("latin-1").replace("\\", ""),
                              "page": order[int(found.group(2))], "y": float(found.group(4))})

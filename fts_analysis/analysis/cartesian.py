@@ -143,7 +143,8 @@ def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True,
                        effective)
 
 
-def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True) -> AnalysisResult:
+def analyze_cartesian(case: PlanarCase | UrdfCase,
+                      environment_margin: bool = True) -> AnalysisResult:
     """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
     head = loop_verdict(case, environment_margin)
     loop, verdict, k_d = head.loop, head.verdict, case.impedance.stiffness
@@ -232,7 +233,8 @@ def positive_gains(loop: CartesianLoop) -> Check:
 
 
 def inertia_condition(loop: CartesianLoop) -> Check:
-    """Symmetric part of Lambda_d - J_b^-T Lambda_c positive definite at x_0 (analogue of M_d > M)."""
+    """Symmetric part of Lambda_d - J_b^-T Lambda_c positive definite at x_0 (analogue of
+    M_d > M)."""
     kin, dyn = loop.model.terms(loop.q0, np.zeros(loop.n))
     coupling = dyn.coupling @ loop.setpoint_inverse(kin.jacobian)  # Lambda_c = M_c J^-1 (J^#)
     effective = loop.impedance.inertia - np.linalg.solve(kin.base_jacobian.T, coupling)

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import solve_continuous_lyapunov
 
 from fts_analysis.analysis.linear import PASSIVITY_TOLERANCE, positive_real_test
 
@@ -51,8 +52,6 @@ def stability_check(eigenvalues: np.ndarray, stable: bool) -> Check:
 
 def lyapunov_equation(a: np.ndarray, stable: bool) -> Check:
     """``lyapunov_equation``: A^T X + X A = -I has a positive definite solution X."""
-    from scipy.linalg import solve_continuous_lyapunov
-
     smallest = min_symmetric_eig(solve_continuous_lyapunov(a.T, -np.eye(a.shape[0])))
     return Check("lyapunov_equation", smallest > 0 and stable,
                  f"A^T X + X A = -I: smallest eigenvalue of X {smallest:.6g}",

@@ -36,6 +36,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.linalg import schur
 
 RELATIVE_STEP = 0.5  # |f_{k+1} / f_k - 1| allowed between neighbouring grid points
 MIN_STEP = 1e-7  # [rad] no finer grid: a root this close to the circle is left to eig
@@ -78,7 +79,6 @@ def delay_core(phi_one: np.ndarray, m: int, radius: float) -> DelayCore | None:
         left, right = c @ vectors, np.linalg.solve(vectors, b.astype(complex))
         residues = np.einsum("ik,kj->kij", left, right).reshape(nc, m * m)
         return DelayCore(m, radius, poles, None, left, right, residues)
-    from scipy.linalg import schur
 
     triangle, unitary = schur(a, output="complex")
     return DelayCore(m, radius, np.diag(triangle).copy(), triangle, c @ unitary,

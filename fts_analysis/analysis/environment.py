@@ -288,7 +288,8 @@ def _margin_check(margin: Margin, environment, minimum, point: str):
         rows = translation_rows(environment.m)
         k = environment.stiffness[np.ix_(rows, rows)]
         given = float(np.linalg.eigvalsh((k + k.T) / 2).max())
-    found = ("no spring up to the cap " f"{margin.cap:g} N/m destabilizes" if margin.stiffness is None
+    found = ("no spring up to the cap " f"{margin.cap:g} N/m destabilizes"
+             if margin.stiffness is None
              else f"softest destabilizing spring {margin.stiffness:.4g} N/m along "
                   f"{[round(v, 4) for v in margin.direction]}")
     ok, against = True, []

@@ -1,4 +1,5 @@
-"""Linear state-space tools shared by every loop: eigenvalues, stability, frequency grids, passivity."""
+"""Linear state-space tools shared by every loop: eigenvalues, stability, frequency grids,
+passivity."""
 
 from __future__ import annotations
 

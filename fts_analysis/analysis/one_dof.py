@@ -29,7 +29,7 @@ from fts_analysis.loops.one_dof import (
 
 def state_space(case: OneDofCase):
     """The python-control model: states (x, x_d, x', x_d'), input F_ext, outputs x and x'."""
-    import control
+    import control  # python-control (0.3 s): only state_space callers need it
 
     return control.ss(*state_space_matrices(case), states=list(STATE_NAMES), inputs=["F_ext"],
                       outputs=list(OUTPUT_NAMES))

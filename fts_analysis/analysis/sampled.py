@@ -33,7 +33,8 @@ from fts_analysis.loops.controller import admittance_matrices, filter_pole
 from fts_analysis.numerics.flow import zero_order_hold
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
-COUNTED_FROM = 75  # states from which a scan counts windings (dense eigvals: 0.8 ms at 72, 4 ms at 96)
+COUNTED_FROM = 75  # states from which a scan counts windings (dense eigvals: 0.8 ms at 72,
+                   # 4 ms at 96)
 MAX_DELAY = 200  # samples searched for the delay margin (eigenvalues of a matrix growing with it)
 MAX_PERIOD = 1.0  # [s] searched for the sample-period margin
 SCAN_RATIO = 1.02  # sample-period scan step: a stable pocket narrower than 2% may be missed

@@ -12,8 +12,8 @@ hold set to zero, affine in k), S(k) its admittance rows (the set-point s_{k+1} 
 hold carries over the period) and phi_p, gamma_p the plant's zero-order hold, one
 ``expm`` per k. All k of a chunk go through one batched ``expm`` and one batched ``eigvals``.
 The decomposition is checked against discrete_system's own map at one spring of the first
-direction (otherwise the reference test runs), and a spectral radius within GUARD of the unit circle's
-tolerance is decided by the reference test itself, so every answer is the reference's.
+direction (otherwise the reference test runs), and a spectral radius within GUARD of the unit
+circle's tolerance is decided by the reference test itself, so every answer is the reference's.
 Only the continuous PD is covered: a sampled PD holds its torque inside the period (the
 reference test runs).
 """

@@ -9,6 +9,8 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from fts_analysis.case.limits import MAX_DELAY
 from fts_analysis.errors import CaseError, shown
 
@@ -179,8 +181,8 @@ class Matrix:
             diag = [_finite_number(f"{key}[{i}]", v) for i, v in enumerate(value)]
             rows = [[d if i == j else 0.0 for j in range(len(diag))] for i, d in enumerate(diag)]
         else:
-            raise CaseError(f"case key '{key}' = {shown(value)}: expected a list of diagonal entries "
-                            "or a list of rows")
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a list of diagonal "
+                            "entries or a list of rows")
         return rows
 
 
@@ -193,8 +195,6 @@ class Stiffness:
     unit: str = ""
 
     def validate(self, key: str, value: Any):
-        import numpy as np
-
         if isinstance(value, (int, float)) and not isinstance(value, bool):
             return Number(minimum=0.0, strict=False).validate(key, value)
         rows = Matrix().validate_rows(key, value)
@@ -207,8 +207,6 @@ class Stiffness:
 
 
 def _require_spd(key: str, rows: list[list[float]]) -> None:
-    import numpy as np
-
     a = np.array(rows)
     scale = max(np.abs(a).max(), 1e-300)
     if np.abs(a - a.T).max() > 1e-12 * scale:
@@ -445,7 +443,8 @@ def _validate_sweeps(sweeps) -> list:
             raise CaseError(f"case key 'sweeps[{i}].grid' = {shown(grid)}: expected "
                             f"{SWEEP_KEYS['grid']}")
         if not isinstance(log, list) or not all(isinstance(k, str) for k in log):
-            raise CaseError(f"case key 'sweeps[{i}].log' = {shown(log)}: expected {SWEEP_KEYS['log']}")
+            raise CaseError(f"case key 'sweeps[{i}].log' = {shown(log)}: expected "
+                            f"{SWEEP_KEYS['log']}")
         if not isinstance(title, str):
             raise CaseError(f"case key 'sweeps[{i}].title' = {shown(title)}: expected a string")
         resolved.append({"grid": list(grid), "log": list(log), "title": title})
@@ -459,7 +458,8 @@ def _validate_sources(sources, schema: dict) -> dict:
     known = {f"{section}.{key}" for section, fields in schema.items() for key in fields}
     for key, text in sources.items():
         if key not in known:
-            raise CaseError(f"unknown key '{key}' in [sources]; allowed: {', '.join(sorted(known))}")
+            raise CaseError(f"unknown key '{key}' in [sources]; "
+                            f"allowed: {', '.join(sorted(known))}")
         if not isinstance(text, str):
             raise CaseError(f"case key 'sources.{key}' = {shown(text)}: expected a string")
     return dict(sources)

@@ -14,7 +14,8 @@ from fts_analysis.errors import CaseError
 
 @dataclass(frozen=True)
 class Contact:
-    """A point on link ``link`` (1-based, as the paper numbers them), ``distance`` from its joint."""
+    """A point on link ``link`` (1-based, as the paper numbers them), ``distance`` from its
+    joint."""
 
     link: int
     distance: float

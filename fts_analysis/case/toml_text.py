@@ -7,6 +7,7 @@ import json
 import math
 import os
 import re
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -88,8 +89,6 @@ def case_toml(document: dict) -> str:
 
 def case_folder(source: str) -> Path | None:
     """The folder a case's relative paths are relative to: the case file's, or the presets'."""
-    from importlib import resources
-
     path = Path(source)
     if path.is_file():
         return path.resolve().parent

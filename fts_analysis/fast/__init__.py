@@ -18,14 +18,7 @@ from __future__ import annotations
 
 from fts_analysis.fast import planar3, urdf
 
-
-def _urdf_twin(loop):
-    # imported here: fast/urdf.py loads Pinocchio and LAPACK, needed only for URDF arms
-
-    return urdf.fused_urdf(loop)
-
-
-TWINS = {"planar": planar3.fused_loop, "urdf": _urdf_twin}  # model kind -> twin builder
+TWINS = {"planar": planar3.fused_loop, "urdf": urdf.fused_urdf}  # model kind -> twin builder
 
 
 def twin_for(loop):

@@ -5,8 +5,8 @@ the set-point map, the plant's terms and the PD's double-diagonalization damping
 sampled state. Here they run as NumPy operations over the samples, in CartesianLoop's own
 steps (inverse kinematics, J^-1 x_d', D = 2 zeta L (L^-1 P L^-T)^1/2 L^T, (4), (5)), with the
 generated closed forms of generated/planar3_terms.py evaluated on arrays (the same code, NumPy's
-cos and sin, which equal math's here). ``batched_outputs`` returns None wherever a sample would need the general
-route's error handling (out of reach, singular, not finite): the caller then takes the
+cos and sin, which equal math's here). ``batched_outputs`` returns None wherever a sample would need
+the general route's error handling (out of reach, singular, not finite): the caller then takes the
 per-sample route, which raises what the loop raises.
 """
 

@@ -37,7 +37,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 from scipy.linalg.lapack import dgesv, dgetrf, dgetrs, dsygv
 
 from fts_analysis.errors import ConfigurationError
@@ -52,10 +51,11 @@ from fts_analysis.models.urdf_arm import (
 PLANAR_ROWS = [0, 1, 5]
 TWO_PI = 2.0 * math.pi
 # The predictor's q is kept only where f(q) is this close to x_d (2-norm); after a Newton step
-# the general IK_TOLERANCE holds (2-norm, at most stricter than UrdfArm's max-norm). At 1e-12 the kept q depends, within the tolerance, on where the
-# iteration started (the last set-point): the PD's P M^-1 (up to 1e8 1/s^2 on arm6's wrist)
-# turned that into noise of ~3e-6 in q'' (2e-10 at 1e-14, tests/fast/test_urdf.py), and
-# LSODA spent ~15 % more right-hand sides on average for it (benchmarks/bench_urdf_loop.py).
+# the general IK_TOLERANCE holds (2-norm, at most stricter than UrdfArm's max-norm). At 1e-12 the
+# kept q depends, within the tolerance, on where the iteration started (the last set-point): the
+# PD's P M^-1 (up to 1e8 1/s^2 on arm6's wrist) turned that into noise of ~3e-6 in q'' (2e-10 at
+# 1e-14, tests/fast/test_urdf.py), and LSODA spent ~15 % more right-hand sides on average for it
+# (benchmarks/bench_urdf_loop.py).
 PREDICTOR_TOLERANCE = 1e-14
 
 
@@ -109,6 +109,8 @@ class FusedUrdf:
     def __init__(self, loop) -> None:
         arm = loop.model
         self.loop, self.arm = loop, arm
+        import pinocchio as pin  # heavy (about 0.2 s); loaded only for URDF arms
+
         self.pin, self.model, self.data = pin, arm.model, arm.workspace.data
         self.frame_id, self.n, self.m = arm.end_effector, arm.n_joints, arm.task_dim
         self.spatial = arm.task == "spatial"
@@ -289,8 +291,8 @@ class FusedUrdf:
     def _admit(self, pose: _Pose, dq_d, wrench, spring, predictor=False) -> np.ndarray:
         """x_d'' of (24) times J_b^T, in W (see __init__): with Lambda_c = M_c J^-1,
         (J_b^T Lambda_d - Lambda_c) x_d'' = F_b + C_1 q_d' + g_b - Lambda_c J' q_d'
-        - J_b^T (D_d x_d' + stiffness term). ``predictor``: q_d' = J^-1 x_d' of the pose's set-points,
-        so J' q_d' q_d' serves the next inverse kinematics (_predictor)."""
+        - J_b^T (D_d x_d' + stiffness term). ``predictor``: q_d' = J^-1 x_d' of the pose's
+        set-points, so J' q_d' q_d' serves the next inverse kinematics (_predictor)."""
         pin, model, data, config = self.pin, self.model, self.data, self.config
         config[7:], self.velocity[6:] = pose.q, dq_d
         # views of Pinocchio's M and nle: no later call here writes them

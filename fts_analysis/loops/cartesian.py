@@ -2,8 +2,8 @@
 
 Plant (4) under the joint PD with gravity compensation (25); set-points q_d = f^-1(x_d),
 q_d' = J^-1(q_d) x_d' (a redundant arm, n > m: q_d(x_d) of loops/setpoint.py and its generalized
-inverse J^# wherever the paper writes J^-1); the base wrench F_b (5) measured on the plant; the admittance (24), or
-(28) with q^(q_d, x_0) from (27), evaluated at q_d as the paper writes it.
+inverse J^# wherever the paper writes J^-1); the base wrench F_b (5) measured on the plant; the
+admittance (24), or (28) with q^(q_d, x_0) from (27), evaluated at q_d as the paper writes it.
 
 State z = (q, q', x_d, x_d'), shape (2 n + 2 m,). With the 1-DOF model (M_c = M, J = J_b = 1,
 C_1 = 0, g_b = 0) the loop is (14)-(15), and (28) is (18).
@@ -300,7 +300,8 @@ class CartesianLoop:
         k = self.impedance.stiffness
         if self.variant == "basic":
             return k
-        if self.redundant:  # the same slope, written without J^-1: K_d (I + J (P - J^T K_d J)^-1 J^T K_d)
+        if self.redundant:
+            # the same slope, written without J^-1: K_d (I + J (P - J^T K_d J)^-1 J^T K_d)
             jk = jacobian.T @ k
             return k @ (np.eye(self.m) + jacobian @ np.linalg.solve(self.p - jk @ jacobian, jk))
         inner = np.linalg.solve(self.p - jacobian.T @ k @ jacobian, self.p)
@@ -367,11 +368,12 @@ class CartesianLoop:
         Unknowns (q, x_d) with all velocities zero; the equations are q'' = 0 and x_d'' = 0 of
         the full nonlinear loop, i.e. P (q_d - q) + tau_ext,m = 0 and the static admittance.
         First Broyden's method from the rest linearization's prediction (``_secant``: about
-        2 (n + m) + 10 loop evaluations); where it does not converge, load continuation: the load is ramped from zero (the whole load first; a fraction
-        that fails is cut in four, one that succeeds doubles the next increment) and each
-        Newton solve (``_solve``: full steps, damped where they fail) starts from the last
-        equilibrium. Returns the state z (2 n + 2 m,). Raises ConfigurationError only when
-        the continuation itself fails, naming the fraction of the load it reached.
+        2 (n + m) + 10 loop evaluations); where it does not converge, load continuation: the load is
+        ramped from zero (the whole load first; a fraction that fails is cut in four, one that
+        succeeds doubles the next increment) and each Newton solve (``_solve``: full steps, damped
+        where they fail) starts from the last equilibrium. Returns the state z (2 n + 2 m,). Raises
+        ConfigurationError only when the continuation itself fails, naming the fraction of the load
+        it reached.
         """
         f_ext = np.asarray(f_ext, dtype=float)
         try:

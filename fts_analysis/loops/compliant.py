@@ -1,8 +1,9 @@
 """The loop on a compliant sensor: a spring-damper carries the base, so F_b is a spring force.
 
 [sensor] stiffness K_s and damping D_s (diagonal, per task axis: 3 planar, 6 spatial) and the
-moving plate's ``base_mass`` [kg] and ``base_inertia`` [kg m^2] (about each rotation axis). The base is now free in the task's wrench directions; the plant is
-the arm with its base (Pinocchio, the planar arm through its URDF), and
+moving plate's ``base_mass`` [kg] and ``base_inertia`` [kg m^2] (about each rotation axis). The base
+is now free in the task's wrench directions; the plant is the arm with its base (Pinocchio, the
+planar arm through its URDF), and
 
   [M_bb + m_s  M_c; M_c^T  M] [xi''; q''] + C v + g(xi, q) = [-(K_s xi + D_s xi') + tau_ext,b;
                                                               tau + tau_ext,m]

@@ -155,7 +155,7 @@ class PointMotion:
         if self.m == 3:
             return np.array([position[0], position[1], np.arctan2(rotation[1, 0],
                                                                   rotation[0, 0])])
-        import pinocchio
+        import pinocchio  # Pinocchio (about 0.2 s): only URDF cases load it
 
         return np.concatenate([position, pinocchio.log3(rotation @ self._rotation0.T)])
 

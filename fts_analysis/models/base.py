@@ -81,6 +81,7 @@ def base_wrench_from_terms(dyn: Dynamics, ddq: np.ndarray, tau_ext_b: np.ndarray
     return tau_ext_b - dyn.coupling @ ddq - dyn.base_bias - dyn.base_gravity
 
 
-def forward_dynamics_from_terms(dyn: Dynamics, tau: np.ndarray, tau_ext_m: np.ndarray) -> np.ndarray:
+def forward_dynamics_from_terms(dyn: Dynamics, tau: np.ndarray,
+                                tau_ext_m: np.ndarray) -> np.ndarray:
     """q'' of (4): M^-1 (tau + tau_ext,m - C q' - g); shape (n,)."""
     return np.linalg.solve(dyn.mass, tau + tau_ext_m - dyn.bias - dyn.gravity)

@@ -48,7 +48,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class _Geometry:
-    """Positions of a configuration: joint origins (n+1, 2) with the tip last, unit vectors (n, 2)."""
+    """Positions of a configuration: joint origins (n+1, 2) with the tip last, unit vectors
+    (n, 2)."""
 
     theta: np.ndarray
     unit: np.ndarray
@@ -254,7 +255,8 @@ class PlanarArm:
         return base_wrench_from_terms(dyn, np.asarray(ddq, float), tau_b)
 
     def forward_dynamics(self, q, dq, tau, f_ext=None, contact: Contact | None = None):
-        """q'' of (4), shape (n,), under joint torques ``tau`` and f_ext at the tip or ``contact``."""
+        """q'' of (4), shape (n,), under joint torques ``tau`` and f_ext at the tip or
+        ``contact``."""
         tau_m = np.zeros(self.n_joints)
         if f_ext is not None:
             tau_m = self.external_torques(q, f_ext, contact)[1]

@@ -135,7 +135,8 @@ class UrdfArm:
     # -- task coordinates --------------------------------------------------------------------
     def kinematics(self, q: np.ndarray, dq: np.ndarray | None = None) -> Kinematics:
         """x = f(q), J, J_b and J' q' (zero without dq)."""
-        if dq is None and self.workspace.solved is not None and np.array_equal(q, self.workspace.solved[0]):
+        if (dq is None and self.workspace.solved is not None
+                and np.array_equal(q, self.workspace.solved[0])):
             return self.workspace.solved[1]  # the inverse kinematics' last evaluation, at this q
         pin, model, data = self._pin, self.model, self.workspace.data
         config = self._configuration(q)
@@ -181,7 +182,8 @@ class UrdfArm:
         """
         pin, model, data = self._pin, self.model, self.workspace.data
         self.workspace.velocity[6:] = dq
-        pin.forwardKinematics(model, data, self.workspace.config, self.workspace.velocity, self.workspace.zero_acceleration)
+        pin.forwardKinematics(model, data, self.workspace.config, self.workspace.velocity,
+                              self.workspace.zero_acceleration)
         return pin.getFrameClassicalAcceleration(model, data, self.end_effector,
                                                  pin.LOCAL_WORLD_ALIGNED).vector
 
@@ -307,7 +309,8 @@ class UrdfArm:
         """q with f(q) = x: Newton steps, damped least squares near singularities, warm-started.
 
         Starts from ``q_guess``, else from the last solution moved by J^-1 (x - x_last) (only a
-        warm start: the result is the root near it), else from q0. ``elbow`` is not used: the branch is the one q0 lies on.
+        warm start: the result is the root near it), else from q0. ``elbow`` is not used: the branch
+        is the one q0 lies on.
         """
         del elbow
         if q_guess is not None:
@@ -386,7 +389,7 @@ def _skew(v: np.ndarray) -> np.ndarray:
 @lru_cache(maxsize=16)
 def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
     """The free-flyer model of a URDF file with ``locked`` ((name, value), ...) joints fixed."""
-    import pinocchio as pin
+    import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
 
     check_urdf_file(path, urdf)  # before Pinocchio: a kinematic loop would crash it
@@ -409,7 +412,7 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
     end-effector frame's origin and ``mass_scale`` scales every body's mass and inertia (a
     plant that differs from the controller's model).
     """
-    import pinocchio as pin
+    import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
 
     path = resolve_uri(urdf)
@@ -428,7 +431,7 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
 
 def planar_arm_from_xml(xml: str, q0, gravity: float) -> UrdfArm:
     """A planar URDF text (models/planar_urdf.py) as a planar-task UrdfArm, gravity along -y."""
-    import pinocchio as pin
+    import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
     model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
     return arm_from_model(model, "planar arm", "base_link", "tip", q0, (0.0, -gravity, 0.0),
@@ -439,7 +442,7 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
                    task: str, sensor_frame: str | None, payload: float,
                    mass_scale: float) -> UrdfArm:
     """Check frames and joint count of a free-flyer Pinocchio model, then wrap it."""
-    import pinocchio as pin
+    import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
 
     names = [f.name for f in model.frames]

@@ -20,6 +20,8 @@ import os
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
+import numpy as np
+
 from fts_analysis.errors import CaseError
 
 EXAMPLE_ROBOT_DATA = "example-robot-data"
@@ -61,7 +63,8 @@ def resolve_uri(text: str, key: str = "robot.urdf") -> Path:
         tried.append(str(root))
         if (root / rest).is_file():
             return root / rest
-    hint = "" if example_robot_data_share() else f"; example-robot-data is not installed: {INSTALL_HINT}"
+    hint = ("" if example_robot_data_share()
+            else f"; example-robot-data is not installed: {INSTALL_HINT}")
     searched = ", ".join(tried) or "nothing (ROS_PACKAGE_PATH and AMENT_PREFIX_PATH are unset)"
     raise CaseError(f"case key '{key}' = '{text}': package '{package}' with '{rest}' not found "
                     f"(searched {searched}){hint}")
@@ -138,8 +141,7 @@ def resolved_locks(model, locked: dict, mimics: dict, renamed: dict | None = Non
 
 def reduced_model(model, locks: dict):
     """Pinocchio's buildReducedModel with the joints of ``locks`` fixed at their values."""
-    import numpy as np
-    import pinocchio as pin
+    import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
     if not locks:
         return model
@@ -158,7 +160,7 @@ def reduced_model(model, locks: dict):
 
 def frame_id(model, name: str) -> int:
     """The frame called ``name``: the link (body frame) where a joint has the same name."""
-    import pinocchio as pin
+    import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
     if model.existFrame(name, pin.FrameType.BODY):
         return model.getFrameId(name, pin.FrameType.BODY)

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg.lapack import dgesv
 
 
 def inv(a: np.ndarray) -> np.ndarray:
@@ -40,8 +41,6 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _lapack_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    from scipy.linalg.lapack import dgesv
-
     _, _, x, info = dgesv(a, b)
     if info > 0:
         raise np.linalg.LinAlgError("Singular matrix")
@@ -49,7 +48,8 @@ def _lapack_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _symmetric_eigenvalues3(s: list) -> tuple[float, float, float]:
-    """Eigenvalues of a symmetric 3x3 matrix (trigonometric solution of its characteristic cubic)."""
+    """Eigenvalues of a symmetric 3x3 matrix (trigonometric solution of its characteristic
+    cubic)."""
     (a, d, e), (_, b, f), (_, _, c) = s
     return symmetric_eigenvalues3(a, d, e, b, f, c)
 

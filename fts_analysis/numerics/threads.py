@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import os
+import sys
 from typing import Callable, Iterator, TypeVar
 
 THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS",
@@ -43,8 +44,6 @@ def limit_environment() -> bool:
     Effective only before NumPy (and SciPy) load their BLAS, so it does nothing once NumPy is
     imported; child processes inherit it.
     """
-    import sys
-
     if user_chose_threads() or "numpy" in sys.modules:
         return False  # the user's choice; or too late, and one_blas_thread must do it
     for name in THREAD_VARIABLES:
@@ -64,7 +63,7 @@ def one_blas_thread() -> Iterator[None]:
         yield  # already limited; or the user's choice; or the CLI's, from the environment
         return
     import scipy.linalg  # noqa: F401  (load SciPy's own BLAS first, so that it is limited too)
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import threadpool_limits  # here: only once BLAS libraries are loaded
 
     _active[0] += 1
     try:

@@ -1,1 +1,5 @@
-"""Figures drawn from results; every function returns a matplotlib Figure (no pyplot state)."""
+"""plotting/: matplotlib figures drawn from results; every function takes a result and returns
+a Figure (no pyplot state); matplotlib loads on the first figure.
+
+May import: sweep and everything below it; not text/ (its sibling).
+"""

@@ -34,7 +34,7 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.ticker import NullLocator
+    from matplotlib.ticker import NullLocator  # matplotlib: loaded on the first figure
 
     count = len(response.axes)
     cols = columns_for(count)

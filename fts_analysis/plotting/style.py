@@ -28,7 +28,7 @@ def styled(function):
     """Run a figure function with the report style (it applies when artists are created)."""
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
-        import matplotlib
+        import matplotlib  # matplotlib (0.3-0.5 s): loaded on the first figure
 
         with matplotlib.rc_context(STYLE):
             return function(*args, **kwargs)
@@ -40,7 +40,7 @@ def grid_figure(rows: int, cols: int, panel: tuple[float, float], left: float = 
                 wgap: float = 0.8, hgap: float = 0.55, sharex: bool = True):
     """A Figure with a rows x cols grid of panels of ``panel`` (width, height) inches, laid out
     with fixed margins [in] (the constrained layout costs about half of a save)."""
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # matplotlib: loaded on the first figure
 
     width = left + right + cols * panel[0] + (cols - 1) * wgap
     height = top + bottom + rows * panel[1] + (rows - 1) * hgap
@@ -87,6 +87,6 @@ def power_of_ten(value: float, pos=None) -> str:
 
 def plain_log_labels(axis) -> None:
     """Label a log or symlog ``axis`` (ax.xaxis, ax.yaxis) with ``power_of_ten``."""
-    from matplotlib.ticker import FuncFormatter
+    from matplotlib.ticker import FuncFormatter  # matplotlib: loaded on the first figure
 
     axis.set_major_formatter(FuncFormatter(power_of_ten))

@@ -9,7 +9,7 @@ SVG_METADATA = {"Date": None, "Creator": None, "Format": None, "Type": None}
 
 def figure_svg(figure) -> str:
     """The ``<svg>`` element of a matplotlib Figure, ready to inline in HTML5."""
-    import matplotlib
+    import matplotlib  # matplotlib (0.3-0.5 s): loaded on the first figure
 
     buffer = io.StringIO()
     with matplotlib.rc_context({"svg.hashsalt": "fts-analyze", "svg.fonttype": "none"}):

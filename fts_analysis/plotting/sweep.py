@@ -26,7 +26,7 @@ def sweep_figure(result, boundaries: dict | None = None, title: str = ""):
     -------
     matplotlib.figure.Figure
     """
-    from matplotlib.figure import Figure
+    from matplotlib.figure import Figure  # matplotlib: loaded on the first figure
 
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     verdict_ax, margin_ax = fig.subplots(1, 2)
@@ -46,8 +46,9 @@ def sweep_figure(result, boundaries: dict | None = None, title: str = ""):
 
 
 def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax, label) -> None:
+    # matplotlib: loaded on the first figure
     from matplotlib.colors import BoundaryNorm, ListedColormap, SymLogNorm
-    from matplotlib.patches import Patch
+    from matplotlib.patches import Patch  # matplotlib: loaded on the first figure
 
     first, second = result.axes
     x, y = second.values, first.values  # rows of the grid run along the first axis
@@ -120,6 +121,6 @@ def _zero_crossings(x: np.ndarray, values: np.ndarray) -> list[float]:
 
 
 def _boundary_handle(k: int, label: str):
-    from matplotlib.lines import Line2D
+    from matplotlib.lines import Line2D  # matplotlib: loaded on the first figure
 
     return Line2D([], [], color="navy", linestyle=("--", ":")[k % 2], label=f"{label} (paper)")

@@ -175,7 +175,8 @@ def section_figures(case: Case, analysis) -> dict:
     """The pole map and the Bode plot of a case (the step response comes with its run)."""
     figures = {}
     if analysis.eigenvalues.size:
-        figures["poles"] = report_figure("poles", analysis.eigenvalues, desired_poles(case.impedance))
+        figures["poles"] = report_figure("poles", analysis.eigenvalues,
+                                         desired_poles(case.impedance))
     if analysis.frequency_response is not None:
         figures["bode"] = report_figure("bode", analysis.frequency_response)
     return figures
@@ -229,7 +230,8 @@ def sensor_panel(values: dict | None) -> dict | None:
     if values is None:
         return None
     lowest = values["lowest_stiffness"]
-    summary = (f"on the compliant sensor the loop is {'stable' if values['stable'] else 'not stable'}"
+    summary = ("on the compliant sensor the loop is "
+               f"{'stable' if values['stable'] else 'not stable'}"
                + (f", down to a sensor stiffness of {_format(lowest)}" if lowest else ""))
     return {"summary": summary, "stiffness": _format(values["stiffness"]),
             "stable": values["stable"],
@@ -291,7 +293,8 @@ def implementation_panel(sampled: dict | None) -> dict | None:
         {"name": "F_b low-pass", "value": "none" if cutoff is None else
          f"{cutoff:g} Hz, {sampled['filter_order']} first-order section(s)"},
         {"name": "transport delay", "value": f"{sampled['delay']} samples"},
-        {"name": "largest |z| of the sampled loop", "value": f"{sampled['max_abs_eigenvalue']:.6g}"},
+        {"name": "largest |z| of the sampled loop",
+         "value": f"{sampled['max_abs_eigenvalue']:.6g}"},
         {"name": "largest stable delay", "value": margin(sampled["largest_delay"], "samples",
                                                          period)},
         {"name": "largest stable sample time", "value": margin(sampled["largest_sample_time"],

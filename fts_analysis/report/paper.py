@@ -4,6 +4,10 @@ overlays the paper compares by eye ((24) against (28), gains L against H)."""
 
 from __future__ import annotations
 
+import functools
+
+import numpy as np
+
 from fts_analysis.case.document import load_case
 from fts_analysis.loops.build import closed_loop
 from fts_analysis.report.panels import PAPER_SECTIONS, ReportSection, report_figure
@@ -63,8 +67,6 @@ def compute_paper(jobs: int = 0, progress=None, overlays: bool = True, meanwhile
     -------
     (list of ReportSection in paper order, list of overlay dicts)
     """
-    import functools
-
     followups = tuple((tuple(i for i, _ in members), functools.partial(overlay_of_sections, k), k)
                       for k, (_, _, members) in enumerate(OVERLAYS)) if overlays else ()
     sections, figures = compute_sections(paper_specs(), jobs, list(ORDER), progress, followups,
@@ -74,8 +76,6 @@ def compute_paper(jobs: int = 0, progress=None, overlays: bool = True, meanwhile
 
 def _rest_eigenvalues(preset: str, overrides: list[str]):
     """Eigenvalues of a loop linearized at rest (a design the paper says must fail)."""
-    import numpy as np
-
 
     jacobian, _ = closed_loop(load_case(preset, overrides)).linearize_at_rest()
     return np.linalg.eigvals(jacobian)
@@ -138,8 +138,6 @@ def _um(value: float) -> str:
 
 def section_five_claims(fig6: dict, fig7: dict, fig8: dict) -> list[dict]:
     """Claims of Section V, judged on the simulations and equilibria of Figs. 6-8."""
-    import numpy as np
-
     desired = fig6["desired_static"][0]
     error24 = fig6["equilibrium"]["x"][0] - desired
     error28 = fig7["equilibrium"]["x"][0] - desired
@@ -175,7 +173,8 @@ def section_five_claims(fig6: dict, fig7: dict, fig8: dict) -> list[dict]:
                f"{_um(fig7['peak_error'][0])} = {100 * transient:.3g} %", transient < 0.05),
         _claim("The higher gains H shrink the y and φ transients", "Fig. 8 against Fig. 7",
                "max |y - y_des| and max |φ - φ_des| below half of gains L's",
-               f"y: {_um(fig7['peak_error'][1])} → {_um(fig8['peak_error'][1])} (× {ratios[0]:.2g}); "
+               f"y: {_um(fig7['peak_error'][1])} → {_um(fig8['peak_error'][1])} "
+               f"(× {ratios[0]:.2g}); "
                f"φ: {fig7['peak_error'][2] * 1e6:.3g} → {fig8['peak_error'][2] * 1e6:.3g} µrad "
                f"(× {ratios[1]:.2g})", max(ratios) < 0.5),
     ]

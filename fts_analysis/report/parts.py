@@ -13,6 +13,8 @@ the serial and the pooled routes give the same section.
 
 from __future__ import annotations
 
+import concurrent.futures
+import gc
 import os
 from dataclasses import dataclass, replace
 from typing import Callable
@@ -220,8 +222,6 @@ def compute_sections(specs: list[SectionSpec], jobs: int = 0, order: list | None
 
 def _in_pool(specs, tasks, workers, progress, followups, meanwhile):
     """The parts in a pool of ``workers`` forked processes that share this one's imports."""
-    import gc
-
     preload({s.case.kind for s in specs})
     # Keep the collector of the forked workers off the objects they inherit: a collection
     # touches every tracked object and so copies its memory page (copy-on-write). Measured,
@@ -236,8 +236,6 @@ def _in_pool(specs, tasks, workers, progress, followups, meanwhile):
 def _pool_loop(specs, tasks, workers, progress, followups, meanwhile):
     """At most ``workers`` + 1 tasks handed over at a time, so that a follow-up whose runs are
     in goes before the parts still waiting (the pool takes its tasks first come, first served)."""
-    import concurrent.futures
-
     waiting = [(compute_part, (specs[i], part), (i, part)) for i, part in tasks]
     found = {i: {} for i in range(len(specs))}
     sections, results, started, pending = {}, {}, set(), {}

@@ -33,7 +33,7 @@ def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
 
 @functools.lru_cache(maxsize=None)
 def _template():
-    import jinja2
+    import jinja2  # Jinja2: only when a report is rendered
 
     env = jinja2.Environment(loader=jinja2.PackageLoader("fts_analyze", "templates"),
                              autoescape=True, undefined=jinja2.StrictUndefined,

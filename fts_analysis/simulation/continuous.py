@@ -4,7 +4,8 @@ The full loop runs (plant, joint PD, measured base wrench, admittance), integrat
 with the closed-form linearization at rest as its Jacobian, under a load interpolated toward
 the Jacobian at the predicted loaded equilibrium (loops/load_jacobian.py): the loop is stiff
 (its inner PD poles are two decades faster than the admittance), and along the load's path
-that matrix is an excellent Newton matrix. A failed or diverging run is data on the result, not an exception.
+that matrix is an excellent Newton matrix. A failed or diverging run is data on the result, not an
+exception.
 
 Each window is first integrated by ``scipy.integrate.odeint`` (ODEPACK's LSODA, called once
 for all the window's samples: about 1 ms of driver cost for the 3 s paper-L run, against about
@@ -18,6 +19,7 @@ window's start with the guards' counters as they were.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -149,8 +151,7 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, ends: np.ndarray,
     wall-clock deadline; otherwise the pass stops and returns None, with the counter of
     ``rhs`` back at its value on entry.
     """
-    import warnings
-
+    # here, not at the top: scipy.integrate (0.3 s, pulls in scipy.optimize): only simulations
     from scipy.integrate import odeint
 
     if ends.size == 0:
@@ -232,6 +233,7 @@ def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
     The run stops, reported on the result, after MAX_RHS right-hand sides or ``seconds`` of
     wall clock (default MAX_SIMULATION_SECONDS).
     """
+    # here, not at the top: scipy.integrate (0.3 s, pulls in scipy.optimize): only simulations
     from scipy.integrate import solve_ivp
 
     rest = loop.rest_state()

@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from scipy.linalg import expm
 
 from fts_analysis.case.limits import MAX_SIMULATION_SECONDS
 from fts_analysis.errors import FtsError, ResourceError
@@ -172,8 +173,6 @@ def _rigid_jacobian(loop: CartesianLoop) -> np.ndarray:
 def _phi_functions(a: np.ndarray, order: int) -> list:
     """[phi_0(a), ..., phi_order(a)], phi_0 = e^a, phi_k(a) = sum_j a^j / (j + k)!, from one
     exponential of the block matrix [[a, I, 0..], [0, 0, I, ..], ..., [0 ... 0]]."""
-    from scipy.linalg import expm
-
     n = a.shape[0]
     block = np.zeros(((order + 1) * n, (order + 1) * n))
     block[:n, :n] = a

@@ -5,6 +5,7 @@ at rest for a Cartesian point, and through ``analyze`` where the point has an
 
 from __future__ import annotations
 
+import json
 from functools import lru_cache
 
 import numpy as np
@@ -60,8 +61,6 @@ def _cartesian_verdict(case) -> tuple:
     """(checks, stable, eigenvalues, effective stiffness, extra) of a Cartesian case, as
     analyze gives them (its numerical breakdowns as ConfigurationError too). Points that
     differ only in [implementation] share the continuous loop's linear verdict."""
-    import json
-
 
     def run():
         continuous = {k: v for k, v in case.document.items() if k != "implementation"}
@@ -80,8 +79,6 @@ def _cartesian_verdict(case) -> tuple:
 def _linear_verdict(document: str):
     """cartesian.linear_verdict of the case ``document`` (JSON) describes, its arrays
     read-only (it is shared by every point of the same continuous loop)."""
-    import json
-
 
     case = build_case(json.loads(document))
     verdict = linear_verdict(cartesian_loop(case), case.variant)

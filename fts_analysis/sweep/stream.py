@@ -9,11 +9,17 @@ end is what SweepTally keeps, plus whatever a sink keeps.
 
 from __future__ import annotations
 
+import ctypes
+import fcntl
 import math
+import multiprocessing
+import os
 import pickle
 import sys
 import time
 from collections import deque
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import BufferTooShort
 from typing import Callable, Iterable, Iterator
 
 import numpy as np
@@ -99,8 +105,6 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     """(the chunks' (rows, their text per text sink or None) in grid order, whether they are
     computed in other processes); ``bounds`` yields (first, stop) of each of ``chunks``;
     ``texts``: the text sinks that worker processes may format for, None: no overlap."""
-    import os
-
 
     if executor == "dask":
         return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler)), True
@@ -124,8 +128,6 @@ def forks_workers(doc: dict, axes: tuple, executor: str = "local", jobs: int = 0
 
 
 def _beside_pays(doc: dict, executor: str, jobs: int, chunks: int) -> bool:
-    import os
-
     return (executor == "local" and jobs == 0 and doc["kind"] == "one-dof" and chunks > 4
             and sys.platform == "linux" and _workers(os.cpu_count() or 1) > 0)
 
@@ -135,7 +137,6 @@ def beside(function: Callable, *args) -> Callable[[], object]:
     waits for its result and returns it, or raises its error. Elsewhere it runs when called."""
     if sys.platform != "linux":
         return lambda: function(*args)
-    import multiprocessing
 
     context = multiprocessing.get_context("fork")
     receive, send = context.Pipe(duplex=False)
@@ -169,8 +170,6 @@ def _workers(cores: int) -> int:
     CPU (pipes, page faults: about 0.3 s per 1e6 rows) costs more than a second core gives.
     Measured on 2 cores at load 4.3-6.7, 1e6 rows to JSON: 3.44 s wall, 2.20 s CPU with
     workers against 2.93 s, 1.89 s in one process (CSV: 3.26 / 2.04 against 2.77 / 1.76 s)."""
-    import os
-
     return cores if cores > 1 and os.getloadavg()[0] < 2 * cores else 0
 
 
@@ -180,8 +179,6 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
     The pipes' buffers bound what is in flight (a child waits while this process writes),
     and unlike a process pool this adds no threads here (each would reserve a malloc arena
     and a stack: about 116 MB of address space, measured)."""
-    import multiprocessing
-
 
     width = len(sweep_columns(doc, axes)[0])
     bounds = list(bounds)
@@ -219,8 +216,6 @@ def _widen(connection) -> None:
     """A child's pipe holds up to PIPE_BYTES (64 kB by default): a finished chunk's rows then
     go in while this process still writes the other child's (Linux; elsewhere as it is)."""
     try:
-        import fcntl
-
         fcntl.fcntl(connection.fileno(), getattr(fcntl, "F_SETPIPE_SZ", 1031), PIPE_BYTES)
     except (ImportError, OSError):
         pass
@@ -231,8 +226,6 @@ def _receive(pipe, child, space: list | None = None):
     list holding one bytearray), read into that buffer (a new one if it is too short) and
     returned as a view of it, valid until the next message into it (text is only written:
     a fresh message per chunk would cost page faults)."""
-    from multiprocessing import BufferTooShort
-
     try:
         if space is None:
             message = pipe.recv_bytes()
@@ -277,8 +270,6 @@ def _keep_freed_memory() -> None:
     """In a worker: glibc's malloc keeps freed memory for the next chunk instead of mapping
     each large NumPy temporary afresh and trimming the heap (measured on 1e6 rows to JSON:
     189,000 -> 52,000 minor page faults, 0.3 s less system time). Other C libraries: nothing."""
-    import ctypes
-
     try:
         mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):
@@ -300,8 +291,6 @@ def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.nd
 
 
 def _in_pool(doc, axes, bounds, jobs) -> Iterator[np.ndarray]:
-    from concurrent.futures import ProcessPoolExecutor
-
 
     pool = ProcessPoolExecutor(max_workers=jobs)
     try:
@@ -324,7 +313,7 @@ def _on_dask(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
 
 
 def _dask_parts(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
-    from distributed import Client
+    from distributed import Client  # Dask: the optional extra, only with --executor dask
 
 
     try:

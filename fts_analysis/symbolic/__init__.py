@@ -1,1 +1,3 @@
-"""Symbolic derivations (sympy) of the paper's proofs; never used in a simulation's inner loop."""
+"""symbolic/: development-time sympy derivations of the paper's proofs and the generators of
+generated/. Nothing that runs imports it (an import-linter contract).
+"""

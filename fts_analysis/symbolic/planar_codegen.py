@@ -20,7 +20,7 @@ N = 3
 def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
     q = sp.symbols("q1:4")
     dq = sp.symbols("dq1:4")
-    l = sp.symbols("l1:4")
+    length = sp.symbols("l1:4")
     m = sp.symbols("m1:4")
     inertia = sp.symbols("I1:4")
     g = sp.Symbol("g")
@@ -29,8 +29,8 @@ def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
     unit = [sp.Matrix([sp.cos(t), sp.sin(t)]) for t in theta]
     joints = [sp.zeros(2, 1)]
     for k in range(N):
-        joints.append(joints[-1] + l[k] * unit[k])
-    centres = [joints[k] + l[k] / 2 * unit[k] for k in range(N)]
+        joints.append(joints[-1] + length[k] * unit[k])
+    centres = [joints[k] + length[k] / 2 * unit[k] for k in range(N)]
 
     def perp(v):
         return sp.Matrix([-v[1], v[0]])
@@ -42,7 +42,7 @@ def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
     def centripetal(link, s):
         acc = sp.zeros(2, 1)
         for j in range(link):
-            acc -= l[j] * omega[j] ** 2 * unit[j]
+            acc -= length[j] * omega[j] ** 2 * unit[j]
         return acc - s * omega[link] ** 2 * unit[link]
 
     def cross(a, b):
@@ -50,7 +50,7 @@ def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
 
     jc = [point_jacobian(centres[k], k) for k in range(N)]
     lower = [sp.Matrix([[1 if i <= k else 0 for i in range(N)]]) for k in range(N)]
-    acc = [centripetal(k, l[k] / 2) for k in range(N)]
+    acc = [centripetal(k, length[k] / 2) for k in range(N)]
     mass = sum((m[k] * jc[k].T * jc[k] + inertia[k] * lower[k].T * lower[k] for k in range(N)),
                sp.zeros(N, N))
     coupling_force = sum((m[k] * jc[k] for k in range(N)), sp.zeros(2, N))
@@ -66,7 +66,7 @@ def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
     terms = {
         "x": sp.Matrix([tip[0], tip[1], theta[-1]]),
         "jacobian": jacobian,
-        "jdot_qdot": sp.Matrix([*centripetal(N - 1, l[N - 1]), 0]),
+        "jdot_qdot": sp.Matrix([*centripetal(N - 1, length[N - 1]), 0]),
         "mass": mass,
         "coupling": sp.Matrix.vstack(coupling_force, coupling_moment),
         "bias": bias,
@@ -74,7 +74,7 @@ def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
         "gravity": gravity,
         "base_gravity": base_gravity,
     }
-    return [*q, *dq, *l, *m, *inertia, g], terms
+    return [*q, *dq, *length, *m, *inertia, g], terms
 
 
 def _function(name: str, args: list, outputs: list, doc: str) -> list[str]:

@@ -165,7 +165,8 @@ def numeric_functions(variant: str) -> dict:
         "compliance": sp.lambdify(parameters, admittance.compliance, "numpy"),
     }
     for proof in (lyapunov_proof(variant), storage_proof(variant)):
-        for label, form in (("mass_form", proof.mass_form), ("stiffness_form", proof.stiffness_form)):
+        for label, form in (("mass_form", proof.mass_form),
+                            ("stiffness_form", proof.stiffness_form)):
             entries = [form[0, 0], form[0, 1], form[1, 1]]
             functions[f"{proof.name}_{label}"] = sp.lambdify(parameters, entries, "numpy")
     return functions

@@ -1,4 +1,5 @@
-"""The Cartesian loop (24)/(28) on the paper's arm: linearization, equilibrium, stiffness, checks."""
+"""The Cartesian loop (24)/(28) on the paper's arm: linearization, equilibrium, stiffness,
+checks."""
 
 import json
 

@@ -117,8 +117,8 @@ def test_batched_one_period_maps_are_discrete_systems(overrides):
 
 
 def test_radii_near_the_unit_circle_go_to_the_reference(monkeypatch):
-    """A soft rotational impedance (0.02 N m/rad: |z| = 1 - 5e-6 at 1 ms) keeps every spring's radius within GUARD of the unit circle's
-    tolerance, so the reference decides each one."""
+    """A soft rotational impedance (0.02 N m/rad: |z| = 1 - 5e-6 at 1 ms) keeps every spring's
+    radius within GUARD of the unit circle's tolerance, so the reference decides each one."""
     case = load_case("paper-L", ["implementation.sample_time=0.001",
                                  "impedance.stiffness=[100.0, 100.0, 0.02]"])
     loop = api.closed_loop(case)

@@ -24,7 +24,8 @@ def test_the_sample_cap_is_the_boundary():
         simulation_samples(load_case("one-dof", ["load.duration=1000.002"]))
     # a sampled controller stores one sample per period
     sampled = load_case("one-dof", ["implementation.sample_time=1e-5"])
-    with pytest.raises(ResourceError, match=r"3e6 samples .* the limit is 1e6 samples \(1 s at this period"):
+    with pytest.raises(ResourceError,
+                       match=r"3e6 samples .* the limit is 1e6 samples \(1 s at this period"):
         simulation_samples(load_case("one-dof", ["implementation.sample_time=1e-6"]))
     assert simulation_samples(sampled) == 300_001
 

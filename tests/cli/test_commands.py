@@ -97,7 +97,8 @@ def test_case_file_round_trips_through_show(write_case, one_dof_doc, tmp_path):
 def test_presets_lists_one_dof():
     result = run("presets")
     names = [line.split("\t")[0] for line in result.stdout.splitlines()]
-    assert result.exit_code == 0 and {"one-dof", "paper-L", "paper-H", "arm6", "paper"} <= set(names)
+    assert result.exit_code == 0 and ({"one-dof", "paper-L", "paper-H", "arm6", "paper"}
+                                      <= set(names))
 
 
 @pytest.mark.parametrize("suffix", [".svg", ".png"])
@@ -130,7 +131,8 @@ def test_help_does_not_import_heavy_libraries():
         "sys.argv = ['fts-analyze', '--help']\n"
         "from fts_analyze.cli import main\n"
         "try:\n    main()\nexcept SystemExit:\n    pass\n"
-        "heavy = [m for m in ('control', 'sympy', 'matplotlib', 'scipy', 'pinocchio') if m in sys.modules]\n"
+        "heavy = [m for m in ('control', 'sympy', 'matplotlib', 'scipy', 'pinocchio')"
+        " if m in sys.modules]\n"
         "print('HEAVY', heavy)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

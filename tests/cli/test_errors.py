@@ -39,12 +39,12 @@ def test_debug_adds_the_traceback_anywhere_on_the_line():
 
 
 def test_an_unexpected_error_is_one_line_too(monkeypatch):
-    import fts_analysis.api as api
+    import fts_analysis
 
     def broken(case, *args, **kwargs):
         raise RuntimeError("something nobody planned for")
 
-    monkeypatch.setattr(api, "analyze", broken)
+    monkeypatch.setattr(fts_analysis, "analyze", broken)  # the command calls fts_analysis.analyze
     result = runner.invoke(app, ["analyze", "one-dof", "--json"])
     assert result.exit_code == 2
     assert _error_lines(result) == ["error: unexpected RuntimeError: something nobody planned "

@@ -175,8 +175,8 @@ CORPUS = [
             says=("/dev/full", "No space left"), check=_is_char_device("/dev/full")),
     Hostile("csv-dev-stdout", ["simulate", "one-dof", *SHORT, "--csv", "/dev/stdout"], code=0,
             check=lambda tmp, run: run.stdout.startswith("t,x,x_d,fb\n0,0,0,0\n")),
-    Hostile("csv-symlinks", ["simulate", "one-dof", *SHORT, "--csv", "{tmp}/null-link.csv", "--plot",
-                             "{tmp}/plot.svg"], code=0, prepare=_symlinks),
+    Hostile("csv-symlinks", ["simulate", "one-dof", *SHORT, "--csv", "{tmp}/null-link.csv",
+                             "--plot", "{tmp}/plot.svg"], code=0, prepare=_symlinks),
     Hostile("csv-symlink-to-file", ["simulate", "one-dof", *SHORT, "--csv", "{tmp}/file-link.csv"],
             code=0, prepare=_symlinks, check=_links_kept),
     # -- memory and time ------------------------------------------------------------------------

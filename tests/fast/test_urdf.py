@@ -50,7 +50,7 @@ def compare_steps(fast, reference, rng, count=12, cold=False):
         if cold:
             fast.model.workspace.solved = reference.model.workspace.solved = None
         q, dq, x_d, dx_d = fast.split(z)
-        (q_f, dq_f), (q_r, dq_r) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
+        (q_f, dq_f), (q_r, _) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
         # both solve f(q_d) = x_d to IK_TOLERANCE (1e-12), from the same warm start
         kin = reference.model.kinematics(q_f.copy())
         assert np.abs(kin.x - x_d).max() < 1e-12

@@ -128,13 +128,23 @@ PAPER_L_EIGENVALUES = [  # analyze paper-L --json before redundancy was added (c
     (-227.5976226593977, 206.06970670703654), (-215.8675117705163, 32.990321239641894),
     (-61.58310196783635, 25.1153160811668), (-0.9900270930394338, 1.009937725077139),
     (-3.12878047660598, 3.203290666364204), (-3.1299385887521107, 3.195118899619162)]
+# Round-off, not a change of the code: LAPACK's dgeev is backward stable (exact eigenvalues of
+# A + E with ||E|| about eps ||A||_2 = 7e-11, ||A||_2 = 3.2e5 from the PD gains), so to first
+# order an eigenvalue moves by kappa(lambda) eps ||A||_2: at most 4.5e-10 of |lambda| over
+# these six (eigenvalue condition numbers up to 1.4e3, |lambda| down to 1.4), 1e-9 with room.
+# A itself is assembled through BLAS products, whose last bits depend on the kernel as well.
+# Measured: up to 9e-13 of |lambda| between OpenBLAS's Haswell, SandyBridge, Nehalem and
+# Prescott kernels and the machine that wrote these numbers.
+EIGENVALUE_RTOL = 1e-9
 
 
 def test_non_redundant_arm_keeps_todays_numbers():
     """n = m: no set-point map object, f^-1 and J^-1 as before; paper-L's eigenvalues equal
-    the ones of the code before this change bit for bit."""
+    the ones of the code before this change to round-off (EIGENVALUE_RTOL)."""
     loop = closed_loop(load_case("paper-L"))
     assert loop.setpoint_map is None and not loop.redundant
     eigenvalues = analyze(load_case("paper-L")).eigenvalues
-    pairs = sorted({(z.real, abs(z.imag)) for z in eigenvalues})
-    assert pairs == sorted(PAPER_L_EIGENVALUES)
+    upper = np.sort_complex(eigenvalues[eigenvalues.imag > 0])  # one of each conjugate pair
+    assert eigenvalues.size == 2 * upper.size == 2 * len(PAPER_L_EIGENVALUES)  # none real
+    expected = np.sort_complex([complex(re, im) for re, im in PAPER_L_EIGENVALUES])
+    np.testing.assert_allclose(upper, expected, rtol=EIGENVALUE_RTOL, atol=0.0)

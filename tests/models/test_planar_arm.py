@@ -154,7 +154,8 @@ def centre_positions(q, lengths):
 
 @pytest.mark.parametrize(("q", "dq", "ddq"), random_states(6, seed=7))
 def test_base_wrench_is_the_newton_euler_momentum_balance(arm, q, dq, ddq):
-    # Accelerations of the centres by a 4th-order finite difference along q(t) = q + dq t + ddq t^2/2
+    # Accelerations of the centres by a 4th-order finite difference along
+    # q(t) = q + dq t + ddq t^2/2
     h = 1e-3
     steps = [-2, -1, 0, 1, 2]
     weights = np.array([-1, 16, -30, 16, -1]) / (12 * h * h)

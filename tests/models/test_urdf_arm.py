@@ -165,7 +165,8 @@ def test_arm6_jacobians_match_finite_differences(arm6):
         numeric = np.column_stack([(arm6.kinematics(q + h * e).x - arm6.kinematics(q - h * e).x)
                                    / (2 * h) for e in np.eye(6)])
         np.testing.assert_allclose(kin.jacobian, numeric, atol=1e-8)
-        jdot = (arm6.kinematics(q + h * dq).jacobian - arm6.kinematics(q - h * dq).jacobian) / (2 * h)
+        jdot = (arm6.kinematics(q + h * dq).jacobian
+                - arm6.kinematics(q - h * dq).jacobian) / (2 * h)
         np.testing.assert_allclose(kin.jdot_qdot, jdot @ dq, atol=1e-6)
         # J_b: moving the sensor (root) by a twist moves x as J_b says
         twist = rng.normal(size=6)

@@ -27,7 +27,8 @@ def test_the_passivity_refinement_does_not_import_scipy_optimize():
     import subprocess
     import sys
 
-    code = ("import sys; from fts_analysis.case.document import load_case; from fts_analysis import api;"
+    code = ("import sys; from fts_analysis.case.document import load_case; "
+            "from fts_analysis import api;"
             "api.analyze(load_case('paper-L')); print('scipy.optimize' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -64,16 +64,16 @@ def test_cli_keeps_a_thread_count_the_user_set():
 
 LIBRARY = """
 import json
-import fts_analysis.analysis.one_dof as one_dof
+import fts_analysis.analysis.run as run
 from threadpoolctl import threadpool_info
 from fts_analysis.api import analyze
 from fts_analysis.case.document import load_case
 
-seen, original = {}, one_dof.analyze_one_dof
+seen, original = {}, run.analyze_one_dof
 def spy(*args, **kwargs):
     seen["inside"] = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
     return original(*args, **kwargs)
-one_dof.analyze_one_dof = spy
+run.analyze_one_dof = spy  # where analyze looks it up
 import scipy.linalg
 seen["before"] = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
 analyze(load_case("one-dof", []))

@@ -1,4 +1,4 @@
-"""Report sections in parts (fts_analysis/report_parts.py): the pooled route gives the serial one's
+"""Report sections in parts (fts_analysis/report/parts.py): the pooled route gives the serial one's
 report, byte for byte, and keeps a run only where the serial route would have made one."""
 
 import pytest
@@ -57,25 +57,23 @@ def test_followups_see_the_runs_of_their_sections_only(both):
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_a_failing_run_raises_its_own_error_on_both_routes(jobs, monkeypatch):
-    from fts_analysis import api
     from fts_analysis.errors import CaseError
 
     def refuse(case, *args, **kwargs):
         raise CaseError("load.duration: refused by the test")
 
-    monkeypatch.setattr(api, "simulate", refuse)  # forked workers inherit it
+    monkeypatch.setattr("fts_analysis.report.parts.simulate", refuse)  # forked workers inherit it
     with pytest.raises(CaseError, match="refused by the test"):
         compute_sections([SectionSpec(load_case("one-dof"))], jobs=jobs)
 
 
 def test_an_error_in_a_worker_reaches_the_caller_with_its_key(monkeypatch):
-    from fts_analysis import api
     from fts_analysis.errors import CaseError
 
     def refuse(case, *args, **kwargs):
         raise CaseError("impedance.inertia: refused by the test", "impedance.inertia")
 
-    monkeypatch.setattr(api, "analyze", refuse)
+    monkeypatch.setattr("fts_analysis.report.parts.analyze", refuse)
     with pytest.raises(CaseError, match="refused by the test") as raised:
         compute_sections([SectionSpec(load_case("one-dof"))], jobs=2)
     assert raised.value.key == "impedance.inertia"

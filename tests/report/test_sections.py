@@ -24,6 +24,18 @@ runner = CliRunner()
 GOLD = Path(__file__).parents[1] / "gold" / "one-dof-report.html"
 TIMESTAMP = re.compile(r'<p class="meta" id="generated">Generated at [^<]*</p>')
 ENVIRONMENT = re.compile(r'<table class="environment">.*?</table>', re.S)  # versions vary by host
+# LSODA's count of right-hand sides moves with round-off (376 on the machine that wrote the gold
+# file, 374 on an AMD EPYC under every OpenBLAS kernel; 371-378 under loads F (1 + k 1e-14)):
+# scrubbed, as the timestamp is.
+SOLVER_COUNT = re.compile(r"\d+ right-hand-side evaluations")
+NUMBER = re.compile(r"(?<![\w.#])([-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?)(?![\w.])")
+FIGURE = re.compile(r"<svg\b.*?</svg>", re.S)
+# [pt] figure coordinates: the step response is integrated to rtol 1e-7, so another step sequence
+# (another BLAS kernel's round-off) moves a plotted point by about 1e-7 of its axis, at most
+# 6e-5 pt in a 561.6 pt tall figure; measured 1e-6 to 3e-6 pt (the sixth printed decimal) over
+# those loads. 1e-3 pt (0.35 um on paper) is 17 times that bound; numbers outside the figures
+# may move by one unit in their last printed digit (a value on a rounding boundary).
+FIGURE_TOLERANCE = 1e-3
 NEEDS_CHROMIUM = pytest.mark.skipif(chromium() is None,
                                     reason="Chromium cannot be had on this machine")
 MIN_TEXT_PX = 9.0  # smallest rendered figure text at 1280 px width
@@ -163,13 +175,49 @@ def test_log_tick_labels_are_matplotlibs_own_as_plain_text(value, label):
     assert power_of_ten(value) == label == body.replace("-", "−", 1)
 
 
+def last_digit(token: str) -> float:
+    """The value of one unit in the last printed digit of a number ("0.0216": 1e-4)."""
+    mantissa, _, exponent = token.lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 10.0 ** (int(exponent or 0) - decimals)
+
+
+def report_differences(text: str, gold: str) -> list[str]:
+    """Where text and gold differ beyond round-off: every character outside numbers must be
+    the same; a number may differ by one unit in its last printed digit (a value on a rounding
+    boundary), and a figure's coordinate by FIGURE_TOLERANCE."""
+    def pieces(html):
+        figures = FIGURE.findall(html)
+        return [NUMBER.split(part) for part in [FIGURE.sub("<svg/>", html), *figures]]
+
+    ours, theirs = pieces(text), pieces(gold)
+    if len(ours) != len(theirs):
+        return [f"{len(ours) - 1} figures instead of {len(theirs) - 1}"]
+    found = []
+    for index, (a, b) in enumerate(zip(ours, theirs)):
+        where = f"figure {index}" if index else "text"
+        if a[::2] != b[::2]:
+            x, y = next(((x, y) for x, y in zip(a[::2], b[::2]) if x != y),
+                        (f"{len(a) // 2} numbers", f"{len(b) // 2}"))
+            found.append(f"{where}: {x[-200:]!r} instead of {y[-200:]!r}")
+            continue
+        for x, y in zip(a[1::2], b[1::2]):
+            allowed = FIGURE_TOLERANCE if index else max(last_digit(x), last_digit(y))
+            if x != y and not abs(float(x) - float(y)) <= allowed * (1 + 1e-9):
+                found.append(f"{where}: {x} instead of {y}")
+    return found
+
+
 def test_case_report_matches_the_gold_file(tmp_path, monkeypatch):
     text = TIMESTAMP.sub("<!-- timestamp -->", render(tmp_path, monkeypatch, "one-dof"))
     text = ENVIRONMENT.sub("<!-- environment -->", text)
+    assert SOLVER_COUNT.search(text)
+    text = SOLVER_COUNT.sub("<!-- solver count --> right-hand-side evaluations", text)
     assert TIMESTAMP.search(render(tmp_path, monkeypatch, "one-dof", name="again.html"))
     if os.environ.get("FTS_UPDATE_GOLD"):
         GOLD.write_text(text, encoding="utf-8")
-    assert text == GOLD.read_text(encoding="utf-8"), "rerun with FTS_UPDATE_GOLD=1 if intended"
+    differences = report_differences(text, GOLD.read_text(encoding="utf-8"))
+    assert not differences, f"rerun with FTS_UPDATE_GOLD=1 if intended: {differences[:10]}"
 
 
 def test_two_renders_differ_only_in_the_timestamp(tmp_path, monkeypatch):

@@ -1,4 +1,5 @@
-"""Nonlinear simulation: the paper's Figs. 6-8, linear agreement, passivity, divergence, contacts."""
+"""Nonlinear simulation: the paper's Figs. 6-8, linear agreement, passivity, divergence,
+contacts."""
 
 import csv
 import json
@@ -39,7 +40,8 @@ def test_fig7_compensated_with_l_removes_it(runs):
     assert abs(equilibrium - 0.01) < 1e-7
     long_run = simulate(load_case("paper-L", [*COMPENSATED, "load.duration=8"]))
     assert abs(long_run.final_offset[0] - equilibrium) < 1e-7
-    assert abs(runs["fig7"].final_offset[0] / 0.01 - 1) < abs(runs["fig6"].final_offset[0] / 0.01 - 1)
+    assert (abs(runs["fig7"].final_offset[0] / 0.01 - 1)
+            < abs(runs["fig6"].final_offset[0] / 0.01 - 1))
 
 
 def test_fig8_higher_gains_shrink_the_transient_in_y_and_phi(runs):
