@@ -38,6 +38,8 @@ SetOpt = Annotated[
     typer.Option("--set", help="Override a case key: section.key=value (TOML value). Repeatable."),
 ]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print one JSON object instead of text.")]
+StrictOpt = Annotated[bool, typer.Option(
+    "--strict", help="A warned design exits 1 as a failing one does (requirements.strict).")]
 
 
 @app.callback()
@@ -81,11 +83,34 @@ def _analysis(case: str, overrides: Optional[list[str]]):
     return loaded, fa.analyze(loaded)
 
 
+VERDICT_COLOURS = {"PASS": typer.colors.GREEN, "WARN": typer.colors.YELLOW,
+                   "FAIL": typer.colors.RED}
+
+
+def _coloured(text: str) -> str:
+    """The verdict banner in green, amber or red on a terminal (the words carry it too)."""
+    if not sys.stdout.isatty():
+        return text
+    lines = text.split("\n")
+    for i, line in enumerate(lines):
+        word = line.removeprefix("verdict: ")[:4]
+        if line.startswith("verdict: ") and word in VERDICT_COLOURS:
+            lines[i] = typer.style(line, fg=VERDICT_COLOURS[word], bold=True)
+    return "\n".join(lines)
+
+
 def _print_analysis(loaded, result, as_json: bool) -> None:
     if as_json:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        typer.echo(fa.analysis_text(result, loaded.load.force))
+        typer.echo(_coloured(fa.analysis_text(result, loaded.load.force)))
+
+
+def _gate(verdict: str, loaded, strict: bool) -> None:
+    """Exit 1 on ``fail``, and on ``warn`` with --strict or requirements.strict = true."""
+    strict = strict or bool((loaded.document.get("requirements") or {}).get("strict"))
+    if verdict == "fail" or (verdict == "warn" and strict):
+        raise typer.Exit(code=1)
 
 
 @app.command()
@@ -97,12 +122,13 @@ def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
 
 
 @app.command()
-def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
-    """Gate for CI: exit 0 when the loop is stable and every check passes, 1 otherwise."""
+def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
+          strict: StrictOpt = False) -> None:
+    """Gate for CI: the verdict pass, warn or fail. Exit codes: 0 pass or warn (1 for warn with
+    --strict or requirements.strict = true), 1 fail, 2 bad input."""
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
-    if not result.passed:
-        raise typer.Exit(code=1)
+    _gate(result.verdict, loaded, strict)
 
 
 @app.command()

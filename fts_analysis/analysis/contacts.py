@@ -22,6 +22,7 @@ from fts_analysis.loops.environment import PointMotion, port_rows
 MAP_DIRECTIONS = 12  # spring directions per point (half circle; 24 on the half sphere)
 MAP_RATIO = 2.0  # stiffness scan step of the map (then bisected to 0.1%)
 VERDICTS = ("passive", "soft-only", "not-passive")
+ZERO_LENGTH = 1e-9  # [m] a joint segment shorter than this is a single point
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,8 @@ def contact_points(loop, count: int) -> list:
     if hasattr(model, "joint_segments"):
         points = []
         for frame, start, end, rotation, origin in model.joint_segments(loop.q0):
-            for i in range(count):
+            # a zero-length segment (fixed joints at one origin) is one point, not ``count``
+            for i in range(count if np.linalg.norm(end - start) > ZERO_LENGTH else 1):
                 world = start + (end - start) * (i + 0.5) / count
                 local = np.round(rotation.T @ (world - origin), 9) + 0.0  # no -0.0 in labels
                 points.append(FrameContact(frame, tuple(local.tolist())))
@@ -99,6 +101,39 @@ def _position(loop, contact) -> list:
     return PointMotion(model, contact, loop.q0).rest[:2].tolist()
 
 
+def point_margin(loop, contact, implementation=None):
+    """The environment margin (analysis/environment.py Margin) at one contact: the softest
+    one-directional spring there that destabilizes the loop, scanned as the map scans it."""
+    at = replace(loop, contact=contact)
+    return environment_margin(rigid_coupling(at, implementation), MAP_DIRECTIONS
+                              if at.m == 3 else 2 * MAP_DIRECTIONS, MAP_RATIO)
+
+
+@dataclass(frozen=True)
+class BodyMargins:
+    """The environment margin at every point of the map (labels in the map's order), for the
+    verdict's body-contact scan; ``margins[i]`` None: no spring up to ``cap`` destabilizes."""
+
+    labels: tuple
+    margins: tuple
+    directions: tuple
+    cap: float
+
+    def softest(self) -> int | None:
+        """The index of the point with the smallest margin (None: no point has one)."""
+        found = [i for i, m in enumerate(self.margins) if m is not None]
+        return min(found, key=lambda i: self.margins[i]) if found else None
+
+
+def body_margins(case, loop, count: int = 5) -> BodyMargins:
+    """The margins of the map's points (``count`` per link or segment, plus the tip)."""
+    contacts = contact_points(loop, count)
+    found = [point_margin(loop, c, case.implementation) for c in contacts]
+    return BodyMargins(tuple("tip" if c is None else contact_label(c) for c in contacts),
+                       tuple(m.stiffness for m in found), tuple(m.direction for m in found),
+                       MARGIN_CAP)
+
+
 def map_point(loop, contact, implementation=None) -> ContactPoint:
     """The port, the perceived stiffness and the margin at one contact."""
     at = replace(loop, contact=contact)
@@ -107,8 +142,7 @@ def map_point(loop, contact, implementation=None) -> ContactPoint:
     eigenvalues = np.linalg.eigvals(a)
     check = port_passivity_check(a, b, port_rows(at)[1], eigenvalues, contact, refine=False)
     perceived = perceived_stiffness(at, a, b).to_json_dict()
-    margin = environment_margin(rigid_coupling(at, implementation), MAP_DIRECTIONS
-                                if at.m == 3 else 2 * MAP_DIRECTIONS, MAP_RATIO)
+    margin = point_margin(loop, contact, implementation)
     verdict = ("not-passive" if not check.passed else
                "soft-only" if margin.stiffness is not None else "passive")
     return ContactPoint(

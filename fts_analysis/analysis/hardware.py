@@ -9,7 +9,7 @@ from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.compliance import compliant_plant, sensor_checks
 from fts_analysis.analysis.environment import environment_report
 from fts_analysis.analysis.linear import is_hurwitz
-from fts_analysis.analysis.sampled import sampled_verdict
+from fts_analysis.analysis.sampled import sample_time_limit, sampled_verdict
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.compliant import compliant_loop
 from fts_analysis.loops.environment import environment_of
@@ -25,14 +25,20 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
     compliant = None
     if case.kind != "one-dof":
         compliant = compliant_loop(case, loop)
+    # the sampled controller on the compliant base
+    plant = compliant_plant(compliant) if compliant is not None else None
     if case.implementation is not None:
-        plant = None
-        if compliant is not None:  # the sampled controller on the compliant base
-
-            plant = compliant_plant(compliant)
         sampled = sampled_verdict(loop, case.implementation, plant)
         checks += sampled.checks
         extra["sampled"] = sampled.to_json_dict(case.implementation)
+        extra["sample_time_limit"] = {
+            "seconds": sampled.largest_period, "assumes": "the case's [implementation] "
+            "(its filter, delay and PD) at other sample times",
+            "reason": None if sampled.largest_period is not None else
+            "unstable at the case's sample time" if not sampled.stable else
+            "stable at every sample time up to the search limit"}
+    elif report_margin:
+        extra["sample_time_limit"] = sample_time_limit(loop, plant)
     if loop.plant_model is not None:
         check, extra["model_error"] = model_error(loop)
         checks += (check,)

@@ -44,6 +44,10 @@ class Requirements:
     max_drift: float | None = None
     min_sample_time_margin: float | None = None
     min_delay_margin: int | None = None
+    thin_margin: float = 0.2
+    min_contact_stiffness: float = 1000.0
+    contacts: str = "warn"
+    strict: bool = False
 
 
 def requirements_of(doc: dict) -> Requirements:

@@ -69,11 +69,20 @@ class AnalysisResult:
     sampled_eigenvalues: np.ndarray | None = None
     sampled_frequency_response: FrequencyResponse | None = None
     step_response: object | None = None
+    # what a reviewer must see although the checks pass (analysis/verdict.py DesignWarning)
+    warnings: tuple = ()
 
     @property
     def passed(self) -> bool:
-        """Stable and every check passed: the verdict ``check`` gates on."""
+        """Stable and every check passed."""
         return self.stable and all(c.passed for c in self.checks)
+
+    @property
+    def verdict(self) -> str:
+        """``pass``, ``warn`` (passed, with warnings) or ``fail``: what ``check`` gates on."""
+        if not self.passed:
+            return "fail"
+        return "warn" if self.warnings else "pass"
 
     def to_json_dict(self) -> dict:
         fr = self.frequency_response
@@ -83,6 +92,8 @@ class AnalysisResult:
             "variant": self.variant,
             "stable": bool(self.stable),
             "passed": bool(self.passed),
+            "verdict": self.verdict,
+            "warnings": [w.to_json_dict() for w in self.warnings],
             "eigenvalues": complex_pairs(self.eigenvalues),
             "equilibrium": self.equilibrium,
             "effective_stiffness": self.effective_stiffness,

@@ -3,11 +3,15 @@ a numerical breakdown reported as a ConfigurationError (errors.finite_numerics).
 
 from __future__ import annotations
 
+import numpy as np
+
 from fts_analysis.analysis.cartesian import analyze_cartesian
-from fts_analysis.analysis.contacts import ContactMap
+from fts_analysis.analysis.contacts import ContactMap, body_margins
 from fts_analysis.analysis.contacts import contact_map as build_contact_map
 from fts_analysis.analysis.one_dof import analyze_one_dof
+from fts_analysis.analysis.requirements import requirements_of
 from fts_analysis.analysis.result import AnalysisResult
+from fts_analysis.analysis.verdict import judged
 from fts_analysis.case.sections import Case
 from fts_analysis.errors import CaseError, finite_numerics
 from fts_analysis.loops.build import closed_loop
@@ -15,13 +19,34 @@ from fts_analysis.numerics.threads import single_threaded
 
 
 @single_threaded
-def analyze(case: Case, environment_margin: bool = True) -> AnalysisResult:
-    """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data.
+def analyze(case: Case, environment_margin: bool = True,
+            contacts: bool | None = None) -> AnalysisResult:
+    """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data,
+    and the verdict's warnings (analysis/verdict.py).
 
     ``environment_margin=False`` skips the environment stiffness margin where no check needs
-    it (sweeps)."""
+    it (sweeps). ``contacts``: run the body-contact scan (True), not (False), or as the case
+    says (None: with ``requirements.contacts = "required"``, or "warn" unless
+    ``environment_margin`` is off)."""
     run = analyze_one_dof if case.kind == "one-dof" else analyze_cartesian
-    return finite_numerics(lambda: run(case, environment_margin))
+    result = finite_numerics(lambda: run(case, environment_margin))
+    mode = requirements_of(case.document).contacts
+    if contacts is None:
+        contacts = mode == "required" or (mode == "warn" and environment_margin)
+    if case.kind == "one-dof" or mode == "off" or not contacts:
+        return judged(result, case, None, "the body-contact scan was not run")
+    if not runs_stable(result):
+        return judged(result, case, None, "the loop is not stable")
+    margins = finite_numerics(lambda: body_margins(case, closed_loop(case)))
+    return judged(result, case, margins)
+
+
+def runs_stable(result: AnalysisResult) -> bool:
+    """The loop as it runs is stable: continuous, or sampled with every |z| < 1."""
+    if not result.stable:
+        return False
+    z = result.sampled_eigenvalues
+    return z is None or float(np.abs(z).max()) < 1.0
 
 
 @single_threaded

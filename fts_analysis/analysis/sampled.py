@@ -338,3 +338,37 @@ def _margin_check(name, largest, value, limit, unit, period) -> Check:
     return Check(name, ok, f"largest stable {largest:g} {unit}{seconds} against the case's "
                            f"{value:g} {unit} (margin {largest - value:g} {unit})",
                  {"largest": largest, "value": value, "margin": largest - value})
+
+
+LIMIT_START = 0.05  # the sample-time limit's scan starts at 0.05 / |lambda|max (stable there)
+DEFAULTS_ASSUMED = ("[implementation]'s defaults: set-points held (ZOH), no F_b filter, no "
+                    "delay, a continuous joint PD")
+
+
+def sample_time_limit(loop: CartesianLoop, plant=None) -> dict:
+    """The largest sample time at which the design, implemented with ``[implementation]``'s
+    defaults, stays stable: sample_time_margin's scan (the first loss of stability, steps of
+    SCAN_RATIO, then bisection to 1e-4), started at LIMIT_START over the fastest mode of the
+    continuous loop (``plant``: a compliant base's linearization, as in sampled_verdict)."""
+    a, _ = loop.linearize_at_rest()
+    rates = [np.abs(np.linalg.eigvals(a))]
+    if plant is not None:
+        rates.append(np.abs(np.linalg.eigvals(plant.a)))
+    if np.linalg.eigvals(a).real.max() >= 0:
+        return {"seconds": None, "assumes": DEFAULTS_ASSUMED,
+                "reason": "the continuous loop is not stable"}
+    start = min(LIMIT_START / max(float(np.concatenate(rates).max()), 1e-12), MAX_PERIOD / 2)
+    blocks = loop.rest_blocks()
+
+    def stable_at(period: float) -> bool:
+        implementation = Implementation(sample_time=period)
+        return is_stable(loop, implementation,
+                         period_parts(loop, implementation, blocks, plant=plant))
+
+    while not stable_at(start) and start > 1e-9:  # a design faster than its own modes say
+        start /= 4.0
+    seconds = first_loss(stable_at, start, MAX_PERIOD, SCAN_RATIO, 1e-4)
+    return {"seconds": seconds, "assumes": DEFAULTS_ASSUMED, "searched_from": start,
+            "searched_to": MAX_PERIOD,
+            "reason": None if seconds is not None else
+            f"stable at every sample time up to the search limit {MAX_PERIOD:g} s"}

@@ -23,6 +23,7 @@ from fts_analysis.case.schema import (
     SWEEP_KEYS,
     TINY,
     TOP_LEVEL,
+    Boolean,
     Choice,
     Integer,
     Matrix,
@@ -119,6 +120,13 @@ MEANINGS = {
     "requirements.min_sample_time_margin": "largest stable T / T - 1 (needs [implementation])",
     "requirements.min_delay_margin": "largest stable delay - delay (needs [implementation])",
     "requirements.min_environment_stiffness": "environment_stiffness_margin must reach it",
+    "requirements.thin_margin": "a passing check with less slack than this warns "
+                                "(thin_<check>; docs/guide/checks-and-verdicts.md)",
+    "requirements.min_contact_stiffness": "body_contacts: the softest contact spring every "
+                                          "body point must withstand (a braced human arm)",
+    "requirements.contacts": '"warn": body_contacts warns; "required": the failing check '
+                             'contact_stiffness_margin; "off": no body scan',
+    "requirements.strict": "warn exits 1 as fail does (as --strict)",
     "environment.kind": '"spring" (default, bilateral) or "wall" (unilateral)',
     "environment.stiffness": "a number (every translation), one per wrench axis or a matrix "
                              "in base axes; a wall: a number",
@@ -199,6 +207,8 @@ def describe(field) -> tuple[str, str]:
         return "string", "one of " + ", ".join(f'"{c}"' for c in field.choices)
     if isinstance(field, Integer):
         return "whole number", _integer_range(field)
+    if isinstance(field, Boolean):
+        return "boolean", "true or false"
     if isinstance(field, Text):
         return "string", "any"
     if isinstance(field, NumberTable):
@@ -214,6 +224,8 @@ def _default(field) -> str:
         return NONE
     if isinstance(default, tuple):
         return "[" + ", ".join(_g(v) for v in default) + "]"
+    if isinstance(default, bool):
+        return "true" if default else "false"
     if isinstance(default, str):
         return f'"{default}"'
     if isinstance(default, float):

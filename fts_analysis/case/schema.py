@@ -99,6 +99,19 @@ class Text:
 
 
 @dataclass(frozen=True)
+class Boolean:
+    """true or false."""
+
+    required: bool = False
+    default: bool | None = None
+
+    def validate(self, key: str, value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected true or false")
+        return value
+
+
+@dataclass(frozen=True)
 class Integer:
     """A whole number of at least ``minimum``."""
 
@@ -356,6 +369,11 @@ REQUIREMENTS = {
     "max_drift": positive("m | rad", required=False),
     "min_sample_time_margin": nonnegative(required=False),
     "min_delay_margin": Integer(minimum=0),
+    # the verdict (analysis/verdict.py): warn below thin_margin, body contacts, --strict
+    "thin_margin": nonnegative(default=0.2),
+    "min_contact_stiffness": nonnegative("N/m", default=1000.0),
+    "contacts": Choice(("warn", "required", "off"), default="warn"),
+    "strict": Boolean(default=False),
 }
 for _schema in (ONE_DOF, PLANAR, URDF):
     _schema["requirements"] = REQUIREMENTS

@@ -95,12 +95,9 @@ def _number(value) -> str:
 
 def analysis_text(result: AnalysisResult, force: float) -> str:
     """A readable report of an analysis: verdict, eigenvalues, equilibrium, stiffness, checks."""
-    bad = [c.name for c in result.checks if not c.passed]
-    verdict = (f"PASS: stable, all {len(result.checks)} checks passed" if result.passed
-               else f"FAIL: {', '.join(bad)}")
     sampled = result.sampled_eigenvalues is not None
     lines = [f"case: {result.name or '(unnamed)'} ({result.kind}, variant {result.variant})",
-             f"verdict: {verdict}",
+             *verdict_lines(result),
              "eigenvalues [1/s]" + (" of the ideal continuous loop:" if sampled else ":")]
     lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
     if sampled:
@@ -118,6 +115,19 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines.append("checks:")
     lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
     return "\n".join(lines)
+
+
+def verdict_lines(result) -> list[str]:
+    """The verdict banner (PASS, WARN or FAIL) and one line per warning, the cause first;
+    warnings are listed whatever the verdict."""
+    bad = [c.name for c in result.checks if not c.passed]
+    count = len(result.checks)
+    banner = {"pass": f"PASS: stable, all {count} checks passed",
+              "warn": f"WARN: all {count} checks passed, with {len(result.warnings)} "
+                      f"warning{'s' if len(result.warnings) != 1 else ''}",
+              "fail": f"FAIL: {', '.join(bad)}"}[result.verdict]
+    return [f"verdict: {banner}",
+            *[f"  warning {w.name}: {w.detail}" for w in result.warnings]]
 
 
 def _port_lines(port: dict | None) -> list[str]:

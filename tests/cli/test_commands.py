@@ -33,7 +33,11 @@ def test_analyze_json_has_the_contract_keys():
 def test_analyze_text_output():
     result = run("analyze", "one-dof")
     assert result.exit_code == 0
-    assert "verdict: PASS" in result.stdout and "[pass] inertia_condition" in result.stdout
+    assert "verdict: WARN: all 10 checks passed" in result.stdout  # judged continuous only
+    assert "  warning sampling: judged as an ideal continuous controller only" in result.stdout
+    assert "[pass] inertia_condition" in result.stdout
+    sampled = run("analyze", "one-dof", "--set", "implementation.sample_time=0.001")
+    assert "verdict: PASS: stable, all" in sampled.stdout and "warning" not in sampled.stdout
 
 
 @pytest.mark.parametrize(("overrides", "failed_check"), [
