@@ -204,8 +204,12 @@ def simulate(
     json_: JsonOpt = False,
     rtol: Annotated[Optional[float], typer.Option(help="Relative tolerance.")] = None,
     atol: Annotated[Optional[float], typer.Option(help="Absolute tolerance.")] = None,
+    strict: StrictOpt = False,
 ) -> None:
-    """Simulate the nonlinear closed loop under the case's load step; exit 1 if it diverges."""
+    """Simulate the nonlinear closed loop under the case's load step, judged against the
+    requirements that apply to a run (converged, response_fidelity, decay_rate). Exit codes:
+    0 pass or warn (1 for warn with --strict), 1 diverged or failed a requirement, 2 bad
+    input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     for name, value in (("--rtol", rtol), ("--atol", atol)):
         if value is not None and not 0 < value < 1:
@@ -221,10 +225,10 @@ def simulate(
     if json_:
         typer.echo(json.dumps(result.to_json_dict()))
     else:
-        typer.echo(fa.simulation_text(result))
+        typer.echo(_coloured(fa.simulation_text(result)))
     if not result.success:
         typer.echo(f"error: {result.message}", err=True)
-        raise typer.Exit(code=1)
+    _gate(result.verdict, loaded, strict)
 
 
 class Progress:
@@ -395,16 +399,23 @@ def contacts(
     json_: JsonOpt = False,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Map: .svg or .png.")] = None,
     csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the points as CSV.")] = None,
+    fail_under: Annotated[Optional[float], typer.Option(
+        "--fail-under", help="Exit 1 when some point's environment margin is below this "
+        "stiffness [N/m] (then not-passive points that withstand it pass).")] = None,
 ) -> None:
     """Map the arm's body: port passivity, perceived stiffness and environment margin at
-    points along every link (or joint segment) and the tip; exit 1 if any is not passive."""
+    points along every link (or joint segment) and the tip. Exit codes: 1 if any point is
+    not passive (with --fail-under K: if any margin is below K) or the loop is not stable, 2
+    bad input, else 0."""
     plot_format = _figure_path("--plot", plot) if plot else None
     if not 1 <= points <= 50:
         fail(f"--points = {points}: expected a whole number from 1 to 50")
+    if fail_under is not None and not 0 <= fail_under <= 1e12:
+        fail(f"--fail-under = {fail_under:g}: expected a stiffness from 0 to 1e12 N/m")
     plot_target, csv_target = _output("--plot", plot), _output("--csv", csv)
     loaded = _load(case, set_)
     result = fa.contact_map(loaded, points)
-    if plot:
+    if plot and result.not_stable is None:
         figure = fa.contact_map_figure(result, title=loaded.name)
         _write(plot_target, lambda handle: figure.savefig(handle, format=plot_format))
     if csv:
@@ -419,7 +430,13 @@ def contacts(
         typer.echo(json.dumps(result.to_json_dict()))
     else:
         typer.echo(fa.contact_text(result))
-    if any(p.verdict == "not-passive" for p in result.points):
+    if result.not_stable is not None:
+        typer.echo(f"error: {result.not_stable}: no contact map (and no --plot) drawn", err=True)
+        raise typer.Exit(code=1)
+    if fail_under is not None:
+        if result.below(fail_under):
+            raise typer.Exit(code=1)
+    elif any(p.verdict == "not-passive" for p in result.points):
         raise typer.Exit(code=1)
 
 

@@ -56,16 +56,26 @@ class ContactMap:
     cap: float
     sampled: bool
     worst: int
+    not_stable: str | None = None  # why no point was mapped: the loop itself is not stable
 
     @property
-    def worst_point(self) -> ContactPoint:
-        return self.points[self.worst]
+    def worst_point(self) -> ContactPoint | None:
+        return self.points[self.worst] if self.points else None
+
+    def below(self, stiffness: float) -> list[ContactPoint]:
+        """The points whose margin is below ``stiffness`` [N/m] (a not-passive point that
+        withstands it is not among them)."""
+        return [p for p in self.points if p.margin is not None and p.margin < stiffness]
 
     def to_json_dict(self) -> dict:
-        return {"name": self.name, "cap": self.cap, "sampled": self.sampled,
-                "arm": self.arm, "worst": self.worst_point.label,
-                "counts": {v: sum(p.verdict == v for p in self.points) for v in VERDICTS},
-                "points": [p.to_json_dict() for p in self.points]}
+        worst = self.worst_point
+        out = {"name": self.name, "cap": self.cap, "sampled": self.sampled,
+               "arm": self.arm, "worst": None if worst is None else worst.label,
+               "counts": {v: sum(p.verdict == v for p in self.points) for v in VERDICTS},
+               "points": [p.to_json_dict() for p in self.points]}
+        if self.not_stable is not None:
+            out["not_stable"] = self.not_stable
+        return out
 
 
 def _planar_points(model, count: int) -> list:
@@ -166,8 +176,12 @@ def _worst(points) -> int:
     return max(range(len(points)), key=lambda i: badness(points[i]))
 
 
-def contact_map(case, loop, count: int = 5) -> ContactMap:
-    """The map of a planar or URDF case (``count`` points per link or segment, plus the tip)."""
+def contact_map(case, loop, count: int = 5, not_stable: str | None = None) -> ContactMap:
+    """The map of a planar or URDF case (``count`` points per link or segment, plus the tip);
+    ``not_stable``: why the loop itself is not stable, and then no point is mapped."""
+    if not_stable is not None:
+        return ContactMap(case.name, (), arm_polyline(loop), MARGIN_CAP,
+                          case.implementation is not None, -1, not_stable)
     points = tuple(map_point(loop, c, case.implementation) for c in contact_points(loop, count))
     return ContactMap(case.name, points, arm_polyline(loop), MARGIN_CAP,
                       case.implementation is not None, _worst(points))
@@ -209,6 +223,9 @@ def csv_rows(result: ContactMap) -> list[list]:
 def contact_text(result: ContactMap) -> str:
     """The map as a table for people, with the worst point first."""
     worst = result.worst_point
+    if worst is None:
+        return (f"contact map: {result.name or '(unnamed)'}: {result.not_stable}; no contact "
+                "point is mapped (an unstable loop has no margins)")
     lines = [f"contact map: {result.name or '(unnamed)'}; {len(result.points)} points "
              f"({'sampled' if result.sampled else 'continuous'} margins, cap {result.cap:g} N/m)",
              f"worst: {worst.label}: {worst.verdict}",

@@ -11,6 +11,7 @@ from fts_analysis.analysis.contacts import contact_map as build_contact_map
 from fts_analysis.analysis.one_dof import analyze_one_dof
 from fts_analysis.analysis.requirements import requirements_of
 from fts_analysis.analysis.result import AnalysisResult
+from fts_analysis.analysis.sampled import spectral_radius
 from fts_analysis.analysis.verdict import judged
 from fts_analysis.case.sections import Case
 from fts_analysis.errors import CaseError, finite_numerics
@@ -54,4 +55,18 @@ def contact_map(case: Case, points: int = 5) -> ContactMap:
     """The map of the arm's body (analysis/contacts.py); planar and URDF cases."""
     if case.kind == "one-dof":
         raise CaseError("contacts: a 1-DOF case has one point only (the mass); use analyze")
-    return build_contact_map(case, closed_loop(case), points)
+    loop = closed_loop(case)
+    return build_contact_map(case, loop, points, loop_not_stable(loop, case))
+
+
+def loop_not_stable(loop, case) -> str | None:
+    """Why the loop as it runs (at the tip, rigid base) is not stable, or None."""
+    a, _ = loop.linearize_at_rest()
+    worst = float(np.linalg.eigvals(a).real.max())
+    if worst >= 0:
+        return f"the loop is not stable (largest real part {worst:.6g} 1/s)"
+    if case.implementation is not None:
+        radius = spectral_radius(loop, case.implementation)
+        if radius >= 1.0:
+            return f"the sampled loop is not stable (largest |z| {radius:.6g})"
+    return None

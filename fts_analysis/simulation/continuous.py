@@ -71,6 +71,18 @@ class SimulationResult:
     n_rhs: int
     compute_seconds: float
     contact: dict | None = None  # impact and settling at an [environment] (loops/composed.py)
+    # the run judged (simulation/judge.py): its checks, warnings and the checks not evaluated
+    checks: tuple = ()
+    warnings: tuple = ()
+    not_evaluated: dict | None = None
+
+    @property
+    def verdict(self) -> str:
+        """``fail`` when a check failed (or none ran and it diverged), else ``warn`` where a
+        warning holds, else ``pass``."""
+        if not self.success or not all(c.passed for c in self.checks):
+            return "fail"
+        return "warn" if self.warnings else "pass"
 
     @property
     def final_offset(self) -> np.ndarray:
@@ -98,6 +110,10 @@ class SimulationResult:
             "compute_seconds": float(self.compute_seconds),
             "samples": int(self.t.size),
             **({"contact": self.contact} if self.contact is not None else {}),
+            "verdict": self.verdict,
+            "checks": [c.to_json_dict() for c in self.checks],
+            "warnings": [w.to_json_dict() for w in self.warnings],
+            "not_evaluated": self.not_evaluated or {},
         }
 
 

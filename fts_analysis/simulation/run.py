@@ -16,13 +16,15 @@ from fts_analysis.loops.one_dof import is_defined
 from fts_analysis.numerics.threads import single_threaded
 from fts_analysis.simulation import continuous
 from fts_analysis.simulation.continuous import SimulationResult
+from fts_analysis.simulation.judge import judge
 from fts_analysis.simulation.sampled import simulate_sampled
 
 
 @single_threaded
 def simulate(case: Case, rtol: float | None = None, atol: float | None = None
              ) -> SimulationResult:
-    """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult.
+    """Nonlinear step response of a case under its ``[load]``, judged against the case's
+    requirements that apply to a trajectory (simulation/judge.py); a SimulationResult.
 
     The loop is composed of its parts (loops/composed.py): the robot, the base (rigid or
     [sensor]), the environment ([environment]) and the controller, continuous (integrated by
@@ -49,4 +51,6 @@ def _simulate(case: Case, rtol: float | None, atol: float | None) -> SimulationR
             rtol=continuous.DEFAULT_RTOL if rtol is None else rtol,
             atol=continuous.DEFAULT_ATOL if atol is None else atol)
     contact = contact_summary(parts, result, force)
-    return result if contact is None else dataclasses.replace(result, contact=contact)
+    checks, warnings, not_evaluated = judge(result, case)
+    return dataclasses.replace(result, contact=contact, checks=checks, warnings=warnings,
+                               not_evaluated=not_evaluated)

@@ -120,7 +120,7 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
 def verdict_lines(result) -> list[str]:
     """The verdict banner (PASS, WARN or FAIL) and one line per warning, the cause first;
     warnings are listed whatever the verdict."""
-    bad = [c.name for c in result.checks if not c.passed]
+    bad = [c.name for c in result.checks if not c.passed] or ["the run stopped"]
     count = len(result.checks)
     banner = {"pass": f"PASS: stable, all {count} checks passed",
               "warn": f"WARN: all {count} checks passed, with {len(result.warnings)} "
@@ -191,6 +191,13 @@ def simulation_text(result) -> str:
         lines.append(f"  {axis}: final offset {result.final_offset[i]:.6g} {unit}, peak "
                      f"{result.max_offset[i]:.6g} {unit}, desired final "
                      f"{result.desired_final_offset[i]:.6g} {unit}")
+    if result.checks:
+        lines += verdict_lines(result)
+        lines.append("checks:")
+        lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}"
+                  for c in result.checks]
+        lines += [f"  [not evaluated] {name}: {why}"
+                  for name, why in (result.not_evaluated or {}).items()]
     return "\n".join(lines)
 
 
