@@ -240,9 +240,31 @@ def inertia_condition(loop: CartesianLoop) -> Check:
     effective = loop.impedance.inertia - np.linalg.solve(kin.base_jacobian.T, coupling)
     smallest = min_symmetric_eig(effective)
     word = "positive definite" if smallest > 0 else "not positive definite"
-    return Check("inertia_condition", smallest > 0,
-                 f"sym(Lambda_d - J_b^-T Lambda_c) at x_0 is {word}: smallest eigenvalue "
-                 f"{smallest:.6g}", {"min_eig": smallest, "matrix": effective.tolist()})
+    detail = (f"sym(Lambda_d - J_b^-T Lambda_c) at x_0 is {word}: smallest eigenvalue "
+              f"{smallest:.6g}")
+    values = {"min_eig": smallest, "matrix": effective.tolist()}
+    if smallest <= 0:
+        scale, suggested = smallest_passing_inertia(loop.impedance.inertia,
+                                                    loop.impedance.inertia - effective)
+        diagonal = np.allclose(suggested, np.diag(np.diag(suggested)))
+        shown_inertia = ([float(f"{v:.6g}") for v in np.diag(suggested)] if diagonal
+                         else "the matrix in values.suggested_inertia")
+        detail += (f"; the smallest passing impedance.inertia is Lambda_d scaled by "
+                   f"{scale:.6g}: just above {shown_inertia}")
+        values["suggested_inertia"] = suggested.tolist()
+        values["suggested_scale"] = scale
+    return Check("inertia_condition", smallest > 0, detail, values)
+
+
+def smallest_passing_inertia(inertia: np.ndarray, reflected: np.ndarray):
+    """(s, s Lambda_d): the least s for which sym(s Lambda_d - A) is positive semi-definite
+    (A = J_b^-T Lambda_c, the arm's inertia as the admittance sees it); any larger s passes.
+    s is the largest eigenvalue of the pencil (sym A, Lambda_d): L^-1 sym(A) L^-T, L L^T =
+    Lambda_d."""
+    chol = np.linalg.cholesky(inertia)
+    pencil = np.linalg.solve(chol, np.linalg.solve(chol, (reflected + reflected.T) / 2).T)
+    scale = float(np.linalg.eigvalsh((pencil + pencil.T) / 2)[-1])
+    return scale, scale * inertia
 
 
 def stiffness_bound(loop: CartesianLoop) -> Check:

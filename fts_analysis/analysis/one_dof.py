@@ -121,8 +121,9 @@ def inertia_condition(case: OneDofCase) -> Check:
     m_d, m = case.impedance.inertia, case.mass
     ok = m_d > m
     relation = ">" if ok else "<="
+    hint = "" if ok else f"; impedance.inertia must be above M = {m:g} kg"
     return Check("inertia_condition", ok,
-                 f"M_d = {m_d:g} kg {relation} M = {m:g} kg (margin {m_d - m:g} kg)",
+                 f"M_d = {m_d:g} kg {relation} M = {m:g} kg (margin {m_d - m:g} kg){hint}",
                  {"M_d": m_d, "M": m, "margin": m_d - m})
 
 

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from fts_analysis.case.limits import check_samples
+from fts_analysis.case.packages import package_above
 from fts_analysis.case.schema import validate_document
 from fts_analysis.case.sections import (
     PLANAR_TASK,
@@ -127,7 +128,18 @@ def _resolve_urdf(doc: dict, folder: Path) -> dict:
     if doc.get("kind") == "urdf" and isinstance(robot, dict) and isinstance(robot.get("urdf"), str):
         if "://" not in robot["urdf"] and not Path(robot["urdf"]).is_absolute():
             robot["urdf"] = str(folder / robot["urdf"])
+        elif robot["urdf"].startswith("package://"):
+            robot["urdf"] = _package_upward(robot["urdf"], folder)
     return doc
+
+
+def _package_upward(uri: str, folder: Path) -> str:
+    """A package:// URI of the package that holds the case file (its package.xml in the case's
+    folder or a parent) as an absolute path: sweeps rebuild the case away from its file. Any
+    other URI stays as it is, for models/urdf_source.py to resolve (ROS_PACKAGE_PATH, ...)."""
+    package, _, rest = uri[len("package://"):].partition("/")
+    found = package_above(package, folder)
+    return str(found / rest) if found is not None and (found / rest).is_file() else uri
 
 
 def parse_override(text: str) -> tuple[list[str], object]:
@@ -215,9 +227,9 @@ def _check_load_window(doc: dict) -> None:
                         "act)", key="load.step_time")
 
 
-def _sized(doc: dict, section: str, key: str, size: int, what: str) -> np.ndarray:
+def _sized(doc: dict, section: str, key: str, size: int | None, what: str) -> np.ndarray:
     value = np.array(doc[section][key], dtype=float)
-    if value.shape[0] != size:
+    if size is not None and value.shape[0] != size:
         raise CaseError(f"case key '{section}.{key}' is {value.shape[0]}x{value.shape[0]}; "
                         f"expected {size}x{size} ({what})" if value.ndim == 2 else
                         f"case key '{section}.{key}' has {value.shape[0]} entries; "
@@ -262,9 +274,10 @@ def _planar_case(doc: dict) -> PlanarCase:
     )
 
 
-def _cartesian_parts(doc: dict, axes: tuple[str, ...], joints: int) -> dict:
+def _cartesian_parts(doc: dict, axes: tuple[str, ...], joints: int | None) -> dict:
     """The fields every Cartesian case shares: impedance (task-sized), joint controller and
-    [nullspace] (joint-sized), admittance, [implementation]."""
+    [nullspace] (joint-sized; ``joints`` None: sized later by check_joint_sizes, once the
+    URDF says how many joints the arm has), admittance, [implementation]."""
     task = len(axes)
     pc = doc["position_controller"]
     d = _sized(doc, "position_controller", "d", joints, "joints") if "d" in pc else None
@@ -289,10 +302,21 @@ def _nullspace_stiffness(doc: dict, task: int, joints: int) -> np.ndarray | None
     section = doc.get("nullspace") or {}
     if "stiffness" not in section:
         return None
-    if joints <= task:
+    if joints is not None and joints <= task:
         raise CaseError(f"case key 'nullspace.stiffness': the arm has {joints} joints for a "
                         f"{task}-coordinate task, so it has no null space; remove [nullspace]")
     return _sized(doc, "nullspace", "stiffness", joints, "joints")
+
+
+def check_joint_sizes(doc: dict, joints: int) -> None:
+    """CaseError unless the joint-sized keys of a URDF case (position_controller.p and d,
+    nullspace.stiffness) have ``joints`` rows: checked after robot.q0, against the URDF's
+    chain, so that a q0 of the wrong length is reported as such and not as a gain size."""
+    for key in ("p", "d"):
+        if key in doc["position_controller"]:
+            _sized(doc, "position_controller", key, joints, "joints")
+    if "stiffness" in (doc.get("nullspace") or {}):
+        _nullspace_stiffness(doc, len(task_axes_of(doc)), joints)
 
 
 def _one_dof_case(doc: dict) -> OneDofCase:
@@ -340,5 +364,5 @@ def _urdf_case(doc: dict) -> UrdfCase:
                         np.array(robot["q0"], dtype=float), robot["task"],
                         tuple(gravity.tolist()), dict(robot.get("locked_joints", {}))),
         load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
-        **_cartesian_parts(doc, axes, len(robot["q0"])),
+        **_cartesian_parts(doc, axes, None),  # sized by check_joint_sizes at the model
     )

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.case.document import check_joint_sizes
 from fts_analysis.case.sections import Case, PlanarCase, UrdfCase
 from fts_analysis.errors import CaseError, ConfigurationError
 from fts_analysis.loops.cartesian import CartesianLoop
@@ -12,6 +13,7 @@ from fts_analysis.loops.one_dof import one_dof_loop
 from fts_analysis.loops.plant import plant_model
 from fts_analysis.models.planar_arm import PlanarArm, require_regular
 from fts_analysis.models.urdf_arm import load_urdf_arm
+from fts_analysis.models.urdf_source import check_q0_limits, joint_limits
 
 CONDITION_LIMIT = 1e4  # cond(J), cond(J_b) above this at q0 fail the conditioning check
 
@@ -20,7 +22,7 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
     """The closed loop of a planar case; raises ConfigurationError at a singular q0."""
     r = case.robot
     arm = PlanarArm(r.link_lengths, r.link_masses, r.gravity, r.link_inertias)
-    require_regular(arm, r.q0)
+    require_regular(arm, r.q0, key="robot.q0")
     return CartesianLoop(
         model=arm,
         impedance=case.impedance,
@@ -43,19 +45,49 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
     r = case.robot
     arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
                         r.sensor_frame, locked_joints=r.locked_joints)
+    check_q0_limits(arm.model, r.q0)  # the case's q0; the model alone takes any reference q
+    check_joint_sizes(case.document, arm.n_joints)
     contact = case.load.contact
     if contact is not None and not arm.model.existFrame(contact.frame):
         raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "
                         "frame in the URDF")
     cond = float(np.linalg.cond(arm.kinematics(r.q0).jacobian))
     if cond > CONDITION_LIMIT:
+        names = [arm.model.names[2 + i] for i in range(arm.n_joints)]
+        pose = ", ".join(f"{n} = {v:.6g}" for n, v in zip(names, r.q0))
         raise ConfigurationError(f"q0 = {np.round(r.q0, 6).tolist()}: the Jacobian J is "
-                                 f"singular or nearly so (cond {cond:.3g})")
+                                 f"singular or nearly so (cond {cond:.3g}) at {pose}; "
+                                 f"{_regular_move(arm, r.q0, names)}", key="robot.q0")
     return CartesianLoop(model=arm, impedance=case.impedance, p=case.controller.p,
                          d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
                          q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
                          plant_model=plant_model(case),
                          nullspace_stiffness=case.nullspace_stiffness)
+
+
+SINGULAR_STEPS = (0.3, -0.3, 0.6, -0.6)  # [rad, m] the moves of one joint _regular_move tries
+
+
+def _regular_move(arm, q0: np.ndarray, names: list[str]) -> str:
+    """Advice for a singular q0: the one-joint move (within the joint's limits) that makes J
+    best conditioned, found by trying SINGULAR_STEPS on each joint."""
+    limits = joint_limits(arm.model)
+    best = None
+    for i, name in enumerate(names):
+        lower, upper, _ = limits.get(name, (-np.inf, np.inf, ""))
+        for step in SINGULAR_STEPS:
+            q = np.array(q0, dtype=float)
+            q[i] += step
+            if not lower <= q[i] <= upper:
+                continue
+            moved = float(np.linalg.cond(arm.kinematics(q).jacobian))
+            if best is None or moved < best[0]:
+                best = (moved, name, float(q[i]))
+    if best is None or best[0] > CONDITION_LIMIT:
+        return "no single-joint move of up to 0.6 rad makes it regular: choose another q0"
+    moved, name, value = best
+    return (f"move joint '{name}' to {value:.6g} (cond {moved:.3g}), or choose a q0 away "
+            "from the singularity")
 
 
 def cartesian_loop(case) -> CartesianLoop:

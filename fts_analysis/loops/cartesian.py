@@ -256,7 +256,7 @@ class CartesianLoop:
             q_hat = q_hat + step
         raise ConfigurationError(
             f"(27) did not converge in {EXACT_MAX_ITERATIONS} Newton steps at q_d = "
-            f"{np.round(q_d, 6).tolist()}: is J^T K_d J < P?")
+            f"{np.round(q_d, 6).tolist()}: is J^T K_d J < P?", key="impedance.stiffness")
 
     def admittance(self, x_d, dx_d, q_d, dq_d, f_b):
         """x_d'' from (24) or (28), every term at (q_d, q_d') as the paper writes it."""

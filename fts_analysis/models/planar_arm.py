@@ -297,16 +297,19 @@ def _base_jacobian(tip_x: float, tip_y: float) -> np.ndarray:
     return np.array([[1.0, 0.0, -tip_y], [0.0, 1.0, tip_x], [0.0, 0.0, 1.0]])
 
 
-def require_regular(model: PlanarArm, q: np.ndarray) -> None:
-    """Raise ConfigurationError where the 3-link Jacobian is singular (det J = l1 l2 sin q_2)."""
+def require_regular(model: PlanarArm, q: np.ndarray, key: str | None = None) -> None:
+    """Raise ConfigurationError where the 3-link Jacobian is singular (det J = l1 l2 sin q_2);
+    ``key``: the case key the error names (robot.q0 at q0)."""
     if model.n_joints > 3:  # redundant: J (3, n) must have full rank
         sigma = np.linalg.svd(model.kinematics(np.asarray(q, dtype=float)).jacobian,
                               compute_uv=False)
         if sigma[-1] < SINGULAR_SINE * sigma[0]:
             raise ConfigurationError(f"q = {np.round(q, 6).tolist()}: the Jacobian J is "
-                                     f"singular (singular values {np.round(sigma, 9).tolist()})")
+                                     f"singular (singular values {np.round(sigma, 9).tolist()})",
+                                     key=key)
         return
     if model.n_joints == 3 and abs(math.sin(q[1])) < SINGULAR_SINE:
         raise ConfigurationError(
             f"q = {np.round(q, 6).tolist()}: the Jacobian J is singular (sin q2 = "
-            f"{math.sin(q[1]):.2g}; the arm is stretched or folded)")
+            f"{math.sin(q[1]):.2g}; the arm is stretched or folded); move q0[1] (joint 2) "
+            "away from 0 and pi, e.g. to -0.5 or 0.5 rad", key=key)

@@ -50,8 +50,10 @@ def check_urdf_text(text: bytes | str, where: str) -> None:
     links = [link.get("name") for link in root.findall("link")]
     if not links:
         raise CaseError(f"{where}: no <link> elements; expected a URDF robot", key="robot.urdf")
-    for link in root.findall("link"):
-        _check_inertial(link, where)
+    problems = [p for p in (_inertial_problem(link, where) for link in root.findall("link")) if p]
+    if problems:  # every impossible inertia at once: a published file often has several
+        more = f" ({len(problems)} links)" if len(problems) > 1 else ""
+        raise CaseError(f"{where}{more}: " + "; ".join(problems), key="robot.urdf")
     _check_tree(root, set(links), where)
 
 
@@ -94,37 +96,39 @@ def _number(element, attribute: str, what: str) -> float:
         raise CaseError(f"{what}: {attribute} = {clip(raw, 30)!r}; expected a number") from None
 
 
-def _check_inertial(link, where: str) -> None:
-    """Mass finite and > 0 (0 only for a massless placeholder), inertia finite, positive
-    semi-definite, with principal moments that satisfy the triangle inequality."""
+def _inertial_problem(link, where: str) -> str | None:
+    """What is impossible about a link's <inertial> (None: nothing). Mass finite and > 0 (0
+    only for a massless placeholder), inertia finite, positive semi-definite, with principal
+    moments that satisfy the triangle inequality."""
     inertial = link.find("inertial")
     if inertial is None:
-        return  # a massless frame; the mass matrix check finds a chain without any mass
-    what = f"{where}: link '{link.get('name')}'"
-    mass = _number(inertial.find("mass"), "value", f"{what} <mass>")
+        return None  # a massless frame; the mass matrix check finds a chain without any mass
+    what = f"link '{link.get('name')}'"
+    mass = _number(inertial.find("mass"), "value", f"{where}: {what} <mass>")
     element = inertial.find("inertia")
-    moments = {a: (_number(element, a, f"{what} <inertia>") if element is not None else 0.0)
+    moments = {a: (_number(element, a, f"{where}: {what} <inertia>")
+                   if element is not None else 0.0)
                for a in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")}
     values = [mass, *moments.values()]
     if not all(math.isfinite(v) for v in values):
-        raise CaseError(f"{what}: mass {mass:g} kg and inertia {_show(moments)}; expected "
-                        "finite numbers", key="robot.urdf")
+        return (f"{what}: mass {mass:g} kg and inertia {_show(moments)}; expected "
+                "finite numbers")
     if mass < 0 or (mass == 0 and any(moments.values())):
-        raise CaseError(f"{what}: mass = {mass:g} kg; expected a positive mass (0 only for a "
-                        "link without inertia)", key="robot.urdf")
+        return (f"{what}: mass = {mass:g} kg; expected a positive mass (0 only for a "
+                "link without inertia)")
     tensor = np.array([[moments["ixx"], moments["ixy"], moments["ixz"]],
                        [moments["ixy"], moments["iyy"], moments["iyz"]],
                        [moments["ixz"], moments["iyz"], moments["izz"]]])
     principal = np.linalg.eigvalsh(tensor)
     slack = INERTIA_TOLERANCE * max(float(np.abs(principal).sum()), 1e-300)
     if principal[0] < -slack:
-        raise CaseError(f"{what}: inertia {_show(moments)} has a negative principal moment "
-                        f"({principal[0]:.6g} kg m^2); expected a positive semi-definite "
-                        "tensor", key="robot.urdf")
+        return (f"{what}: inertia {_show(moments)} has a negative principal moment "
+                f"({principal[0]:.6g} kg m^2); expected a positive semi-definite tensor")
     if principal[2] > principal[0] + principal[1] + slack:
-        raise CaseError(f"{what}: principal moments {', '.join(f'{p:.6g}' for p in principal)}"
-                        " kg m^2 break the triangle inequality (the largest exceeds the sum of "
-                        "the other two); no rigid body has this inertia", key="robot.urdf")
+        return (f"{what}: principal moments {', '.join(f'{p:.6g}' for p in principal)}"
+                " kg m^2 break the triangle inequality (the largest exceeds the sum of "
+                "the other two); no rigid body has this inertia")
+    return None
 
 
 def _show(moments: dict) -> str:

@@ -1,10 +1,10 @@
 """URDF files as robot packages ship them: package:// URIs, continuous and mimic joints, joints
 locked for the analysis (fingers, grippers), names shared by a link and a joint.
 
-- ``package://PKG/rest`` resolves through ``ROS_PACKAGE_PATH`` (PKG as a folder in, or as, an
-  entry), ``AMENT_PREFIX_PATH`` (PREFIX/share/PKG) and the share folder of an installed
-  ``example-robot-data`` (share/PKG, and share/example-robot-data/robots/PKG). Nothing is
-  downloaded. Mesh references are never opened: the dynamics do not need them.
+- ``package://PKG/rest`` resolves as ROS resolves it (case/packages.py: a package.xml named
+  PKG upward from the case file, ``ROS_PACKAGE_PATH`` recursively, ``AMENT_PREFIX_PATH``
+  share/PKG, folder names), then in the share folder of an installed ``example-robot-data``
+  (share/PKG, and share/example-robot-data/robots/PKG). Nothing is downloaded. Mesh references are never opened: the dynamics do not need them.
 - A continuous joint becomes a revolute joint (an angle, no limits) before Pinocchio reads the
   file, so that q stays one angle per joint.
 - A mimic joint is not coupled: it is locked at multiplier * value + offset when its master is
@@ -16,12 +16,12 @@ locked for the analysis (fingers, grippers), names shared by a link and a joint.
 from __future__ import annotations
 
 import importlib.metadata
-import os
 import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import numpy as np
 
+from fts_analysis.case.packages import find_package
 from fts_analysis.errors import CaseError
 
 EXAMPLE_ROBOT_DATA = "example-robot-data"
@@ -39,35 +39,32 @@ def example_robot_data_share() -> Path | None:
     return share if (share / EXAMPLE_ROBOT_DATA).is_dir() else None
 
 
-def _package_candidates(package: str):
-    for entry in filter(None, os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)):
-        root = Path(entry)
-        yield root if root.name == package else root / package
-    for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
-        yield Path(prefix) / "share" / package
-    share = example_robot_data_share()
-    if share is not None:
-        yield share / package
-        yield share / EXAMPLE_ROBOT_DATA / "robots" / package
+def resolve_uri(text: str, key: str = "robot.urdf", start: Path | None = None) -> Path:
+    """A path for a plain path, ``file://`` or ``package://`` URI; CaseError where no file is.
 
-
-def resolve_uri(text: str, key: str = "robot.urdf") -> Path:
-    """A path for a plain path, ``file://`` or ``package://`` URI; CaseError where no file is."""
+    A package is looked up as ROS does (case/packages.py: package.xml upward from ``start``,
+    ROS_PACKAGE_PATH, AMENT_PREFIX_PATH, folder names), then in an installed
+    example-robot-data; the message of an unresolved one lists every place looked at."""
     if text.startswith("file://"):
         return Path(text[len("file://"):])
     if not text.startswith("package://"):
         return Path(text)
     package, _, rest = text[len("package://"):].partition("/")
-    tried = []
-    for root in _package_candidates(package):
-        tried.append(str(root))
-        if (root / rest).is_file():
-            return root / rest
-    hint = ("" if example_robot_data_share()
-            else f"; example-robot-data is not installed: {INSTALL_HINT}")
-    searched = ", ".join(tried) or "nothing (ROS_PACKAGE_PATH and AMENT_PREFIX_PATH are unset)"
+    folder, tried = find_package(package, start)
+    if folder is not None:
+        if (folder / rest).is_file():
+            return folder / rest
+        tried.append(f"{folder / rest} (package '{package}' found, but not this file)")
+    share = example_robot_data_share()
+    if share is not None:
+        for root in (share / package, share / EXAMPLE_ROBOT_DATA / "robots" / package):
+            tried.append(f"{root} (example-robot-data)")
+            if (root / rest).is_file():
+                return root / rest
+    hint = ("" if share else f"; example-robot-data is not installed: {INSTALL_HINT}")
+    searched = "; ".join(tried) or "nothing (ROS_PACKAGE_PATH and AMENT_PREFIX_PATH are unset)"
     raise CaseError(f"case key '{key}' = '{text}': package '{package}' with '{rest}' not found "
-                    f"(searched {searched}){hint}")
+                    f"(looked in: {searched}){hint}", key=key)
 
 
 def prepared_xml(path: Path, urdf: str) -> tuple[str, dict, dict]:
@@ -139,6 +136,44 @@ def resolved_locks(model, locked: dict, mimics: dict, renamed: dict | None = Non
     return locks
 
 
+LIMIT_SLACK = 1e-9  # [rad, m] rounding in a q0 written from the URDF's own limit
+
+
+def joint_limits(model) -> dict:
+    """{joint name: (lower, upper, unit)} of the 1-coordinate joints of a free-flyer model that
+    have a <limit> (a continuous joint, made revolute with +-NO_LIMIT, has none)."""
+    out = {}
+    for joint_id in range(2, model.njoints):
+        joint = model.joints[joint_id]
+        if joint.nq != 1:
+            continue
+        lower = float(model.lowerPositionLimit[joint.idx_q])
+        upper = float(model.upperPositionLimit[joint.idx_q])
+        if not (-float(NO_LIMIT) < lower <= upper < float(NO_LIMIT)):
+            continue
+        unit = "m" if "Prismatic" in joint.shortname() or joint.shortname()[10:11] == "P" else "rad"
+        out[model.names[joint_id]] = (lower, upper, unit)
+    return out
+
+
+def check_within_limits(key: str, name: str, value: float, limits: dict) -> None:
+    """CaseError when joint ``name`` at ``value`` is outside its URDF <limit>."""
+    if name not in limits:
+        return
+    lower, upper, unit = limits[name]
+    if not lower - LIMIT_SLACK <= value <= upper + LIMIT_SLACK:
+        raise CaseError(f"case key '{key}': joint '{name}' = {value:g} {unit} is outside its "
+                        f"limit {lower:g} to {upper:g} {unit} (the URDF's <limit>); expected a "
+                        "value inside it", key=key.split("[")[0])
+
+
+def check_q0_limits(model, q0) -> None:
+    """CaseError naming the first q0 entry outside its joint's limit (the model after locks)."""
+    limits = joint_limits(model)
+    for i, value in enumerate(np.asarray(q0, dtype=float)):
+        check_within_limits(f"robot.q0[{i}]", model.names[2 + i], float(value), limits)
+
+
 def reduced_model(model, locks: dict):
     """Pinocchio's buildReducedModel with the joints of ``locks`` fixed at their values."""
     import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
@@ -146,6 +181,7 @@ def reduced_model(model, locks: dict):
     if not locks:
         return model
     reference = pin.neutral(model)
+    limits = joint_limits(model)
     ids = []
     for name, value in locks.items():
         joint_id = model.getJointId(name)
@@ -153,6 +189,7 @@ def reduced_model(model, locks: dict):
         if joint.nq != 1:
             raise CaseError(f"case key 'robot.locked_joints' names '{name}': a joint of "
                             f"{joint.nq} coordinates; only 1-coordinate joints can be locked")
+        check_within_limits(f"robot.locked_joints.{name}", name, value, limits)
         reference[joint.idx_q] = value
         ids.append(joint_id)
     return pin.buildReducedModel(model, sorted(ids), np.asarray(reference))
