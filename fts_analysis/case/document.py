@@ -362,7 +362,8 @@ def _urdf_case(doc: dict) -> UrdfCase:
         robot=UrdfRobot(robot["urdf"], robot["base_link"], robot["end_effector"],
                         robot.get("sensor_frame"),
                         np.array(robot["q0"], dtype=float), robot["task"],
-                        tuple(gravity.tolist()), dict(robot.get("locked_joints", {}))),
+                        tuple(gravity.tolist()), dict(robot.get("locked_joints", {})),
+                        dict(robot.get("xacro_args", {}))),
         load=CartesianLoad(force, contact, load["step_time"], load["duration"]),
         **_cartesian_parts(doc, axes, None),  # sized by check_joint_sizes at the model
     )

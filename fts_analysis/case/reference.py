@@ -23,6 +23,7 @@ from fts_analysis.case.schema import (
     SWEEP_KEYS,
     TINY,
     TOP_LEVEL,
+    ArgumentTable,
     Choice,
     Integer,
     Matrix,
@@ -78,6 +79,8 @@ MEANINGS = {
     "robot.sensor_frame": "F_b's axes and moment origin (default base_link)",
     "robot.task": 'spatial (x, y, z, rx, ry, rz) or planar (x, y, phi_z)',
     "robot.locked_joints": "joints fixed at these values (the reduced model)",
+    "robot.xacro_args": "arguments of a xacro robot.urdf (xacro's name:=value), over the "
+                        "file's <xacro:arg> defaults",
     "impedance.inertia": "desired inertia (a matrix: one row per task coordinate)",
     "impedance.damping": "desired damping",
     "impedance.stiffness": "desired stiffness",
@@ -203,6 +206,8 @@ def describe(field) -> tuple[str, str]:
         return "string", "any"
     if isinstance(field, NumberTable):
         return "table of names to numbers", "finite numbers"
+    if isinstance(field, ArgumentTable):
+        return "table of names to strings, numbers or booleans", "any"
     return type(field).__name__, NONE
 
 

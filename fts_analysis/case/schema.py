@@ -235,6 +235,30 @@ class NumberTable:
         return {str(k): _finite_number(f"{key}.{k}", v) for k, v in value.items()}
 
 
+@dataclass(frozen=True)
+class ArgumentTable:
+    """A table of names to strings, numbers or booleans: robot.xacro_args = { name = "ur5" }."""
+
+    required: bool = False
+    default: dict | None = None
+    unit: str = ""
+
+    def validate(self, key: str, value: Any) -> dict:
+        if not isinstance(value, dict):
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a table of xacro "
+                            "arguments, e.g. { name = \"ur5\", safety_limits = true }")
+        out = {}
+        for name, item in value.items():
+            if isinstance(item, bool):
+                out[str(name)] = "true" if item else "false"
+            elif isinstance(item, (str, int, float)):
+                out[str(name)] = item if isinstance(item, str) else str(item)
+            else:
+                raise CaseError(f"case key '{key}.{name}' = {shown(item)}: expected a string, "
+                                "a number or a boolean (a xacro argument)", key=key)
+        return out
+
+
 KINDS = ("one-dof", "planar", "urdf")
 TOP_LEVEL = {"kind": Choice(KINDS, required=True), "name": Text(default="")}
 
@@ -326,6 +350,7 @@ URDF = {
         "task": Choice(("spatial", "planar"), default="spatial"),
         "gravity": Vector(required=False, default=(0.0, 0.0, -9.81), unit="m/s^2"),
         "locked_joints": NumberTable(unit="rad | m"),
+        "xacro_args": ArgumentTable(),
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),

@@ -193,6 +193,7 @@ class UrdfRobot:
     task: str
     gravity: tuple
     locked_joints: dict = field(default_factory=dict)  # {joint: value [rad, m]}, fixed
+    xacro_args: dict = field(default_factory=dict)  # {name: text} of a xacro robot.urdf
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,8 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
     singular q0."""
     r = case.robot
     arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
-                        r.sensor_frame, locked_joints=r.locked_joints)
+                        r.sensor_frame, locked_joints=r.locked_joints,
+                        xacro_args=r.xacro_args)
     check_q0_limits(arm.model, r.q0)  # the case's q0; the model alone takes any reference q
     check_joint_sizes(case.document, arm.n_joints)
     contact = case.load.contact

@@ -34,7 +34,7 @@ def plant_model(case) -> RobotModel | None:
     r = case.robot
     return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
                          r.sensor_frame, section.get("payload", 0.0),
-                         section.get("mass_scale", 1.0), r.locked_joints)
+                         section.get("mass_scale", 1.0), r.locked_joints, r.xacro_args)
 
 
 def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0):

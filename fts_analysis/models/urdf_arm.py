@@ -31,7 +31,12 @@ import numpy as np
 from fts_analysis.case.sections import Contact, FrameContact
 from fts_analysis.errors import CaseError, ConfigurationError
 from fts_analysis.models.base import Dynamics, Kinematics, base_wrench_from_terms
-from fts_analysis.models.urdf_check import check_mass_matrix, check_urdf_file, massless_links
+from fts_analysis.models.urdf_check import (
+    check_mass_matrix,
+    check_urdf_file,
+    check_urdf_text,
+    massless_links,
+)
 from fts_analysis.models.urdf_source import (
     frame_id,
     prepared_xml,
@@ -39,6 +44,7 @@ from fts_analysis.models.urdf_source import (
     resolve_uri,
     resolved_locks,
 )
+from fts_analysis.models.xacro_source import expand_xacro, is_xacro
 from fts_analysis.numerics import small
 
 SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
@@ -387,13 +393,24 @@ def _skew(v: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=16)
-def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
+def urdf_text(path: str, mtime: float, urdf: str, xacro_args: tuple = ()) -> str | None:
+    """The expanded URDF of a xacro file with ``xacro_args`` ((name, value), ...); None for
+    a plain URDF (read from its file). ``mtime`` keys the cache."""
+    del mtime
+    return expand_xacro(Path(path), dict(xacro_args), urdf) if is_xacro(path) else None
+
+
+@lru_cache(maxsize=16)
+def _cached_model(path: str, mtime: float, urdf: str, locked: tuple, xacro_args: tuple = ()):
     """The free-flyer model of a URDF file with ``locked`` ((name, value), ...) joints fixed."""
     import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
-
-    check_urdf_file(path, urdf)  # before Pinocchio: a kinematic loop would crash it
-    xml, mimics, renamed = prepared_xml(Path(path), urdf)
+    text = urdf_text(path, mtime, urdf, xacro_args)
+    if text is None:
+        check_urdf_file(path, urdf)  # before Pinocchio: a kinematic loop would crash it
+    else:
+        check_urdf_text(text, f"case key 'robot.urdf' = '{urdf}'")
+    xml, mimics, renamed = prepared_xml(Path(path), urdf, text)
     try:
         model = pin.buildModelFromXML(xml, pin.JointModelFreeFlyer())
     except (ValueError, RuntimeError) as err:
@@ -404,10 +421,12 @@ def _cached_model(path: str, mtime: float, urdf: str, locked: tuple):
 def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
                   task: str = "spatial", sensor_frame: str | None = None,
                   payload: float = 0.0, mass_scale: float = 1.0,
-                  locked_joints: dict | None = None) -> UrdfArm:
+                  locked_joints: dict | None = None,
+                  xacro_args: dict | None = None) -> UrdfArm:
     """Build the model; CaseError for a missing file, unknown frames or too few joints.
 
-    ``urdf`` is a path or a ``package://`` URI (models/urdf_source.py); ``locked_joints``
+    ``urdf`` is a path or a ``package://`` URI (models/urdf_source.py) of a URDF or a xacro
+    file (expanded with ``xacro_args``, models/xacro_source.py); ``locked_joints``
     {name: value} are fixed (the reduced model). ``payload`` [kg] adds a point mass at the
     end-effector frame's origin and ``mass_scale`` scales every body's mass and inertia (a
     plant that differs from the controller's model).
@@ -419,13 +438,15 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
     if not path.is_file():
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': no such file")
     locked = tuple(sorted((locked_joints or {}).items()))
-    model = pin.Model(_cached_model(str(path.resolve()), path.stat().st_mtime, urdf, locked))
+    arguments = tuple(sorted((xacro_args or {}).items()))
+    key = (str(path.resolve()), path.stat().st_mtime, urdf)
+    model = pin.Model(_cached_model(*key, locked, arguments))
     arm = arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
                          payload, mass_scale)
 
     mass = arm.dynamics(arm.q_ref, np.zeros(arm.n_joints)).mass
     check_mass_matrix(mass, f"case key 'robot.urdf' = '{urdf}'",
-                      lambda: massless_links(str(path)))
+                      lambda: massless_links(str(path), urdf_text(*key, arguments)))
     return arm
 
 

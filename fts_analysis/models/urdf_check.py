@@ -150,7 +150,7 @@ def check_mass_matrix(mass: np.ndarray, where: str, massless) -> None:
                         "joint must move some mass or inertia", key="robot.urdf")
 
 
-def massless_links(path: str) -> list[str]:
-    """Names of the links of a (checked) URDF file without an <inertial>."""
-    root = ElementTree.parse(path).getroot()
+def massless_links(path: str, text: str | None = None) -> list[str]:
+    """Names of the links of a (checked) URDF file (or its ``text``) without an <inertial>."""
+    root = ElementTree.fromstring(text) if text is not None else ElementTree.parse(path).getroot()
     return [link.get("name") for link in root.findall("link") if link.find("inertial") is None]

@@ -4,7 +4,8 @@ locked for the analysis (fingers, grippers), names shared by a link and a joint.
 - ``package://PKG/rest`` resolves as ROS resolves it (case/packages.py: a package.xml named
   PKG upward from the case file, ``ROS_PACKAGE_PATH`` recursively, ``AMENT_PREFIX_PATH``
   share/PKG, folder names), then in the share folder of an installed ``example-robot-data``
-  (share/PKG, and share/example-robot-data/robots/PKG). Nothing is downloaded. Mesh references are never opened: the dynamics do not need them.
+  (share/PKG, and share/example-robot-data/robots/PKG). Nothing is downloaded.
+  Mesh references are never opened: the dynamics do not need them.
 - A continuous joint becomes a revolute joint (an angle, no limits) before Pinocchio reads the
   file, so that q stays one angle per joint.
 - A mimic joint is not coupled: it is locked at multiplier * value + offset when its master is
@@ -67,11 +68,13 @@ def resolve_uri(text: str, key: str = "robot.urdf", start: Path | None = None) -
                     f"(looked in: {searched}){hint}", key=key)
 
 
-def prepared_xml(path: Path, urdf: str) -> tuple[str, dict, dict]:
+def prepared_xml(path: Path, urdf: str, text: str | None = None) -> tuple[str, dict, dict]:
     """The URDF text with continuous joints made revolute and joints that share a link's name
-    renamed; its mimic joints {name: (master, multiplier, offset)}; the renames {old: new}."""
+    renamed; its mimic joints {name: (master, multiplier, offset)}; the renames {old: new}.
+    ``text``: the URDF itself (an expanded xacro), read instead of ``path``."""
     try:
-        root = ElementTree.parse(path).getroot()
+        root = (ElementTree.fromstring(text) if text is not None
+                else ElementTree.parse(path).getroot())
     except (ElementTree.ParseError, OSError) as err:
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': not a valid URDF ({err})") from None
     renamed = _rename_shadowed_joints(root)
