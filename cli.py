@@ -88,20 +88,69 @@ def _print_analysis(loaded, result, as_json: bool) -> None:
         typer.echo(fa.analysis_text(result, loaded.load.force))
 
 
+JunitOpt = Annotated[Optional[Path], typer.Option(
+    "--junit", help="Also write the checks as JUnit XML (one testcase per check) to FILE.")]
+
+
+def _write_junit(target, case: str, loaded, result) -> None:
+    if target is not None:
+        name = loaded.name or case
+        _write(target, lambda f: f.write(fa.junit_xml([(name, result)])))
+
+
 @app.command()
-def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
+def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
+            junit: JunitOpt = None) -> None:
     """Analyse a design: eigenvalues, equilibrium, effective stiffness, checks, Bode data.
     Prints the verdict and exits 0 when it ran (`check` is the gate)."""
+    target = _output("--junit", junit)
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
+    _write_junit(target, case, loaded, result)
 
 
 @app.command()
-def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False) -> None:
+def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
+          junit: JunitOpt = None) -> None:
     """Gate for CI: exit 0 when the loop is stable and every check passes, 1 otherwise."""
+    target = _output("--junit", junit)
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
+    _write_junit(target, case, loaded, result)
     if not result.passed:
+        raise typer.Exit(code=1)
+
+
+def _result_json(option: str, path: Path) -> dict:
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as err:
+        fail(f"{option} '{path}': cannot be read as an analyze --json result ({err})",
+             key=option)
+    if not isinstance(data, dict) or not isinstance(data.get("checks"), list):
+        fail(f"{option} '{path}': not an analyze --json result (expected an object with a "
+             "'checks' list)", key=option)
+    return data
+
+
+@app.command()
+def compare(
+    base: Annotated[Path, typer.Argument(help="The baseline: an `analyze --json` result.")],
+    new: Annotated[Path, typer.Argument(help="The new `analyze --json` result.")],
+    tolerance: Annotated[float, typer.Option(
+        "--tolerance", help="Relative worsening of a margin or requirement value that counts "
+                            "as a regression (default 0.05, i.e. 5 %).")] = 0.05,
+    json_: JsonOpt = False,
+) -> None:
+    """Compare two `analyze --json` results: checks whose verdict changed, margins and
+    requirements that got worse beyond the tolerance; exit 1 on a regression, 0 otherwise."""
+    if not 0 <= tolerance < 1e12:
+        fail(f"--tolerance {tolerance:g}: expected a relative change >= 0", key="--tolerance")
+    comparison = fa.compare_results(_result_json("BASE", base), _result_json("NEW", new),
+                                    tolerance)
+    typer.echo(json.dumps(comparison.to_json_dict()) if json_
+               else fa.comparison_text(comparison, tolerance))
+    if comparison.regressed:
         raise typer.Exit(code=1)
 
 
@@ -395,6 +444,29 @@ def contacts(
         typer.echo(fa.contact_text(result))
     if any(p.verdict == "not-passive" for p in result.points):
         raise typer.Exit(code=1)
+
+
+def _xacro_args(pairs: Optional[list[str]]) -> dict:
+    args = {}
+    for pair in pairs or []:
+        name, sep, value = pair.partition("=")
+        if not sep or not name.strip():
+            fail(f"--xacro-arg '{pair}': expected NAME=VALUE", key="--xacro-arg")
+        args[name.strip()] = value
+    return args
+
+
+XacroArgOpt = Annotated[Optional[list[str]], typer.Option(
+    "--xacro-arg", help="A xacro argument NAME=VALUE for a .xacro file. Repeatable.")]
+
+
+@app.command()
+def inspect(urdf: Annotated[str, typer.Argument(help="URDF or xacro file, or package:// URI.")],
+            xacro_arg: XacroArgOpt = None, json_: JsonOpt = False) -> None:
+    """Show what a URDF holds: joints, links, frames, end-effector and sensor candidates, the
+    total mass and the base wrench at rest at the zero pose."""
+    info = fa.inspect_urdf(urdf, _xacro_args(xacro_arg))
+    typer.echo(json.dumps(info) if json_ else fa.inspection_text(info))
 
 
 @app.command()

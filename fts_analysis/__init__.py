@@ -89,6 +89,14 @@ _EXPORTS = {
     "paper_claims": ("fts_analysis.report.paper", "paper_claims"),
     "SectionSpec": ("fts_analysis.report.parts", "SectionSpec"),
     "compute_sections": ("fts_analysis.report.parts", "compute_sections"),
+    # robots from their makers' files (models/)
+    "inspect_urdf": ("fts_analysis.models.urdf_inspect", "inspect_urdf"),
+    "inspection_text": ("fts_analysis.models.urdf_inspect", "inspection_text"),
+    # CI: JUnit XML and comparisons of results (text/)
+    "junit_xml": ("fts_analysis.text.junit", "junit_xml"),
+    "compare_results": ("fts_analysis.text.compare", "compare_results"),
+    "comparison_text": ("fts_analysis.text.compare", "comparison_text"),
+    "DEFAULT_TOLERANCE": ("fts_analysis.text.compare", "DEFAULT_TOLERANCE"),
     # output files and threads
     "output_target": ("fts_analysis.output", "output_target"),
     "write_output": ("fts_analysis.output", "write_output"),
