@@ -119,31 +119,6 @@ def point_margin(loop, contact, implementation=None):
                               if at.m == 3 else 2 * MAP_DIRECTIONS, MAP_RATIO)
 
 
-@dataclass(frozen=True)
-class BodyMargins:
-    """The environment margin at every point of the map (labels in the map's order), for the
-    verdict's body-contact scan; ``margins[i]`` None: no spring up to ``cap`` destabilizes."""
-
-    labels: tuple
-    margins: tuple
-    directions: tuple
-    cap: float
-
-    def softest(self) -> int | None:
-        """The index of the point with the smallest margin (None: no point has one)."""
-        found = [i for i, m in enumerate(self.margins) if m is not None]
-        return min(found, key=lambda i: self.margins[i]) if found else None
-
-
-def body_margins(case, loop, count: int = 5) -> BodyMargins:
-    """The margins of the map's points (``count`` per link or segment, plus the tip)."""
-    contacts = contact_points(loop, count)
-    found = [point_margin(loop, c, case.implementation) for c in contacts]
-    return BodyMargins(tuple("tip" if c is None else contact_label(c) for c in contacts),
-                       tuple(m.stiffness for m in found), tuple(m.direction for m in found),
-                       MARGIN_CAP)
-
-
 def map_point(loop, contact, implementation=None) -> ContactPoint:
     """The port, the perceived stiffness and the margin at one contact."""
     at = replace(loop, contact=contact)

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.analysis.body_scan import body_margins
 from fts_analysis.analysis.cartesian import analyze_cartesian
-from fts_analysis.analysis.contacts import ContactMap, body_margins
+from fts_analysis.analysis.contacts import ContactMap
 from fts_analysis.analysis.contacts import contact_map as build_contact_map
 from fts_analysis.analysis.one_dof import analyze_one_dof
 from fts_analysis.analysis.requirements import requirements_of
@@ -38,7 +39,8 @@ def analyze(case: Case, environment_margin: bool = True,
         return judged(result, case, None, "the body-contact scan was not run")
     if not runs_stable(result):
         return judged(result, case, None, "the loop is not stable")
-    margins = finite_numerics(lambda: body_margins(case, closed_loop(case)))
+    required = requirements_of(case.document).min_contact_stiffness
+    margins = finite_numerics(lambda: body_margins(case, closed_loop(case), required=required))
     return judged(result, case, margins)
 
 

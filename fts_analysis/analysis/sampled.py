@@ -340,7 +340,7 @@ def _margin_check(name, largest, value, limit, unit, period) -> Check:
                  {"largest": largest, "value": value, "margin": largest - value})
 
 
-LIMIT_START = 0.05  # the sample-time limit's scan starts at 0.05 / |lambda|max (stable there)
+LIMIT_START = 0.2  # the sample-time limit's scan starts at 0.2 / |lambda|max (stable there)
 DEFAULTS_ASSUMED = ("[implementation]'s defaults: set-points held (ZOH), no F_b filter, no "
                     "delay, a continuous joint PD")
 

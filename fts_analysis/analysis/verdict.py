@@ -16,8 +16,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 
+from fts_analysis.analysis.body_scan import BodyMargins
 from fts_analysis.analysis.checks import Check
-from fts_analysis.analysis.contacts import BodyMargins
 from fts_analysis.analysis.requirements import requirements_of
 
 VERDICTS = ("pass", "warn", "fail")
