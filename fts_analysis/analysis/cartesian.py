@@ -121,9 +121,10 @@ class LoopVerdict:
 
 
 def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True,
-                 linear: LinearVerdict | None = None) -> LoopVerdict:
+                 linear: LinearVerdict | None = None, loaded: bool = True) -> LoopVerdict:
     """The linear verdict, the hardware checks and the loaded equilibrium of a case;
-    ``linear``: the linear verdict of the same continuous loop, where it is known."""
+    ``linear``: the linear verdict of the same continuous loop, where it is known;
+    ``loaded=False``: no loaded equilibrium (nor effective stiffness)."""
     loop = cartesian_loop(case)
     verdict = linear_verdict(loop, case.variant) if linear is None else linear
     if verdict.a is None:
@@ -133,7 +134,7 @@ def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True,
     reason = not_meaningful_reason(running)
     equilibrium = {"q": None, "x": None, "x_d": None, "reason": reason}
     effective = None
-    if reason is None:
+    if reason is None and loaded:
         z_eq = _loaded_equilibrium(loop, case.load.force)  # continuation; CaseError if none
         q_eq, _, xd_eq, _ = loop.split(z_eq)
         equilibrium = {"q": q_eq.tolist(), "x": (loop.pose(z_eq) - loop.x0).tolist(),
@@ -143,10 +144,16 @@ def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True,
                        effective)
 
 
-def analyze_cartesian(case: PlanarCase | UrdfCase,
-                      environment_margin: bool = True) -> AnalysisResult:
-    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case."""
-    head = loop_verdict(case, environment_margin)
+def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True,
+                      views: bool = True) -> AnalysisResult:
+    """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case;
+    ``views=False`` (sweep points) leaves out what only people read: the Bode data, the
+    contact port's perceived stiffness and the sampled loop's frequency response."""
+    # a sweep point (views off) needs the loaded equilibrium only for a stiffness requirement
+    # or, with hardware sections, for its stiffness column (the others read it at rest)
+    loaded = views or "max_stiffness_error" in (case.document.get("requirements") or {}) or any(
+        case.document.get(name) for name in ("implementation", "plant", "sensor", "environment"))
+    head = loop_verdict(case, environment_margin, loaded=loaded)
     loop, verdict, k_d = head.loop, head.verdict, case.impedance.stiffness
     if verdict.a is None:
         reason = "the loop is not built ((28) needs J^T K_d J < P): nothing is meaningful"
@@ -157,6 +164,13 @@ def analyze_cartesian(case: PlanarCase | UrdfCase,
     reason, equilibrium, effective = head.reason, head.equilibrium, head.effective
     required, response = requirement_checks(running, case, effective, extra)
     extra["requirements"] = requirements_json(case)
+    if not views:
+        return AnalysisResult(case.kind, case.name, case.variant, verdict.stable,
+                              verdict.eigenvalues, equilibrium, effective, k_d.tolist(),
+                              checks + required, None, {"x0": loop.x0.tolist(), **extra},
+                              not_meaningful=reason,
+                              sampled_eigenvalues=running.eigenvalues if running.period
+                              else None)
     z_values, sampled_response = sampled_views(running, extra)
     return AnalysisResult(
         kind=case.kind,

@@ -22,16 +22,19 @@ from fts_analysis.numerics.threads import single_threaded
 
 @single_threaded
 def analyze(case: Case, environment_margin: bool = True,
-            contacts: bool | None = None) -> AnalysisResult:
+            contacts: bool | None = None, views: bool = True) -> AnalysisResult:
     """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data,
     and the verdict's warnings (analysis/verdict.py).
 
     ``environment_margin=False`` skips the environment stiffness margin where no check needs
     it (sweeps). ``contacts``: run the body-contact scan (True), not (False), or as the case
     says (None: with ``requirements.contacts = "required"``, or "warn" unless
-    ``environment_margin`` is off)."""
-    run = analyze_one_dof if case.kind == "one-dof" else analyze_cartesian
-    result = finite_numerics(lambda: run(case, environment_margin))
+    ``environment_margin`` is off). ``views=False`` (sweep points): a Cartesian result without
+    its Bode data and perceived stiffness (analysis/cartesian.analyze_cartesian)."""
+    if case.kind == "one-dof":
+        result = finite_numerics(lambda: analyze_one_dof(case, environment_margin))
+    else:
+        result = finite_numerics(lambda: analyze_cartesian(case, environment_margin, views))
     mode = requirements_of(case.document).contacts
     if contacts is None:
         contacts = mode == "required" or (mode == "warn" and environment_margin)

@@ -247,6 +247,9 @@ def contacts_panel(case: Case, points: int = 3) -> dict | None:
 
     result = contact_map(case, points)
     worst = result.worst_point
+    if worst is None:  # the loop itself is not stable: no point is mapped
+        return {"summary": f"contacts on the arm's body: not mapped ({result.not_stable})",
+                "rows": [], "cap": f"{result.cap:g}", "figure": ""}
     counts = result.to_json_dict()["counts"]
     margin = "no spring margin" if worst.margin is None else f"margin {worst.margin:.4g} N/m"
     summary = (f"contacts on the arm's body: {counts['not-passive']} of {len(result.points)} "

@@ -1,6 +1,10 @@
 """The columns of a sweep table: the grid's axes, stability, every check the case's
-``analyze`` reports (those of its [implementation], [plant], [sensor] and [environment] too),
-the effective stiffness and, sampled, the largest |z|."""
+``analyze`` reports (those of its [implementation], [plant], [sensor] and [environment] too,
+and its [requirements]), the effective stiffness, sampled the largest |z|, and the verdict.
+
+``verdict`` (VERDICT_CODES): 2 pass, 1 warn, 0 fail, as ``check`` gives it at the point; NaN
+where the map does not evaluate the requirements (a 1-DOF grid without [implementation],
+[plant], [sensor] or [environment]: its closed forms cover the checks of Section III only)."""
 
 from __future__ import annotations
 
@@ -15,6 +19,33 @@ HARDWARE_CHECKS = {  # in the order analyze appends them
 }
 
 
+VERDICT_CODES = {"pass": 2.0, "warn": 1.0, "fail": 0.0}
+# the requirements' checks, in the order analyze appends them, and the key that turns each on
+REQUIREMENT_CHECKS = (("response_fidelity", None), ("decay_rate", None),
+                      ("stiffness_error", "max_stiffness_error"), ("drift", "max_drift"),
+                      ("sample_time_margin_requirement", "min_sample_time_margin"),
+                      ("delay_margin_requirement", "min_delay_margin"))
+
+
+def judged_points(doc: dict, axes: tuple) -> bool:
+    """Whether the points go through ``analyze`` and get the whole verdict (every kind but a
+    1-DOF grid without hardware sections, which the closed forms evaluate)."""
+    return doc["kind"] != "one-dof" or bool(hardware_sections(doc, axes))
+
+
+def requirement_names(doc: dict, axes: tuple) -> tuple[str, ...]:
+    """The [requirements] checks a judged point reports (an optional one where the case or
+    an axis sets its key), then contact_stiffness_margin where body contacts are required."""
+    if not judged_points(doc, axes):
+        return ()
+    given = set((doc.get("requirements") or {})) | {a.key for a in axes
+                                                     if a.section == "requirements"}
+    names = tuple(name for name, key in REQUIREMENT_CHECKS if key is None or key in given)
+    required = (doc.get("requirements") or {}).get("contacts") == "required"
+    return names + (("contact_stiffness_margin",) if required and doc["kind"] != "one-dof"
+                    else ())
+
+
 def hardware_sections(doc: dict, axes: tuple) -> tuple[str, ...]:
     """The [implementation], [plant] and [sensor] sections the sweep's points have."""
     swept = {a.section for a in axes}
@@ -23,14 +54,15 @@ def hardware_sections(doc: dict, axes: tuple) -> tuple[str, ...]:
 
 def sweep_columns(doc: dict, axes: tuple) -> tuple[tuple, tuple]:
     """(all columns, check columns) of a sweep of this case."""
-    checks = check_names(doc) + tuple(c for name in hardware_sections(doc, axes)
-                                      for c in HARDWARE_CHECKS[name])
+    checks = (check_names(doc) + tuple(c for name in hardware_sections(doc, axes)
+                                       for c in HARDWARE_CHECKS[name])
+              + requirement_names(doc, axes))
     stiffness = (("effective_stiffness",) if doc["kind"] == "one-dof" else
                  tuple(f"effective_stiffness_{a}" for a in task_axes_of(doc)))
     rest = tuple(c for c in checks if c != "stable")
     sampled = ("max_abs_z",) if "implementation" in hardware_sections(doc, axes) else ()
     return (*[a.label for a in axes], "stable", "max_real_eig", *rest, *stiffness,
-            *sampled), checks
+            *sampled, "verdict"), checks
 
 
 def check_names(doc: dict) -> tuple[str, ...]:

@@ -5,95 +5,73 @@ at rest for a Cartesian point, and through ``analyze`` where the point has an
 
 from __future__ import annotations
 
-import json
-from functools import lru_cache
-
 import numpy as np
 
-from fts_analysis.analysis.cartesian import linear_verdict, loop_verdict, stiffness_at_rest
+from fts_analysis.analysis.cartesian import stiffness_at_rest, stiffness_bound
 from fts_analysis.analysis.one_dof_batch import one_dof_verdicts
 from fts_analysis.analysis.run import analyze
 from fts_analysis.case.document import build_case
 from fts_analysis.case.schema import validate_document
-from fts_analysis.errors import ConfigurationError, finite_numerics
+from fts_analysis.errors import ConfigurationError
 from fts_analysis.loops.build import cartesian_loop
 from fts_analysis.numerics.threads import single_threaded
-from fts_analysis.sweep.columns import hardware_sections, sweep_columns
+from fts_analysis.sweep.columns import (
+    VERDICT_CODES,
+    hardware_sections,
+    judged_points,
+    sweep_columns,
+)
 from fts_analysis.sweep.grid import document_at
 
 CHUNK = {"one-dof": 32_768, "planar": 64, "urdf": 16}  # 1-DOF chunks stay in cache (measured best)
 
 
 @single_threaded
-def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
-    """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level."""
-    if doc["kind"] == "one-dof" and not hardware_sections(doc, axes):
+def evaluate_chunk(doc: dict, axes: tuple, points: np.ndarray,
+                   contacts: bool = False) -> np.ndarray:
+    """The sweep table rows of ``points`` (shape (k, axes)); runs in a worker, so top level.
+    ``contacts``: run the body-contact scan at every point (sweep --contacts)."""
+    if not judged_points(doc, axes):
         return _one_dof_rows(doc, axes, points)
     columns, _ = sweep_columns(doc, axes)
-    evaluate = _analysis_row if hardware_sections(doc, axes) else _cartesian_row
-    return np.array([evaluate(doc, axes, columns, point) for point in points])
+    return np.array([_judged_row(doc, axes, columns, point, contacts) for point in points])
 
 
-def _analysis_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
-    """One point through ``analyze`` (for the implementation, plant and sensor checks); the
-    effective stiffness is then the one at the loaded equilibrium. A Cartesian point stops
-    where the row's columns are known (analysis/cartesian.loop_verdict): the [requirements]
-    checks, the sampled views and the Bode data are in no column."""
+def _judged_row(doc: dict, axes: tuple, columns: tuple, point, contacts: bool) -> np.ndarray:
+    """One point through ``analyze`` (without the views only people read), so its checks,
+    requirements and verdict are those of ``check`` at the point. The effective stiffness is
+    the one at the loaded equilibrium where the point has hardware sections, else the
+    inverse DC gain at rest (a Cartesian point; as the maps have always given it)."""
     try:
         case = build_case(validate_document(document_at(doc, axes, point)))
-        if case.kind == "one-dof":
-
-            result = analyze(case, environment_margin=False)
-            parts = (result.checks, result.stable, result.eigenvalues,
-                     result.effective_stiffness, result.extra)
-        else:
-            parts = _cartesian_verdict(case)
+        result = analyze(case, environment_margin=False, contacts=contacts, views=False)
+        stiffness = result.effective_stiffness
+        if case.kind != "one-dof" and not hardware_sections(doc, axes):
+            stiffness = _stiffness_at_rest(case)
     except (ConfigurationError, np.linalg.LinAlgError):
-        return _row(columns, axes, point)
-    checks, stable, eigenvalues, effective, extra = parts
-    stiffness = None if effective is None else np.diag(np.atleast_2d(effective))
-    sampled = (extra or {}).get("sampled", {})
-    return _row(columns, axes, point, checks, stable, eigenvalues, stiffness,
-                sampled.get("max_abs_eigenvalue", np.nan))
+        return _row(columns, axes, point)  # e.g. a singular configuration: nothing passes
+    stiffness = None if stiffness is None else np.diag(np.atleast_2d(stiffness))
+    sampled = (result.extra or {}).get("sampled", {})
+    return _row(columns, axes, point, result.checks, result.stable, result.eigenvalues,
+                stiffness, sampled.get("max_abs_eigenvalue", np.nan),
+                VERDICT_CODES[result.verdict])
 
 
-def _cartesian_verdict(case) -> tuple:
-    """(checks, stable, eigenvalues, effective stiffness, extra) of a Cartesian case, as
-    analyze gives them (its numerical breakdowns as ConfigurationError too). Points that
-    differ only in [implementation] share the continuous loop's linear verdict."""
-
-    def run():
-        continuous = {k: v for k, v in case.document.items() if k != "implementation"}
-        try:
-            key = json.dumps(continuous, sort_keys=True)
-        except (TypeError, ValueError):  # not JSON (no sharing then)
-            key = None
-        linear = None if key is None else _linear_verdict(key)
-        return loop_verdict(case, environment_margin=False, linear=linear)
-
-    head = finite_numerics(run)
-    return head.checks, head.verdict.stable, head.verdict.eigenvalues, head.effective, head.extra
-
-
-@lru_cache(maxsize=2)
-def _linear_verdict(document: str):
-    """cartesian.linear_verdict of the case ``document`` (JSON) describes, its arrays
-    read-only (it is shared by every point of the same continuous loop)."""
-
-    case = build_case(json.loads(document))
-    verdict = linear_verdict(cartesian_loop(case), case.variant)
-    for array in (verdict.a, verdict.b, verdict.eigenvalues):
-        if array is not None:
-            array.setflags(write=False)
-    return verdict
+def _stiffness_at_rest(case) -> np.ndarray | None:
+    """(dx/dF)^-1 of the loop's linearization at rest (None where the loop is not built:
+    the compensated variant with J^T K_d J < P violated)."""
+    loop = cartesian_loop(case)
+    if case.variant == "compensated" and not stiffness_bound(loop).passed:
+        return None
+    return stiffness_at_rest(loop, *loop.linearize_at_rest())
 
 
 def _row(columns: tuple, axes: tuple, point, checks=(), stable=False, eigenvalues=None,
-         stiffness=None, max_abs_z=np.nan) -> np.ndarray:
+         stiffness=None, max_abs_z=np.nan, verdict=0.0) -> np.ndarray:
     """One table row: the grid values, ``stable``, ``max_real_eig``, a 0/1 per check (0 where
-    a check was not reached), the effective stiffness and, for sampled sweeps, ``max_abs_z``.
-    With only ``point`` given: a row where nothing passes and the numbers are NaN."""
-    sampled = columns[-1] == "max_abs_z"
+    a check was not reached), the effective stiffness, for sampled sweeps ``max_abs_z``, and
+    the verdict code. With only ``point`` given: a row where nothing passes and the numbers
+    are NaN (the verdict: fail)."""
     stiffness_columns = [j for j, c in enumerate(columns) if c.startswith("effective_stiffness")]
     first = len(axes)
     row = np.full(len(columns), np.nan)
@@ -106,8 +84,9 @@ def _row(columns: tuple, axes: tuple, point, checks=(), stable=False, eigenvalue
         row[j] = passed.get(columns[j], False)
     if stiffness is not None:
         row[stiffness_columns] = stiffness
-    if sampled:
-        row[-1] = max_abs_z
+    if "max_abs_z" in columns:
+        row[columns.index("max_abs_z")] = max_abs_z
+    row[columns.index("verdict")] = verdict
     return row
 
 
@@ -129,9 +108,9 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     columns, _ = sweep_columns(doc, axes)
     table = np.empty((points.shape[0], len(columns)), order="F")  # columns written, then read
     table[:, :len(axes)] = points
-    results = [verdict.stable, verdict.max_real_eig,
-               *(verdict.checks[name] for name in columns[len(axes) + 2:-1]),
-               verdict.effective_stiffness]
+    names = columns[len(axes) + 2:columns.index("effective_stiffness")]
+    results = [verdict.stable, verdict.max_real_eig, *(verdict.checks[name] for name in names),
+               verdict.effective_stiffness, np.nan]  # verdict: the requirements are not run
     for j, values in enumerate(results, start=len(axes)):
         # an axis outside the verdict (load.*, requirements.*) leaves it a smaller shape
         table[:, j] = np.broadcast_to(values, np.broadcast_shapes(
@@ -154,16 +133,3 @@ def _grid_block(points: np.ndarray) -> tuple:
             values = points.reshape(block.shape)
             return values[:, :1, 0], values[:1, :, 1]
     return tuple(points[:, i] for i in range(count))
-
-
-def _cartesian_row(doc: dict, axes: tuple, columns: tuple, point) -> np.ndarray:
-    try:
-        case = build_case(document_at(doc, axes, point))
-        loop = cartesian_loop(case)
-        verdict = linear_verdict(loop, case.variant, refine=False)
-    except (ConfigurationError, np.linalg.LinAlgError):
-        return _row(columns, axes, point)  # e.g. a singular configuration: nothing passes
-    stiffness = (None if verdict.a is None else
-                 np.diag(stiffness_at_rest(loop, verdict.a, verdict.b)))
-    return _row(columns, axes, point, verdict.checks, verdict.stable, verdict.eigenvalues,
-                stiffness)

@@ -241,7 +241,7 @@ def test_sample_time_sweep_switches_at_the_analysis_bound():
     np.testing.assert_array_equal(result.column("sampled_stable") > 0, periods < bound)
     np.testing.assert_array_equal(result.column("max_abs_z") < 1.0, periods < bound)
     np.testing.assert_array_equal(verdict_grid(result) == 0, periods > bound)  # unstable
-    assert result.columns[-1] == "max_abs_z" and "delay_margin" in result.check_names
+    assert result.columns[-2:] == ("max_abs_z", "verdict") and "delay_margin" in result.check_names
 
 
 def test_integer_keys_sweep_whole_numbers_only():
@@ -267,12 +267,12 @@ def test_integer_keys_sweep_whole_numbers_only():
      "implementation.sample_time=0.0005:0.0015:2"),
 ])
 def test_sampled_sweep_rows_are_those_of_the_full_analysis(name, overrides, grid):
-    """A Cartesian sweep point stops at cartesian.loop_verdict; its row is the one the whole
-    analyze (requirements, sampled views, Bode data too) gives, to the bit."""
+    """A Cartesian sweep point leaves out the views only people read; its row is the one the
+    whole analyze (requirements, sampled views, Bode data too) gives, to the bit."""
     from fts_analysis.api import analyze
-    from fts_analysis.sweep.columns import sweep_columns
+    from fts_analysis.sweep.columns import VERDICT_CODES, sweep_columns
     from fts_analysis.sweep.grid import document_at
-    from fts_analysis.sweep.points import _analysis_row, _row
+    from fts_analysis.sweep.points import _judged_row, _row
     from fts_analysis.sweep.stream import chunk_points
 
     doc = load_case(name, overrides).document
@@ -285,5 +285,39 @@ def test_sampled_sweep_rows_are_those_of_the_full_analysis(name, overrides, grid
                      np.diag(np.atleast_2d(result.effective_stiffness)))
         whole = _row(columns, axes, point, result.checks, result.stable, result.eigenvalues,
                      stiffness, (result.extra or {}).get("sampled", {}).get(
-                         "max_abs_eigenvalue", np.nan))
-        np.testing.assert_array_equal(_analysis_row(doc, axes, columns, point), whole)
+                         "max_abs_eigenvalue", np.nan), VERDICT_CODES[result.verdict])
+        np.testing.assert_array_equal(_judged_row(doc, axes, columns, point, False), whole)
+
+
+def test_a_sampled_planar_maps_verdict_is_that_of_check_at_its_points(tmp_path):
+    """sweep --csv of a sampled planar grid: response_fidelity, decay_rate and verdict columns
+    equal what check --json says at the same parameters (a second route: one process each)."""
+    import csv
+    import json
+
+    from fts_analyze.cli import app
+    from typer.testing import CliRunner
+
+    runner = CliRunner()
+    table = tmp_path / "map.csv"
+    base = ["--set", "implementation.sample_time=0.001"]
+    out = runner.invoke(app, ["sweep", "paper-L", *base, "--grid",
+                              "position_controller.p[0]=1000:8000:3", "--quiet", "--csv",
+                              str(table)])
+    assert out.exit_code == 0, out.output
+    rows = list(csv.DictReader(table.open()))
+    assert {"response_fidelity", "decay_rate", "verdict"} <= set(rows[0])
+    codes = {"pass": 2.0, "warn": 1.0, "fail": 0.0}
+    for row in rows:
+        p0 = float(row["position_controller.p[0]"])
+        checked = json.loads(runner.invoke(app, [
+            "check", "paper-L", "--json", *base, "--set",
+            f"position_controller.p=[{p0!r}, 5000.0, 1000.0]"]).stdout)
+        verdicts = {c["name"]: c["passed"] for c in checked["checks"]}
+        assert float(row["response_fidelity"]) == float(verdicts["response_fidelity"])
+        assert float(row["decay_rate"]) == float(verdicts["decay_rate"])
+        # check runs the body-contact scan, the map does not (no --contacts): compare the
+        # verdict without the body_contacts warning
+        warned = [w for w in checked["warnings"] if w["name"] != "body_contacts"]
+        expected = "fail" if not checked["passed"] else ("warn" if warned else "pass")
+        assert float(row["verdict"]) == codes[expected]
