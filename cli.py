@@ -352,8 +352,12 @@ def sweep(
     jobs: Annotated[int, typer.Option(
         help="Local worker processes; 0: every core for planar grids, one beside the "
              "writer for large 1-DOF grids to --csv/--json.")] = 0,
+    contacts: Annotated[bool, typer.Option(
+        "--contacts", help="Run the body-contact scan at every point (its warning enters the "
+        "verdict column).")] = False,
 ) -> None:
-    """Feasibility map: stability, every check and the effective stiffness over a grid."""
+    """Feasibility map: stability, every check, the effective stiffness and the verdict (2
+    pass, 1 warn, 0 fail) over a grid. Exit codes: 0 it ran, 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     if executor not in ("local", "dask"):
         fail(f"--executor '{executor}': expected local or dask")
@@ -364,7 +368,7 @@ def sweep(
     axes = fa.parse_grids(grid, loaded.document, log or [], plot=plot_format,
                                 table=False)
     options = {"executor": executor, "scheduler": scheduler, "progress": Progress(not quiet),
-               "jobs": jobs}
+               "jobs": jobs, "contacts": contacts}
     with _json_spool(json_) as spool:
         result = _stream_sweep(loaded, axes, csv_target, spool, plot is not None, options)
         if plot:

@@ -49,6 +49,7 @@ class SweepResult:
     # the case's own verdict from the full analysis (design_verdict): passed, failing checks
     design_passed: bool | None = None
     design_failures: tuple = ()
+    verdict_scope: str = ""  # what the verdict column leaves out (sweep/stream.verdict_scope)
 
     def column(self, name: str) -> np.ndarray:
         """One column reshaped to the grid."""
@@ -61,7 +62,7 @@ class SweepResult:
                            self.design, grids)
         tally.add(self.table)
         return replace(tally.summary(self.compute_seconds), design_passed=self.design_passed,
-                       design_failures=self.design_failures)
+                       design_failures=self.design_failures, verdict_scope=self.verdict_scope)
 
     def to_json_dict(self) -> dict:
         """The JSON object of ``sweep --json`` (the CLI streams the same text)."""
@@ -97,7 +98,8 @@ def design_verdict(doc: dict) -> tuple[bool, tuple]:
 
 
 def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | None = None,
-              progress: Callable[[int, int], None] | None = None, jobs: int = 0) -> SweepResult:
+              progress: Callable[[int, int], None] | None = None, jobs: int = 0,
+              contacts: bool = False) -> SweepResult:
     """Evaluate every grid point of a validated case document and keep the whole table.
 
     ``executor`` is "local" (this machine, ``jobs`` processes; 0 picks every core for planar
@@ -115,9 +117,11 @@ def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | 
         table[filled[0]:filled[0] + rows.shape[0]] = rows
         filled[0] += rows.shape[0]
 
-    summary = stream_sweep(doc, axes, [fill], executor, scheduler, progress, jobs)
+    summary = stream_sweep(doc, axes, [fill], executor, scheduler, progress, jobs,
+                           contacts=contacts)
     return SweepResult(doc["kind"], doc["admittance"]["variant"], axes, columns, table, shape,
-                       checks, summary.compute_seconds, summary.design)
+                       checks, summary.compute_seconds, summary.design,
+                       verdict_scope=summary.verdict_scope)
 
 
 def analytic_boundaries(result: SweepResult, doc: dict) -> dict:

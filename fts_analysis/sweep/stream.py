@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ctypes
 import fcntl
+import functools
 import math
 import multiprocessing
 import os
@@ -19,6 +20,7 @@ import sys
 import time
 from collections import deque
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from multiprocessing import BufferTooShort
 from typing import Callable, Iterable, Iterator
 
@@ -26,7 +28,7 @@ import numpy as np
 
 from fts_analysis.analysis.one_dof_batch import prepare
 from fts_analysis.errors import CaseError
-from fts_analysis.sweep.columns import hardware_sections, sweep_columns
+from fts_analysis.sweep.columns import hardware_sections, judged_points, sweep_columns
 from fts_analysis.sweep.grid import value_at
 from fts_analysis.sweep.points import CHUNK, evaluate_chunk
 from fts_analysis.sweep.summary import SweepSummary, SweepTally
@@ -56,7 +58,8 @@ def chunk_size(doc: dict, axes: tuple) -> int:
 def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], None]] = (),
                  executor: str = "local", scheduler: str | None = None,
                  progress: Callable[[int, int], None] | None = None, jobs: int = 0,
-                 grids: bool = False, overlap: bool = False) -> SweepSummary:
+                 grids: bool = False, overlap: bool = False,
+                 contacts: bool = False) -> SweepSummary:
     """Evaluate every grid point of a validated case document; each chunk's rows go to every
     sink in grid order, then are dropped.
 
@@ -68,9 +71,11 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     one writes. ``compute_seconds``: in this process, the time spent computing (not in the
     tally and the sinks); with worker processes or Dask, the sweep's wall time (their
     computing overlaps the writing here). Neither includes the one-time derivation of the
-    1-DOF closed forms.
+    1-DOF closed forms. ``contacts``: every judged point runs the body-contact scan
+    (sweep --contacts; otherwise only where the case requires body contacts).
     """
     columns, checks = sweep_columns(doc, axes)
+    evaluate = functools.partial(evaluate_chunk, contacts=contacts)
     tally = SweepTally(doc["kind"], doc["admittance"]["variant"], axes, columns, checks,
                        tuple(value_at(doc, a) for a in axes), grids)
     total = math.prod(a.values.size for a in axes)
@@ -81,7 +86,7 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     sinks = list(sinks)
     texts = [s for s in sinks if hasattr(s, "text")]
     parts, elsewhere = _ordered_parts(doc, axes, bounds, -(-total // step), executor,
-                                      scheduler, jobs, texts if overlap else None)
+                                      scheduler, jobs, texts if overlap else None, evaluate)
     start, handling, done = time.perf_counter(), 0.0, 0
     for rows, made in parts:
         begin = time.perf_counter()
@@ -97,17 +102,35 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
         if progress:
             progress(done, total)
     seconds = time.perf_counter() - start
-    return tally.summary(seconds if elsewhere else seconds - handling)
+    return replace(tally.summary(seconds if elsewhere else seconds - handling),
+                   verdict_scope=verdict_scope(doc, axes, contacts))
+
+
+def verdict_scope(doc: dict, axes: tuple, contacts: bool) -> str:
+    """What the map's verdict column covers, in one sentence."""
+    if not judged_points(doc, axes):
+        return ("the verdict column is not evaluated (NaN): this 1-DOF map comes from the "
+                "closed forms of Section III and leaves out the [requirements]; the checks' "
+                "columns are those closed forms")
+    required = (doc.get("requirements") or {}).get("contacts")
+    if doc["kind"] == "one-dof" or required == "off":
+        return "the verdict of check at each point"
+    if contacts or required == "required":
+        return "the verdict of check at each point, body contacts included"
+    return ("the verdict of check at each point, leaving out body contacts (the body-contact "
+            "scan runs at sweep points with --contacts or requirements.contacts = "
+            "\"required\")")
 
 
 def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
-                   texts) -> tuple[Iterator[tuple], bool]:
+                   texts, evaluate=evaluate_chunk) -> tuple[Iterator[tuple], bool]:
     """(the chunks' (rows, their text per text sink or None) in grid order, whether they are
     computed in other processes); ``bounds`` yields (first, stop) of each of ``chunks``;
-    ``texts``: the text sinks that worker processes may format for, None: no overlap."""
+    ``texts``: the text sinks that worker processes may format for, None: no overlap;
+    ``evaluate``: evaluate_chunk with the sweep's options (picklable)."""
 
     if executor == "dask":
-        return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler)), True
+        return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler, evaluate)), True
     cores = os.cpu_count() or 1
     if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: workers beside the writer
         if texts is not None and _beside_pays(doc, executor, jobs, chunks):
@@ -116,8 +139,8 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
         jobs = cores if chunks > 4 else 1
     if jobs <= 1 or chunks <= 1:
-        return ((evaluate_chunk(doc, axes, chunk_points(axes, *b)), None) for b in bounds), False
-    return ((rows, None) for rows in _in_pool(doc, axes, bounds, jobs)), True
+        return ((evaluate(doc, axes, chunk_points(axes, *b)), None) for b in bounds), False
+    return ((rows, None) for rows in _in_pool(doc, axes, bounds, jobs, evaluate)), True
 
 
 def forks_workers(doc: dict, axes: tuple, executor: str = "local", jobs: int = 0) -> bool:
@@ -290,18 +313,18 @@ def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.nd
         yield pending.popleft().result()
 
 
-def _in_pool(doc, axes, bounds, jobs) -> Iterator[np.ndarray]:
+def _in_pool(doc, axes, bounds, jobs, evaluate=evaluate_chunk) -> Iterator[np.ndarray]:
 
     pool = ProcessPoolExecutor(max_workers=jobs)
     try:
         yield from _in_order(lambda first, stop: pool.submit(
-            evaluate_chunk, doc, axes, chunk_points(axes, first, stop)), bounds,
+            evaluate, doc, axes, chunk_points(axes, first, stop)), bounds,
             IN_FLIGHT_PER_WORKER * jobs)
     finally:  # also when a sink fails: nothing more is computed
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _on_dask(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
+def _on_dask(doc, axes, bounds, scheduler, evaluate=evaluate_chunk) -> Iterator[np.ndarray]:
     try:
         import distributed  # noqa: F401
     except ImportError:
@@ -309,10 +332,10 @@ def _on_dask(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
                         "'fts-analyze[dask]'") from None
     if not scheduler:
         raise CaseError("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)")
-    return _dask_parts(doc, axes, bounds, scheduler)
+    return _dask_parts(doc, axes, bounds, scheduler, evaluate)
 
 
-def _dask_parts(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
+def _dask_parts(doc, axes, bounds, scheduler, evaluate=evaluate_chunk) -> Iterator[np.ndarray]:
     from distributed import Client  # Dask: the optional extra, only with --executor dask
 
 
@@ -323,5 +346,5 @@ def _dask_parts(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
     with client:
         workers = max(sum(client.nthreads().values()), 1)
         yield from _in_order(lambda first, stop: client.submit(
-            evaluate_chunk, doc, axes, chunk_points(axes, first, stop), pure=False), bounds,
+            evaluate, doc, axes, chunk_points(axes, first, stop), pure=False), bounds,
             IN_FLIGHT_PER_WORKER * workers)

@@ -71,6 +71,8 @@ class SweepSummary:
     design_failures: tuple = ()
     verdict: np.ndarray | None = None
     margin: np.ndarray | None = None
+    # what the verdict column leaves out (requirements, body contacts), for the reader
+    verdict_scope: str = ""
 
     @property
     def sampled(self) -> bool:
@@ -103,6 +105,7 @@ class SweepSummary:
             "compute_seconds": self.compute_seconds,
             "points_per_second": self.points / max(self.compute_seconds, 1e-12),
             "design": self.design_margin(),
+            "verdict_scope": self.verdict_scope,
             "columns": list(self.columns),
         }
 

@@ -213,6 +213,8 @@ def sweep_text(result) -> str:
              f"{result.passing_points}",
              "checks passed at:"]
     lines += [f"  {name}: {passed} of {points}" for name, passed in result.check_counts]
+    if getattr(result, "verdict_scope", ""):
+        lines.append(f"verdict column: {result.verdict_scope}")
     if result.any_finite_margin:
         low, high = result.margin_range
         lines.append(f"largest real part of the eigenvalues: {low:.6g} to {high:.6g} 1/s")
