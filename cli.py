@@ -408,8 +408,11 @@ def report(
     case: CaseArg,
     output: Annotated[Path, typer.Option("-o", "--output", help="HTML file to write.")],
     set_: SetOpt = None,
+    strict: StrictOpt = False,
 ) -> None:
-    """Write a self-contained HTML stability report (`paper` reproduces the paper)."""
+    """Write a self-contained HTML stability report (`paper` reproduces the paper). Exit
+    codes: 0 written, every design pass or warn (1 for warn with --strict); 1 written, a design
+    fails; 2 bad input (no file written)."""
     if output.suffix.lower() not in (".html", ".htm"):
         fail(f"--output '{output}': expected a file ending in .html")
     target = _output("--output", output)
@@ -437,10 +440,14 @@ def report(
         title, sections, shlex.join(command), __version__,
         datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"), claims)
     _write(target, lambda handle: handle.write(html.encode("utf-8")))
-    passed = all(s.passed for s in sections)
-    typer.echo(f"wrote {output} ({'PASS' if passed else 'FAIL'})")
-    if not passed:
-        raise typer.Exit(code=1)  # the file is written either way: CI keeps it as an artifact
+    verdicts = {s.verdict for s in sections}
+    verdict = "fail" if "fail" in verdicts else ("warn" if "warn" in verdicts else "pass")
+    typer.echo(f"wrote {output} ({verdict.upper()})")
+    # the file is written either way: CI keeps it as an artifact
+    if case != "paper":
+        strict = strict or bool((loaded.document.get("requirements") or {}).get("strict"))
+    if verdict == "fail" or (verdict == "warn" and strict):
+        raise typer.Exit(code=1)
 
 
 @app.command()

@@ -5,7 +5,7 @@ figures as inline SVG. parts.py computes them for a case; sections.py renders th
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -75,6 +75,8 @@ class ReportSection:
     run: object = None  # the SimulationResult, for overlays of several sections' runs
     not_meaningful: str | None = None  # why equilibrium and stiffness are not shown
     sampled: dict | None = None  # the sampled loop: z-plane map, frequency and step response
+    warnings: list = field(default_factory=list)  # {name, detail} of analysis/verdict.py
+    verdict: str = "pass"  # pass, warn (passed, with warnings) or fail
 
 
 def _format(value) -> str:

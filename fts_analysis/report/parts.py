@@ -144,7 +144,9 @@ def assemble(spec: SectionSpec, parts: dict):
         contacts=parts["contacts"] if "contacts" in parts else contacts_panel(case),
         anchor=spec.anchor, measured=measurements(case, analysis, run),
         case_toml=case_toml(shown), run=run, not_meaningful=analysis.not_meaningful,
-        sampled=found.sampled)
+        sampled=found.sampled,
+        warnings=[{"name": w.name, "detail": w.detail} for w in analysis.warnings],
+        verdict="fail" if failures else ("warn" if analysis.warnings else "pass"))
     decay = -float(np.max(desired_poles(case.impedance).real))
     return replace(section, summary=summary_row(section, analysis, decay))
 

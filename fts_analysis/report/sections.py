@@ -56,7 +56,9 @@ def render_report(title: str, sections: list[ReportSection], command: str, versi
                   timestamp: str, claims: dict | None = None) -> str:
     """The HTML text of a report (templates/report.html.j2, autoescaped)."""
     failed = [s for s in sections if not s.passed]
+    warned = [s for s in sections if s.passed and s.warnings]
     return _template().render(
-        title=title, sections=sections, failed=failed, command=command, version=version,
+        title=title, sections=sections, failed=failed, warned=warned, command=command,
+        version=version,
         timestamp=timestamp, claims=claims, environment=list(_environment(version)),
         contents=table_of_contents(sections, claims))

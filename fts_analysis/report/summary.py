@@ -57,6 +57,7 @@ def summary_row(section, analysis, desired_decay: float | None = None) -> dict:
     else:
         pole = "not defined"
     return {"anchor": section.anchor, "title": section.title, "passed": section.passed,
+            "verdict": section.verdict,
             "margin": margin, "pole": pole, "stiffness": stiffness_error(analysis)}
 
 

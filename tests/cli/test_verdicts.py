@@ -40,7 +40,9 @@ def test_exit_codes(args, code, tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize(("args", "code", "verdict"), [
-    (["one-dof"], 0, "PASS"),
+    (["one-dof"], 0, "WARN"),  # continuous: judged continuous only
+    (["one-dof", "--strict"], 1, "WARN"),
+    (["one-dof", "--set", "implementation.sample_time=0.001"], 0, "PASS"),
     (["one-dof", *UNSTABLE], 1, "FAIL"),
 ])
 def test_report_exits_1_on_fail_and_still_writes_the_file(args, code, verdict, tmp_path):

@@ -335,7 +335,9 @@ def test_paper_report_summary_names_every_design_with_its_verdict(paper_html):
         verdict = "".join(cells[1].itertext())
         section_verdict = "".join(next(d for d in sections[target].iter(f"{{{NS['h']}}}div")
                                        if "verdict" in (d.get("class") or "")).itertext())
-        assert section_verdict.startswith(verdict) and verdict == "PASS"
+        # the paper's designs are continuous: every one passes, judged continuous only (warn)
+        assert section_verdict.startswith(verdict) and verdict == "WARN"
+        assert "warning sampling" in section_verdict
         assert "1/s" in "".join(cells[3].itertext()) and "%" in "".join(cells[4].itertext())
 
 
