@@ -15,16 +15,37 @@ class Check:
     """One pass/fail condition with the numbers behind it.
 
     ``values`` holds plain floats (or lists of floats) keyed by what they are, e.g. ``margin``.
+    ``not_applicable`` (the reason) marks a check that cannot be evaluated for this case (no
+    moving loaded point, ...): it never passes (``passed`` is False), and its JSON says why.
     """
 
     name: str
     passed: bool
     detail: str
     values: dict = field(default_factory=dict)
+    not_applicable: str | None = None
+
+    def __post_init__(self) -> None:
+        if self.not_applicable is not None and self.passed:
+            raise ValueError(f"check {self.name!r}: a not-applicable check cannot pass")
 
     def to_json_dict(self) -> dict:
-        return {"name": self.name, "passed": bool(self.passed), "detail": self.detail,
-                "values": self.values}
+        out = {"name": self.name, "passed": bool(self.passed), "detail": self.detail,
+               "values": self.values}
+        if self.not_applicable is not None:
+            out["not_applicable"] = self.not_applicable
+        return out
+
+
+def not_applicable(name: str, reason: str, values: dict | None = None) -> Check:
+    """A check that cannot be evaluated here: it fails, and says "not applicable: REASON"."""
+    return Check(name, False, f"not applicable: {reason}", dict(values or {}), reason)
+
+
+def capped_margin(cap: float) -> dict:
+    """The values of a margin whose search reached its cap without finding a bound: the
+    margin is at least ``cap``, and nothing beyond it was searched."""
+    return {"at_least": True, "cap": cap}
 
 
 def all_passed(checks: list[Check] | tuple[Check, ...]) -> bool:

@@ -35,6 +35,10 @@ from fts_analysis.numerics.flow import zero_order_hold
 UNIT_CIRCLE_TOLERANCE = 1e-9
 COUNTED_FROM = 75  # states from which a scan counts windings (dense eigvals: 0.8 ms at 72,
                    # 4 ms at 96)
+TRUSTED_FROM = 400  # states from which a count that finds roots outside is taken as it is:
+# the eigenvalues cost 0.1 s at 400 states and 3 s at 1224 (arm6, 200 samples of delay), the
+# count a few ms; it may read a cluster of roots just inside the circle as outside, so a
+# margin then errs low (a lower bound), never high
 MAX_DELAY = 200  # samples searched for the delay margin (eigenvalues of a matrix growing with it)
 MAX_PERIOD = 1.0  # [s] searched for the sample-period margin
 SCAN_RATIO = 1.02  # sample-period scan step: a stable pocket narrower than 2% may be missed
@@ -250,7 +254,9 @@ def delay_test(loop: CartesianLoop, implementation: Implementation,
     count leaves undecided or unstable, by is_stable. A count of 0 is trusted; one that
     is not may be a (near-)double root just inside the circle whose full turn fell between
     two grid points (two equal decoupled axes: a gantry), and an aliased cluster always
-    counts as roots outside, so the eigenvalues decide every "unstable"."""
+    counts as roots outside, so the eigenvalues decide every "unstable" of a map smaller than
+    TRUSTED_FROM states; from there on (a long delay line, whose eigenvalues cost seconds)
+    the count's "unstable" stands, and a margin errs low if at all."""
     core = []
 
     def stable_at(delay: int) -> bool:
@@ -259,8 +265,9 @@ def delay_test(loop: CartesianLoop, implementation: Implementation,
             if not core:
                 one = discrete_system(loop, replace(implementation, delay=1), parts=parts)[0]
                 core.append(delay_core(one, loop.m, 1.0 - UNIT_CIRCLE_TOLERANCE))
-            if core[0] is not None and stable_at_delay(core[0], delay):
-                return True
+            counted = None if core[0] is None else stable_at_delay(core[0], delay)
+            if counted or (counted is False and size >= TRUSTED_FROM):
+                return bool(counted)
         return is_stable(loop, replace(implementation, delay=delay), parts)
 
     return stable_at

@@ -16,6 +16,13 @@ direction (otherwise the reference test runs), and a spectral radius within GUAR
 circle's tolerance is decided by the reference test itself, so every answer is the reference's.
 Only the continuous PD is covered: a sampled PD holds its torque inside the period (the
 reference test runs).
+
+A long delay line (COUNTED_FROM states or more) is not decomposed whole: the maps are built at
+one sample of delay (the core and one line block, 2 n + 2 m + filter + m states), and each is
+decided at the case's delay by the winding count of analysis/delay_count.py, as the delay
+scan does (sampled.delay_test): a count of 0 is a proof; an undecided count, or one that finds
+roots outside a map smaller than sampled.TRUSTED_FROM states, goes to the reference test.
+arm6 at 200 samples (1224 states): a few ms a spring instead of 3 s of eigenvalues.
 """
 
 from __future__ import annotations
@@ -26,7 +33,15 @@ from typing import Callable
 import numpy as np
 from scipy.linalg import expm
 
-from fts_analysis.analysis.sampled import UNIT_CIRCLE_TOLERANCE, discrete_system, period_parts
+from fts_analysis.analysis.delay_count import delay_core, stable_at_delay
+from fts_analysis.analysis.sampled import (
+    COUNTED_FROM,
+    TRUSTED_FROM,
+    UNIT_CIRCLE_TOLERANCE,
+    discrete_size,
+    discrete_system,
+    period_parts,
+)
 
 GUARD = 1e-5  # radii this close to 1 - UNIT_CIRCLE_TOLERANCE go to the reference test (the
 # batched and the reference maps' radii differ by up to 4e-8, at the stiffest springs)
@@ -52,6 +67,12 @@ class SampledSpringLine:
         zero = np.zeros_like
         self._no_plant = replace(held, phi_p=zero(held.phi_p), gamma_p=zero(held.gamma_p),
                                  gamma_f=zero(held.gamma_f))
+        self.core_size = discrete_size(loop, implementation, held)
+        self.delay = implementation.delay
+        self.size = self.core_size + loop.m * self.delay
+        self.counted = implementation.delay >= 1 and self.size >= COUNTED_FROM
+        if self.counted:  # the maps at one sample of delay: the core of the count
+            self.implementation = replace(implementation, delay=1)
         self._r0 = self._rows(self.blocks)
         self._checked: bool | None = None  # the decomposition against discrete_system
 
@@ -68,6 +89,9 @@ class SampledSpringLine:
         if self._checked is None:  # the structure is the same for every direction: once
             check = self.reference_matrix(direction, CHECK_SPRING)
             mine = self._maps(np.array([CHECK_SPRING]), line)[0]
+            if self.counted:  # the core, the line's input and output blocks of the full map
+                m, nc = self.loop.m, self.core_size
+                check, mine = _core_blocks(check, nc, m), _core_blocks(mine, nc, m)
             self._checked = bool(np.abs(mine - check).max()
                                  <= CHECK_TOLERANCE * np.abs(check).max())
         if not self._checked:
@@ -96,9 +120,34 @@ class SampledSpringLine:
         return phi
 
     def _stable(self, ks: np.ndarray, line, direction) -> np.ndarray:
+        if self.counted:
+            return self._counted(ks, line, direction)
         radius = np.abs(np.linalg.eigvals(self._maps(ks, line))).max(axis=-1)
         edge = 1.0 - UNIT_CIRCLE_TOLERANCE
         answers = radius < edge
         for i in np.nonzero(~(np.abs(radius - edge) >= GUARD))[0]:  # near the edge, or NaN
             answers[i] = self.reference_stable(direction, float(ks[i]))
         return answers
+
+    def _counted(self, ks: np.ndarray, line, direction) -> np.ndarray:
+        """The winding count at the case's delay, from each spring's map at one sample."""
+        answers = np.zeros(ks.size, dtype=bool)
+        edge = 1.0 - UNIT_CIRCLE_TOLERANCE
+        for i, phi_one in enumerate(self._maps(ks, line)):
+            core = delay_core(phi_one, self.loop.m, edge) if np.isfinite(phi_one).all() else None
+            counted = None if core is None else stable_at_delay(core, self.delay)
+            if counted or (counted is False and self.size >= TRUSTED_FROM):
+                answers[i] = bool(counted)
+            else:
+                answers[i] = self.reference_stable(direction, float(ks[i]))
+        return answers
+
+
+def _core_blocks(phi: np.ndarray, nc: int, m: int) -> np.ndarray:
+    """The blocks a delay-augmented map (nc core states, then the line, newest first) shares
+    with its map at one sample of delay: the core A, the oldest line block's column B and the
+    newest's row C, as one (nc + m, nc + m) matrix [[A, B], [C, 0]]."""
+    one = np.zeros((nc + m, nc + m))
+    one[:nc, :nc], one[:nc, nc:] = phi[:nc, :nc], phi[:nc, -m:]
+    one[nc:, :nc] = phi[nc:nc + m, :nc]
+    return one

@@ -153,3 +153,18 @@ def test_a_failed_decomposition_check_falls_back(monkeypatch):
     assert line.tests(direction) is None and line.tests(np.array([0.6, 0.8])) is None
     assert environment_margin(coupled, only=direction).stiffness == environment_margin(
         coupled.reference(), only=direction).stiffness
+
+
+def test_long_delay_line_scan_counts_windings_and_agrees_with_the_eigenvalues():
+    """arm6 at 0.2 ms with 70 samples of delay (444 states, beyond TRUSTED_FROM): the scan
+    decides each spring by the winding count on the map at one sample of delay; the margin
+    along the worst direction is the eigenvalue reference's (measured: 3.39e4 N/m, the
+    reference re-assembles and takes 444-state eigenvalues per spring)."""
+    case = load_case("arm6", ["implementation.sample_time=0.0002", "implementation.delay=70"])
+    loop = api.closed_loop(case)
+    coupled = rigid_coupling(loop, case.implementation)
+    direction = np.array([-0.5151066139877163, -0.8479623672228089, 0.125])
+    fast = environment_margin(coupled, only=direction)
+    assert fast.stiffness == pytest.approx(33897.33, rel=2e-3)
+    reference = environment_margin(coupled.reference(), only=direction)
+    assert fast.stiffness == pytest.approx(reference.stiffness, rel=1e-9)
