@@ -178,15 +178,25 @@ def simulate(
     json_: JsonOpt = False,
     rtol: Annotated[Optional[float], typer.Option(help="Relative tolerance.")] = None,
     atol: Annotated[Optional[float], typer.Option(help="Absolute tolerance.")] = None,
+    max_seconds: Annotated[float, typer.Option(
+        "--max-seconds", help="Stop the run (exit 1) after this much wall clock [s].")]
+        = fa.MAX_SIMULATION_SECONDS,
 ) -> None:
-    """Simulate the nonlinear closed loop under the case's load step; exit 1 if it diverges."""
+    """Simulate the nonlinear closed loop under the case's load step; exit 1 if it diverges
+    or is stopped (--max-seconds)."""
     plot_format = _figure_path("--plot", plot) if plot else None
     for name, value in (("--rtol", rtol), ("--atol", atol)):
         if value is not None and not 0 < value < 1:
             fail(f"{name} = {value:g}: expected a number between 0 and 1")
+    if not 0 < max_seconds <= 86400:
+        fail(f"--max-seconds = {max_seconds:g}: expected a number of seconds above 0 and at "
+             "most 86400", key="--max-seconds")
     csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
     loaded = _load(case, set_)
-    result = fa.simulate(loaded, rtol=rtol, atol=atol)
+    progress = SimulationProgress(sys.stderr.isatty())
+    result = fa.simulate(loaded, rtol=rtol, atol=atol, max_seconds=max_seconds,
+                         progress=progress)
+    progress.finish()
     if csv:
         _write_csv(csv_target, loaded, result)
     if plot:
@@ -199,6 +209,26 @@ def simulate(
     if not result.success:
         typer.echo(f"error: {result.message}", err=True)
         raise typer.Exit(code=1)
+
+
+class SimulationProgress:
+    """The simulated time on one stderr line, once a run has taken 3 s (tty only)."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled, self.start, self.shown = enabled, time.perf_counter(), False
+
+    def __call__(self, t: float, duration: float) -> None:
+        elapsed = time.perf_counter() - self.start
+        if self.enabled and elapsed >= 3.0:
+            self.shown = True
+            sys.stderr.write(f"\r\033[Ksimulate: t = {t:.4g} s of {duration:g} s after "
+                             f"{elapsed:.0f} s")
+            sys.stderr.flush()
+
+    def finish(self) -> None:
+        if self.shown:
+            sys.stderr.write("\r\033[K")
+            sys.stderr.flush()
 
 
 class Progress:

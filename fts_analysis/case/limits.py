@@ -13,7 +13,8 @@ MAX_SWEEP_POINTS = 50_000_000  # grid points of one sweep
 MAX_DELAY = 200  # implementation.delay [samples]: the delay line is m * delay states
 MAX_PD_STEPS = 1_000  # PD updates per admittance period (sample_time / pd_sample_time)
 MAX_SAMPLE_TIME = 1.0  # [s] implementation.sample_time (the margin search's upper limit too)
-MAX_SIMULATION_SECONDS = 600.0  # wall clock of one integration; then it stops, reported
+MAX_SIMULATION_SECONDS = 50.0  # [s] default wall clock of one run (simulate --max-seconds);
+# then it stops, reported (a 1e12 N/m wall needs far more: its contact mode is ~1e6 rad/s)
 MEMORY_LIMIT = 2e9  # [bytes] estimated peak of one sweep's or simulation's results
 
 

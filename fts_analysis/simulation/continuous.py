@@ -109,19 +109,28 @@ class _CountedRhs:
     so far intact.
     """
 
-    def __init__(self, loop: CartesianLoop, seconds: float | None = None):
+    def __init__(self, loop: CartesianLoop, seconds: float | None = None, progress=None,
+                 duration: float = 0.0):
         self.loop, self.count, self.failure = loop, 0, None
         self.seconds = MAX_SIMULATION_SECONDS if seconds is None else seconds
         self.deadline = time.perf_counter() + self.seconds
+        self.progress, self.duration = progress, duration
+
+    def tick(self, t: float) -> bool:
+        """Every 64 evaluations: report ``t`` to ``progress``; True past the deadline."""
+        if self.progress is not None:
+            self.progress(float(t), self.duration)
+        return time.perf_counter() > self.deadline
 
     def __call__(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         self.count += 1
         if self.count > MAX_RHS:
             return self._fail(t, z, f"stopped: no result within {MAX_RHS} right-hand-side "
                                     "evaluations (the integration makes no progress)")
-        if self.count % 64 == 0 and time.perf_counter() > self.deadline:
+        if self.count % 64 == 0 and self.tick(t):
             return self._fail(t, z, f"stopped: no result within {self.seconds:g} s of wall "
-                                    "clock (the integration makes no progress)")
+                                    "clock (--max-seconds; the integration makes no progress: "
+                                    "a stiff contact or a fast mode it must resolve)")
         if not np.all(np.isfinite(z)):
             return self._fail(t, z, "the state is no longer finite")
         try:
@@ -160,7 +169,7 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, ends: np.ndarray,
 
     def evaluate(t, y):
         rhs.count += 1
-        if rhs.count > limit or (rhs.count % 64 == 0 and time.perf_counter() > rhs.deadline):
+        if rhs.count > limit or (rhs.count % 64 == 0 and rhs.tick(t)):
             raise _HandOver
         deviation = y - rest  # |.|_2 >= max |.|: inside the 2-norm bound is inside the bound
         if not deviation.dot(deviation) < DIVERGENCE_NORM ** 2:  # (NaN fails too)
@@ -227,18 +236,20 @@ def _leaves_bounds(rest: np.ndarray):
 
 def simulate(loop: CartesianLoop, load: LoadStep, axes: tuple[str, ...],
              rtol: float = DEFAULT_RTOL, atol: float = DEFAULT_ATOL,
-             sample_time: float = 1e-3, seconds: float | None = None) -> SimulationResult:
+             sample_time: float = 1e-3, seconds: float | None = None,
+             progress=None) -> SimulationResult:
     """Run the nonlinear loop from rest under ``load``; sample every ``sample_time`` seconds.
 
     The run stops, reported on the result, after MAX_RHS right-hand sides or ``seconds`` of
-    wall clock (default MAX_SIMULATION_SECONDS).
+    wall clock (default MAX_SIMULATION_SECONDS). ``progress(t, duration)``, where given, hears
+    the simulated time every 64 right-hand sides.
     """
     # here, not at the top: scipy.integrate (0.3 s, pulls in scipy.optimize): only simulations
     from scipy.integrate import solve_ivp
 
     rest = loop.rest_state()
     a_rest, b_rest = loop.linearize_at_rest()
-    rhs = _CountedRhs(loop, seconds)
+    rhs = _CountedRhs(loop, seconds, progress, load.duration)
     count = int(round(load.duration / sample_time))
     times = np.linspace(0.0, count * sample_time, count + 1)
     force = np.asarray(load.force, dtype=float)

@@ -20,19 +20,22 @@ from fts_analysis.simulation.sampled import simulate_sampled
 
 
 @single_threaded
-def simulate(case: Case, rtol: float | None = None, atol: float | None = None
-             ) -> SimulationResult:
+def simulate(case: Case, rtol: float | None = None, atol: float | None = None,
+             max_seconds: float | None = None, progress=None) -> SimulationResult:
     """Nonlinear step response of a case under its ``[load]``; returns a SimulationResult.
 
     The loop is composed of its parts (loops/composed.py): the robot, the base (rigid or
     [sensor]), the environment ([environment]) and the controller, continuous (integrated by
     LSODA) or sampled ([implementation]: AdmittanceController on the continuous plant).
+    The run stops, reported on the result, after ``max_seconds`` of wall clock (default
+    case.limits.MAX_SIMULATION_SECONDS); ``progress(t, duration)`` hears how far it got.
     """
     simulation_samples(case)  # ResourceError before any work where the run would not fit
-    return finite_numerics(lambda: _simulate(case, rtol, atol))
+    return finite_numerics(lambda: _simulate(case, rtol, atol, max_seconds, progress))
 
 
-def _simulate(case: Case, rtol: float | None, atol: float | None) -> SimulationResult:
+def _simulate(case: Case, rtol: float | None, atol: float | None,
+              max_seconds: float | None = None, progress=None) -> SimulationResult:
     loop = closed_loop(case)
     if case.kind == "one-dof" and not is_defined(case):
         raise CaseError("the 1-DOF loop is not defined (M_d = M, or K_d = P for (18)); "
@@ -42,11 +45,12 @@ def _simulate(case: Case, rtol: float | None, atol: float | None) -> SimulationR
     parts = compose(case, loop)
     if case.implementation is not None:
         result = simulate_sampled(loop, case.implementation, load, case.axes, parts.base,
-                                  parts.force)
+                                  parts.force, max_seconds, progress)
     else:
         result = continuous.simulate(
             parts.continuous, load, case.axes,
             rtol=continuous.DEFAULT_RTOL if rtol is None else rtol,
-            atol=continuous.DEFAULT_ATOL if atol is None else atol)
+            atol=continuous.DEFAULT_ATOL if atol is None else atol, seconds=max_seconds,
+            progress=progress)
     contact = contact_summary(parts, result, force)
     return result if contact is None else dataclasses.replace(result, contact=contact)

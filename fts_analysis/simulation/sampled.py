@@ -197,9 +197,13 @@ def _check_budget(plant: SampledPlant, periods: int) -> None:
 
 
 def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
-                     axes: tuple[str, ...], base=None, force=None) -> SimulationResult:
+                     axes: tuple[str, ...], base=None, force=None, seconds: float | None = None,
+                     progress=None) -> SimulationResult:
     """Run the sampled loop from rest under ``load`` (see the module docstring) on a base
-    part (default rigid) with an environment's wrench ``force(y)`` (default none)."""
+    part (default rigid) with an environment's wrench ``force(y)`` (default none); it stops
+    after ``seconds`` of wall clock (default MAX_SIMULATION_SECONDS); ``progress(t,
+    duration)`` hears the simulated time every 64 periods."""
+    seconds = MAX_SIMULATION_SECONDS if seconds is None else seconds
     controller = AdmittanceController(loop, implementation)
     plant = SampledPlant(loop, implementation, base, force)
     steps = int(round(load.duration / implementation.sample_time))
@@ -230,9 +234,11 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
             diverged_at, message = t, (f"stopped at t = {t:.6g} s: no result within {MAX_RHS} "
                                        "right-hand-side evaluations")
             break
-        if time.perf_counter() - started > MAX_SIMULATION_SECONDS:
+        if k % 64 == 0 and progress is not None:
+            progress(t, load.duration)
+        if time.perf_counter() - started > seconds:
             diverged_at, message = t, (f"stopped at t = {t:.6g} s: no result within "
-                                       f"{MAX_SIMULATION_SECONDS:g} s of wall clock")
+                                       f"{seconds:g} s of wall clock (--max-seconds)")
             break
     elapsed = time.perf_counter() - started
     t_out = np.array([r[0] for r in rows])
