@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.checks import Check, capped_margin
 from fts_analysis.analysis.linear import hurwitz_rows, is_hurwitz
 from fts_analysis.analysis.margins import first_loss
 from fts_analysis.analysis.ports import contact_label
@@ -292,14 +292,23 @@ def _margin_check(margin: Margin, environment, minimum, point: str):
              if margin.stiffness is None
              else f"softest destabilizing spring {margin.stiffness:.4g} N/m along "
                   f"{[round(v, 4) for v in margin.direction]}")
-    ok, against = True, []
+    # a capped search certifies every spring up to the cap, and nothing beyond it
+    certified = margin.cap if margin.stiffness is None else margin.stiffness
+    ok, against, beyond = True, [], []
     if given is not None:
-        ok = margin.stiffness is None or given < margin.stiffness
+        ok = given < certified or (margin.stiffness is None and given == margin.cap)
         against.append(f"the environment's stiffest direction {given:.4g} N/m")
+        beyond += ["the environment's stiffness"] if margin.stiffness is None and not ok else []
     if minimum is not None:
-        ok = ok and (margin.stiffness is None or margin.stiffness >= minimum)
+        ok = ok and certified >= minimum
         against.append(f"the required minimum {minimum:g} N/m")
-    return Check("environment_stiffness_margin", bool(ok),
-                 f"at {point}: {found}; against " + " and ".join(against),
-                 {"margin": margin.stiffness, "direction": margin.direction,
-                  "environment_stiffness": given, "required": minimum, "cap": margin.cap})
+        beyond += ["the requirement"] if margin.stiffness is None and certified < minimum else []
+    detail = f"at {point}: {found}; against " + " and ".join(against)
+    if beyond:
+        detail += (f"; {' and '.join(beyond)} lies beyond the scan's cap {margin.cap:g} N/m "
+                   "(the margin is at least the cap), so it cannot be certified")
+    values = {"margin": margin.stiffness, "direction": margin.direction,
+              "environment_stiffness": given, "required": minimum, "cap": margin.cap}
+    if margin.stiffness is None:
+        values.update(capped_margin(margin.cap))
+    return Check("environment_stiffness_margin", bool(ok), detail, values)

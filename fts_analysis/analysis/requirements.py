@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.checks import Check, capped_margin
 from fts_analysis.analysis.response import (
     LinearModel,
     desired_model,
@@ -28,6 +28,7 @@ from fts_analysis.analysis.response import (
     step_responses,
 )
 from fts_analysis.analysis.result import complex_pairs
+from fts_analysis.analysis.sampled import MAX_DELAY, MAX_PERIOD
 from fts_analysis.errors import CaseError
 
 DEFAULTS = {"max_response_error": 0.25, "min_decay_ratio": 0.5}
@@ -165,9 +166,17 @@ def margin_requirement(name: str, sampled: dict | None, limit: float, relative: 
     if sampled["max_abs_eigenvalue"] >= 1.0:
         return Check(check, False, "no margin: the sampled loop is unstable",
                      {"margin": None, "limit": limit})
-    if largest is None:
-        return Check(check, True, f"stable up to the search limit (limit {limit:g})",
-                     {"margin": None, "limit": limit})
+    if largest is None:  # the search stopped at its cap: the margin is at least the cap's
+        cap = MAX_PERIOD / own - 1.0 if relative else MAX_DELAY - own
+        unit = "of the sample time" if relative else "samples"
+        searched = (f"the sample-time search stops at {MAX_PERIOD:g} s" if relative else
+                    f"the delay search stops at {MAX_DELAY} samples")
+        ok = cap >= limit
+        verdict = ("" if ok else "; the requirement lies beyond what was searched, so it "
+                   "cannot be certified")
+        return Check(check, bool(ok), f"margin at least {cap:.4g} {unit} ({searched}; limit "
+                     f"{limit:g}){verdict}", {"margin": None, "limit": limit,
+                                               **capped_margin(cap)})
     margin = largest / own - 1.0 if relative else largest - own
     unit = "of the sample time" if relative else "samples"
     return Check(check, bool(margin >= limit),

@@ -22,7 +22,7 @@ from typing import Callable
 
 import numpy as np
 
-from fts_analysis.analysis.checks import Check
+from fts_analysis.analysis.checks import Check, capped_margin
 from fts_analysis.analysis.delay_count import delay_core, stable_at_delay
 from fts_analysis.analysis.linear import eigenvalues_of
 from fts_analysis.analysis.margins import first_loss
@@ -339,7 +339,7 @@ def sampled_verdict(loop: CartesianLoop, implementation: Implementation,
 def _margin_check(name, largest, value, limit, unit, period) -> Check:
     if largest is None:
         return Check(name, True, f"stable up to the search limit {limit:g} {unit}",
-                     {"largest": None, "value": value})
+                     {"largest": None, "value": value, **capped_margin(limit)})
     seconds = f" ({largest * period:.4g} s)" if period else ""
     ok = largest > value
     return Check(name, ok, f"largest stable {largest:g} {unit}{seconds} against the case's "

@@ -8,6 +8,7 @@ from fts_analyze.cli import app
 from typer.testing import CliRunner
 
 from fts_analysis import api
+from fts_analysis.analysis.requirements import margin_requirement
 from fts_analysis.case.document import load_case
 
 runner = CliRunner()
@@ -177,3 +178,19 @@ def test_without_load_each_axis_gets_a_unit_step():
     case = load_case("paper-L", ["load.force=[0.0, 0.0, 0.0]"])
     check = check_of(api.analyze(case), "response_fidelity")
     assert check.passed and "unit load" in check.detail
+
+
+def test_a_margin_beyond_its_search_cap_is_at_least_the_cap_and_never_certifies_more():
+    """A search that found no bound certifies the cap only: a delay margin of at least
+    200 - 3 samples passes a requirement of 150 and fails one of 1e6; a sample-time margin of
+    at least 1 s / 1 ms - 1 = 999 passes 10 and fails 1e6 (the cap's closed form)."""
+    sampled = {"largest_delay": None, "delay": 3, "largest_sample_time": None,
+               "sample_time": 1e-3, "max_abs_eigenvalue": 0.5}
+    passed = margin_requirement("min_delay_margin", sampled, 150, False)
+    assert passed.passed and passed.values["at_least"] and passed.values["cap"] == 197
+    failed = margin_requirement("min_delay_margin", sampled, 1_000_000, False)
+    assert not failed.passed and "beyond what was searched" in failed.detail
+    assert "200 samples" in failed.detail
+    relative = margin_requirement("min_sample_time_margin", sampled, 1e6, True)
+    assert not relative.passed and relative.values["cap"] == pytest.approx(999.0, rel=1e-12)
+    assert margin_requirement("min_sample_time_margin", sampled, 10, True).passed
