@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.analysis.checks import Check, capped_margin
+from fts_analysis.analysis.checks import Check, capped_margin, not_applicable
 from fts_analysis.analysis.response import (
     LinearModel,
     desired_model,
@@ -33,6 +33,7 @@ from fts_analysis.errors import CaseError
 
 DEFAULTS = {"max_response_error": 0.25, "min_decay_ratio": 0.5}
 LOADED_AXIS = 1e-2  # an axis is loaded when its desired static offset exceeds this share
+FIXED_POINT = 1e-9  # a load whose desired offset is below this share of K_d^-1 F moves nothing
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,16 @@ def fidelity_of(model: LinearModel, force: np.ndarray, horizon: float):
     return Fidelity(worst[0], worst[1], worst[2], per_axis), response
 
 
+def moves_loaded_point(model: LinearModel, force: np.ndarray) -> bool:
+    """Whether the desired impedance (19) moves the loaded point under ``force``: its static
+    offset K_d^-1 F_task (F_task = desired_input F, zero for a point on the base) is more than
+    FIXED_POINT of K_d^-1 F, the offset of the same load at the tip."""
+    stiffness = np.atleast_2d(model.impedance.stiffness)
+    static = np.linalg.solve(stiffness, model.desired_input @ force)
+    scale = np.abs(np.linalg.solve(stiffness, force)).max()
+    return bool(np.abs(static).max() > FIXED_POINT * scale)
+
+
 def fidelity_check(model: LinearModel, force: np.ndarray, limit: float, horizon: float):
     """(``response_fidelity`` check, the worst StepResponse or None): the step response of
     the linear model against the desired impedance (19)."""
@@ -116,12 +127,21 @@ def fidelity_check(model: LinearModel, force: np.ndarray, limit: float, horizon:
         return Check("response_fidelity", False, f"not meaningful: the {model.label} is not "
                      "stable, so its step response does not settle",
                      {"error": None, "limit": limit, "reason": "unstable loop"}), None
-    loads = load_directions(force, model.m)
+    given = load_directions(force, model.m)
+    moving = [j for j, f in enumerate(given) if moves_loaded_point(model, f)]
+    loads = [given[j] for j in moving]
+    if not loads:
+        which = "under the case's load" if np.any(force) else "under any load"
+        return not_applicable(
+            "response_fidelity", f"the loaded point does not move {which} (a point fixed to "
+            "the base above the sensor: the sensor feels the load, but the desired impedance "
+            "(19) gives the point no motion to compare)",
+            {"error": None, "limit": limit, "reason": "the loaded point does not move"}), None
     results = [fidelity_of(model, f, horizon) for f in loads]
     worst = max(range(len(results)), key=lambda j: results[j][0].error)
     fid, response = results[worst]
-    which = ("under the case's load" if len(loads) == 1 else
-             f"under a unit load on {model.axes[worst]} (the case has no load)")
+    which = ("under the case's load" if len(given) == 1 else
+             f"under a unit load on {model.axes[moving[worst]]} (the case has no load)")
     return Check("response_fidelity", bool(fid.error <= limit),
                  f"step response of the {model.label} {which}: largest |x - x_des| / "
                  f"|x_des(inf)| = {fid.error:.3g} on {model.axes[fid.axis]} at "

@@ -14,6 +14,22 @@ def complex_pairs(values: np.ndarray) -> list[list[float]]:
     return [[float(z.real), float(z.imag)] for z in np.asarray(values).ravel()]
 
 
+def decibels(g: np.ndarray) -> np.ndarray:
+    """20 log10 |g|, NaN where g is exactly 0 (a point that does not move: no magnitude to
+    draw, and JSON has no -inf), without a divide-by-zero warning."""
+    size = np.abs(np.asarray(g))
+    with np.errstate(divide="ignore"):
+        return np.where(size > 0, 20 * np.log10(np.where(size > 0, size, 1.0)), np.nan)
+
+
+def db_list(g: np.ndarray) -> list:
+    """decibels(g).T as nested lists, None where NaN (JSON null)."""
+    values = decibels(g).T
+    if not np.isnan(values).any():
+        return values.tolist()
+    return [[None if v != v else v for v in row] for row in values.tolist()]
+
+
 @dataclass(frozen=True)
 class FrequencyResponse:
     """Achieved and desired admittance x/F_ext per Cartesian axis.
@@ -32,7 +48,7 @@ class FrequencyResponse:
     def to_json_dict(self) -> dict:
         def bode(g: np.ndarray) -> dict:
             return {
-                "magnitude_db": (20 * np.log10(np.abs(g))).T.tolist(),
+                "magnitude_db": db_list(g),
                 "phase_deg": np.degrees(np.unwrap(np.angle(g), axis=0)).T.tolist(),
             }
 

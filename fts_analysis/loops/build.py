@@ -44,9 +44,8 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
     arm = load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
                         r.sensor_frame, locked_joints=r.locked_joints)
     contact = case.load.contact
-    if contact is not None and not arm.model.existFrame(contact.frame):
-        raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "
-                        "frame in the URDF")
+    if contact is not None:
+        _require_robot_frame(arm.model, contact.frame)
     cond = float(np.linalg.cond(arm.kinematics(r.q0).jacobian))
     if cond > CONDITION_LIMIT:
         raise ConfigurationError(f"q0 = {np.round(r.q0, 6).tolist()}: the Jacobian J is "
@@ -56,6 +55,26 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
                          q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
                          plant_model=plant_model(case),
                          nullspace_stiffness=case.nullspace_stiffness)
+
+
+def robot_frames(model) -> list[str]:
+    """The frames of the robot above the sensor: every link and frame of the URDF, without
+    the two the free-flyer model adds (``universe``, the fixed world, and ``root_joint``, the
+    free-flyer joint itself), neither of which is a body the sensor carries."""
+    return [f.name for f in model.frames if f.parentJoint != 0
+            and not (f.parentJoint == 1 and f.name == model.names[1])]
+
+
+def _require_robot_frame(model, frame: str) -> None:
+    """CaseError unless ``frame`` is one of robot_frames(model)."""
+    frames = robot_frames(model)
+    if frame in frames:
+        return
+    what = ("no such link or frame in the URDF" if not model.existFrame(frame) else
+            "not a body of the robot above the sensor (a frame of the floating-base model)")
+    listed = ", ".join(frames[:40]) + (", ..." if len(frames) > 40 else "")
+    raise CaseError(f"case key 'load.contact_frame' = '{frame}': {what}; expected a link or "
+                    f"frame of the robot ({listed})", key="load.contact_frame")
 
 
 def cartesian_loop(case) -> CartesianLoop:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fts_analysis.analysis.result import FrequencyResponse
+from fts_analysis.analysis.result import FrequencyResponse, decibels
 from fts_analysis.case.sections import UNITS
 from fts_analysis.plotting.style import columns_for, grid_figure, plain_log_labels, styled
 
@@ -51,7 +51,7 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
         mag, phase = grid[row, col], grid[blocks + row, col]
         for data, style, label in curves:
             kwargs = {"color": "black"} if style == ":" else {}
-            mag.semilogx(response.omega, 20 * np.log10(np.abs(data[:, i])), style, label=label,
+            mag.semilogx(response.omega, decibels(data[:, i]), style, label=label,
                          **kwargs)
             phase.semilogx(response.omega, np.degrees(np.unwrap(np.angle(data[:, i]))), style,
                            **kwargs)
