@@ -36,8 +36,21 @@ def one_line(message: str) -> str:
     return text
 
 
-def usage_message(err: usage.ClickException) -> tuple[str, str | None]:
-    """(message, key) of a Click usage error, naming what is allowed."""
+def given_value(args: list[str], option: str) -> str | None:
+    """The value the command line gave ``option`` (its last occurrence), or None."""
+    found = None
+    for i, arg in enumerate(args):
+        if arg == option and i + 1 < len(args):
+            found = args[i + 1]
+        elif arg.startswith(option + "="):
+            found = arg[len(option) + 1:]
+    return found
+
+
+def usage_message(err: usage.ClickException,
+                  args: list[str] | None = None) -> tuple[str, str | None]:
+    """(message, key) of a Click usage error, naming what is allowed and the value given
+    (``args``: the command line)."""
     ctx = getattr(err, "ctx", None)
     message = err.format_message().rstrip(".")
     key = None
@@ -52,6 +65,10 @@ def usage_message(err: usage.ClickException) -> tuple[str, str | None]:
             message += f"; expected {key}: {err.param.help}"
     elif isinstance(err, usage.BadParameter) and err.param is not None:
         key = (err.param.opts or [err.param.name])[0]
+        value = given_value(args or [], key)
+        if value is not None:
+            shown = repr(value) if len(value) <= 60 else repr(value[:40]) + "..."
+            message = f"{key} = {shown}: {message}"
     elif ctx is not None and hasattr(ctx.command, "list_commands") and "command" in message:
         commands = ", ".join(sorted(ctx.command.list_commands(ctx)))
         message += f"; commands: {commands}"
@@ -107,7 +124,7 @@ def run_guarded(group_main, args, standalone_mode: bool, **extra) -> int:
         err.show()
         code = 2
     except usage.ClickException as err:
-        message, key = usage_message(err)
+        message, key = usage_message(err, args)
         code = report(message, key, 2, as_json)
     except typer.Abort:
         code = report("aborted", None, 1, False)

@@ -68,6 +68,16 @@ def shown(value, limit: int = 60) -> str:
     return clip(text, limit)
 
 
+def given(value: float) -> str:
+    """A number as the user gave it: ``:g`` where that is exact (1e-308, -1, 0.5), else every
+    digit (1.0000001, not 1), so that a message never contradicts itself."""
+    text = f"{value:g}"
+    try:
+        return text if float(text) == value else repr(float(value))
+    except (OverflowError, ValueError):
+        return text
+
+
 def clip(text: str, limit: int = 80) -> str:
     """``text`` cut to ``limit`` characters, for messages that quote user input."""
     text = str(text)

@@ -109,7 +109,8 @@ def write_output(target: OutputTarget, write: Callable, by_path: bool = False) -
         return
     try:
         target.path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.path.parent, prefix=f".{target.path.name}.",
+        # a short random name beside the target (its own name may be 255 bytes, the limit)
+        fd, tmp = tempfile.mkstemp(dir=target.path.parent, prefix=".fts-",
                                    suffix=".tmp")
     except OSError as err:
         raise OutputError(f"{target.where}: cannot create a file in '{target.path.parent}' "

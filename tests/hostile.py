@@ -110,7 +110,7 @@ class Hostile:
 
 
 def leftover_temporary_files(*folders: Path) -> list[Path]:
-    """Temporary files an interrupted write might leave: .NAME.XXXX.tmp and probes."""
+    """Temporary files an interrupted write might leave: .fts-XXXXXXXX.tmp and probes."""
     found = []
     for folder in folders:
         if folder.is_dir():

@@ -242,12 +242,16 @@ def _planar_case(doc: dict) -> PlanarCase:
                         f"{q0[1]:g} rad is on the \"{'up' if q0[1] <= 0 else 'down'}\" branch")
     load = doc["load"]
     contact = None
-    if ("contact_link" in load) != ("contact_distance" in load):
-        raise CaseError("case keys 'load.contact_link' and 'load.contact_distance' go together")
+    if "contact_distance" in load and "contact_link" not in load:
+        raise CaseError(f"case key 'load.contact_distance' = {load['contact_distance']:g} "
+                        "needs 'load.contact_link' (the link it is measured along)",
+                        key="load.contact_distance")
     if "contact_link" in load:
-        link, distance = load["contact_link"], load["contact_distance"]
+        link = load["contact_link"]
         if link > n:
             raise CaseError(f"case key 'load.contact_link' = {link}: expected 1 to {n}")
+        # without a distance: the link's far end (the next joint, or the tip)
+        distance = load.get("contact_distance", robot["link_lengths"][link - 1])
         if distance > robot["link_lengths"][link - 1]:
             raise CaseError(f"case key 'load.contact_distance' = {distance:g}: expected 0 to "
                             f"{robot['link_lengths'][link - 1]:g} m (link {link}'s length)")

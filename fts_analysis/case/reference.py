@@ -91,9 +91,9 @@ MEANINGS = {
                   "is given)",
     "load.step_time": "when the load steps on (before duration)",
     "load.duration": "the length of the simulated run",
-    "load.contact_link": "the link the load acts on (1 = next to the base); with "
-                         "contact_distance",
-    "load.contact_distance": "from that link's joint, at most its length",
+    "load.contact_link": "the link the load acts on (1 = next to the base)",
+    "load.contact_distance": "from that link's joint, at most its length (default: its "
+                             "length, the link's far end); needs contact_link",
     "load.contact_frame": "a physical wrench (base axes) at a point of this frame",
     "load.contact_point": "the point in contact_frame's axes (default its origin)",
     "implementation.sample_time": "the admittance's period (set-points held, ZOH); at most "

@@ -12,13 +12,16 @@ from typing import Any
 import numpy as np
 
 from fts_analysis.case.limits import MAX_DELAY
-from fts_analysis.errors import CaseError, shown
+from fts_analysis.errors import CaseError, given, shown
 
 # Every number of a case is at most MAGNITUDE in size, and every positive one at least TINY:
 # beyond these the closed loop's matrices overflow (1e-308 kg gives 1/M = inf) or lose every
 # digit, and no robot is designed there (see README, "Limits").
 MAGNITUDE = 1e12
 TINY = 1e-12
+PSD_TOLERANCE = 1e-4  # a stiffness matrix's eigenvalues may dip this far below 0, relative to
+# its norm: entries rounded to 4 significant digits move them by up to about 1e-4 of it (a
+# rank-one spring [[179.9, 60.18], [60.18, 20.13]]: -6.1e-6 of its norm)
 MAX_ANGLE = 100.0  # [rad] a joint angle of q0 (16 turns); beyond, sin and cos lose digits
 
 
@@ -44,17 +47,17 @@ class Number:
         if not math.isfinite(value):
             raise CaseError(f"case key '{key}' = {value}: expected a finite number")
         if abs(value) > self.maximum:
-            raise CaseError(f"case key '{key}' = {value:g}: expected a magnitude of at most "
+            raise CaseError(f"case key '{key}' = {given(value)}: expected a magnitude of at most "
                             f"{self.maximum:g}{' ' + self.unit if self.unit else ''}")
         if self.minimum is not None:
             below = value <= self.minimum if self.strict else value < self.minimum
             if below:
                 relation = ">" if self.strict else ">="
                 raise CaseError(
-                    f"case key '{key}' = {value:g}: must be {relation} {self.minimum:g}"
+                    f"case key '{key}' = {given(value)}: must be {relation} {self.minimum:g}"
                 )
             if self.strict and self.minimum == 0.0 and value < TINY:
-                raise CaseError(f"case key '{key}' = {value:g}: expected a positive number of "
+                raise CaseError(f"case key '{key}' = {given(value)}: expected a positive number of "
                                 f"at least {TINY:g}{' ' + self.unit if self.unit else ''} "
                                 "(smaller values overflow the loop's matrices)")
         return value
@@ -141,13 +144,13 @@ class Vector:
             f"{key}[{i}]", v) for i, v in enumerate(value)]
         for i, v in enumerate(entries):
             if self.positive and v <= 0:
-                raise CaseError(f"case key '{key}[{i}]' = {v:g}: must be > 0")
+                raise CaseError(f"case key '{key}[{i}]' = {given(v)}: must be > 0")
             if self.positive and v < TINY:
-                raise CaseError(f"case key '{key}[{i}]' = {v:g}: expected at least {TINY:g}"
+                raise CaseError(f"case key '{key}[{i}]' = {given(v)}: expected at least {TINY:g}"
                                 f"{' ' + self.unit if self.unit else ''} (smaller values "
                                 "overflow the loop's matrices)")
             if self.nonnegative and v < 0:
-                raise CaseError(f"case key '{key}[{i}]' = {v:g}: must be >= 0")
+                raise CaseError(f"case key '{key}[{i}]' = {given(v)}: must be >= 0")
         return entries
 
 
@@ -201,8 +204,11 @@ class Stiffness:
         a = np.array(rows)
         if np.abs(a - a.T).max() > 1e-12 * max(np.abs(a).max(), 1e-300):
             raise CaseError(f"case key '{key}': the matrix is not symmetric")
-        if np.linalg.eigvalsh(a)[0] < -1e-12 * max(np.abs(a).max(), 1e-300):
-            raise CaseError(f"case key '{key}': must be positive semidefinite (entries >= 0)")
+        smallest, scale = float(np.linalg.eigvalsh(a)[0]), float(np.linalg.norm(a, 2))
+        if smallest < -PSD_TOLERANCE * max(scale, 1e-300):
+            raise CaseError(f"case key '{key}' = {shown(value)}: must be positive semidefinite: "
+                            f"smallest eigenvalue {smallest:.6g}, below -{PSD_TOLERANCE:g} of "
+                            f"the matrix's norm {scale:.6g}")
         return rows if isinstance(value[0], list) else [rows[i][i] for i in range(len(rows))]
 
 
@@ -227,12 +233,14 @@ class NumberTable:
     required: bool = False
     default: dict | None = None
     unit: str = ""
+    maximum: float = MAGNITUDE  # |value|
 
     def validate(self, key: str, value: Any) -> dict:
         if not isinstance(value, dict):
-            raise CaseError(f"case key '{key}' = {value!r}: expected a table of names to "
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a table of names to "
                             "numbers, e.g. { joint_name = 0.0 }")
-        return {str(k): _finite_number(f"{key}.{k}", v) for k, v in value.items()}
+        return {str(k): Number(minimum=None, maximum=self.maximum, unit=self.unit).validate(
+            f"{key}.{k}", v) for k, v in value.items()}
 
 
 KINDS = ("one-dof", "planar", "urdf")
@@ -325,7 +333,7 @@ URDF = {
         "q0": Vector(unit="rad", maximum=MAX_ANGLE),
         "task": Choice(("spatial", "planar"), default="spatial"),
         "gravity": Vector(required=False, default=(0.0, 0.0, -9.81), unit="m/s^2"),
-        "locked_joints": NumberTable(unit="rad | m"),
+        "locked_joints": NumberTable(unit="rad | m", maximum=MAX_ANGLE),
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.case.limits import MAX_PD_STEPS, MAX_SAMPLE_TIME, count
-from fts_analysis.errors import CaseError
+from fts_analysis.errors import CaseError, given
 
 
 @dataclass(frozen=True)
@@ -91,7 +91,8 @@ def implementation_of(doc: dict) -> Implementation | None:
     if order not in (1, 2):
         raise CaseError(f"case key 'implementation.filter_order' = {order}: expected 1 or 2")
     if section["sample_time"] > MAX_SAMPLE_TIME:
-        raise CaseError(f"case key 'implementation.sample_time' = {section['sample_time']:g} s:"
+        period = given(section["sample_time"])
+        raise CaseError(f"case key 'implementation.sample_time' = {period} s:"
                         f" expected at most {MAX_SAMPLE_TIME:g} s (a controller period; the "
                         "sampled analysis searches its margin up to there)")
     pd_period = section.get("pd_sample_time")

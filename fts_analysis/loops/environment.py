@@ -100,9 +100,11 @@ def environment_of(case, m: int) -> Environment | None:
     push = np.atleast_1d(np.asarray(case.load.force, dtype=float))[translation_rows(m)]
     default = -push if np.any(push) else [1.0] + [0.0] * (t - 1)  # facing the load's push
     normal = np.asarray(section.get("normal", default), dtype=float)
-    if normal.size != t or not np.linalg.norm(normal) > 0:
+    largest = np.abs(normal).max() if normal.size else 0.0
+    if normal.size != t or not (np.isfinite(largest) and largest > 0):
         raise CaseError(f"case key 'environment.normal' = {normal.tolist()}: expected a nonzero "
-                        f"vector of {t} entries (the wall's normal in base axes)")
+                        f"vector of {t} finite entries (the wall's normal in base axes)")
+    normal = normal / largest  # first: the norm of [1e-200, 0] underflows to 0
     normal = normal / np.linalg.norm(normal)
     position = section.get("position")
     if position is not None and len(position) != t:

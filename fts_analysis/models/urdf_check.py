@@ -52,7 +52,36 @@ def check_urdf_text(text: bytes | str, where: str) -> None:
         raise CaseError(f"{where}: no <link> elements; expected a URDF robot", key="robot.urdf")
     for link in root.findall("link"):
         _check_inertial(link, where)
+    for joint in root.findall("joint"):
+        _check_joint_numbers(joint, where)
     _check_tree(root, set(links), where)
+
+
+JOINT_NUMBERS = {"origin": (("xyz", 3), ("rpy", 3)), "axis": (("xyz", 3),),
+                 "limit": (("lower", 1), ("upper", 1), ("effort", 1), ("velocity", 1)),
+                 "mimic": (("multiplier", 1), ("offset", 1))}
+
+
+def _check_joint_numbers(joint, where: str) -> None:
+    """Every number a joint's elements give (origin, axis, limit, mimic) is finite: CaseError
+    naming the file, the joint, the element and the value otherwise."""
+    name = clip(joint.get("name", "?"), 60)
+    for tag, attributes in JOINT_NUMBERS.items():
+        element = joint.find(tag)
+        if element is None:
+            continue
+        for attribute, size in attributes:
+            raw = element.get(attribute)
+            if raw is None:
+                continue
+            try:
+                values = [float(v) for v in raw.split()]
+            except ValueError:
+                values = []
+            if len(values) != size or not all(math.isfinite(v) for v in values):
+                what = "a finite number" if size == 1 else f"{size} finite numbers"
+                raise CaseError(f"{where}: joint '{name}' <{tag} {attribute}="
+                                f"{clip(raw, 30)!r}>; expected {what}", key="robot.urdf")
 
 
 def _check_tree(root, links: set, where: str) -> None:

@@ -153,9 +153,22 @@ def reduced_model(model, locks: dict):
         if joint.nq != 1:
             raise CaseError(f"case key 'robot.locked_joints' names '{name}': a joint of "
                             f"{joint.nq} coordinates; only 1-coordinate joints can be locked")
+        _within_limits(model, name, joint.idx_q, value)
         reference[joint.idx_q] = value
         ids.append(joint_id)
     return pin.buildReducedModel(model, sorted(ids), np.asarray(reference))
+
+
+def _within_limits(model, name: str, index: int, value: float) -> None:
+    """CaseError unless a locked joint's value lies within its URDF position limits (a
+    continuous joint has none: NO_LIMIT)."""
+    lower, upper = float(model.lowerPositionLimit[index]), float(model.upperPositionLimit[index])
+    slack = 1e-9 * max(1.0, abs(lower), abs(upper))
+    if lower - slack <= value <= upper + slack:
+        return
+    raise CaseError(f"case key 'robot.locked_joints.{name}' = {value!r}: outside the joint's "
+                    f"limits in the URDF, {lower:.6g} to {upper:.6g} (rad for a revolute joint, "
+                    "m for a prismatic one)", key="robot.locked_joints")
 
 
 def frame_id(model, name: str) -> int:

@@ -7,6 +7,7 @@ the three Cartesian runs of Figs. 6-8. Figures are inline SVG, so the file is se
 from __future__ import annotations
 
 import functools
+import re
 
 from fts_analysis.case.sections import Case
 from fts_analysis.report import paper
@@ -31,13 +32,28 @@ def paper_sections(jobs: int = 0, progress=None) -> list[ReportSection]:
     return paper.paper_sections(jobs, progress)
 
 
+CONTROL = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f]")
+
+
+def printable(text: str) -> str:
+    """``text`` with every control character but tab and newlines written as its escape
+    (NUL as \\x00, ESC as \\x1b): HTML and XML allow none of them raw, and a terminal escape
+    in a case name must not reach a browser or a log as one."""
+    return CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text)
+
+
 @functools.lru_cache(maxsize=None)
 def _template():
     import jinja2  # Jinja2: only when a report is rendered
 
+    def finalize(value):  # every value the template prints, escaped or marked safe
+        if isinstance(value, jinja2.utils.markupsafe.Markup):
+            return jinja2.utils.markupsafe.Markup(printable(str(value)))
+        return printable(value) if isinstance(value, str) else value
+
     env = jinja2.Environment(loader=jinja2.PackageLoader("fts_analyze", "templates"),
                              autoescape=True, undefined=jinja2.StrictUndefined,
-                             keep_trailing_newline=True)
+                             keep_trailing_newline=True, finalize=finalize)
     return env.get_template("report.html.j2")
 
 

@@ -25,7 +25,7 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 
 from fts_analysis.analysis.one_dof_batch import prepare
-from fts_analysis.errors import CaseError
+from fts_analysis.errors import CaseError, clip
 from fts_analysis.sweep.columns import hardware_sections, sweep_columns
 from fts_analysis.sweep.grid import value_at
 from fts_analysis.sweep.points import CHUNK, evaluate_chunk
@@ -308,7 +308,8 @@ def _on_dask(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
         raise CaseError("--executor dask needs the optional extra: pip install "
                         "'fts-analyze[dask]'") from None
     if not scheduler:
-        raise CaseError("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)")
+        raise CaseError("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)",
+                        key="--scheduler")
     return _dask_parts(doc, axes, bounds, scheduler)
 
 
@@ -319,7 +320,12 @@ def _dask_parts(doc, axes, bounds, scheduler) -> Iterator[np.ndarray]:
     try:
         client = Client(scheduler, timeout="10s")
     except (OSError, TimeoutError) as err:
-        raise CaseError(f"--scheduler '{scheduler}': cannot connect ({err})") from None
+        raise CaseError(f"--scheduler '{clip(scheduler)}': cannot connect ({err})",
+                        key="--scheduler") from None
+    except (ValueError, TypeError) as err:  # Dask's parse of the address
+        raise CaseError(f"--scheduler '{clip(scheduler)}': not a scheduler address ({err}); "
+                        "expected PROTOCOL://HOST:PORT, e.g. tcp://host:8786",
+                        key="--scheduler") from None
     with client:
         workers = max(sum(client.nthreads().values()), 1)
         yield from _in_order(lambda first, stop: client.submit(
