@@ -89,3 +89,26 @@ def check_sweep(points: float, columns: int, table: bool = True,
             f"--grid: {count(points)} points would need about {human_bytes(need)}{held}; the "
             f"limit is {count(MAX_SWEEP_POINTS)} points and {human_bytes(MEMORY_LIMIT)}",
             key="--grid")
+
+
+# [s of one core per grid point] of the sweeps that evaluate point by point (planar and URDF
+# cases; the 1-DOF grid is vectorised and bounded by its size): measured with --jobs 1 on a
+# shared 2-core machine, paper-L 4 ms (sampled at 1 ms: 23 ms), arm6 17 ms (sampled: 170 ms)
+SWEEP_POINT_SECONDS = {("planar", False): 0.005, ("planar", True): 0.025,
+                       ("urdf", False): 0.02, ("urdf", True): 0.2}
+MAX_SWEEP_CPU_SECONDS = 4 * 3600.0  # estimated core-seconds of one point-by-point sweep
+
+
+def check_sweep_time(points: float, kind: str, sampled: bool) -> None:
+    """ResourceError where a point-by-point sweep (planar, URDF) would take more than
+    MAX_SWEEP_CPU_SECONDS of one core, estimated by SWEEP_POINT_SECONDS."""
+    per_point = SWEEP_POINT_SECONDS.get((kind, sampled))
+    if per_point is None:
+        return
+    need = points * per_point
+    if need > MAX_SWEEP_CPU_SECONDS:
+        raise ResourceError(
+            f"--grid: {count(points)} points of a {kind} case"
+            f"{' with [implementation]' if sampled else ''} would take about "
+            f"{need / 3600:.3g} h of one core (about {per_point * 1000:g} ms a point); the limit "
+            f"is {MAX_SWEEP_CPU_SECONDS / 3600:g} h (--jobs spreads it over cores)", key="--grid")

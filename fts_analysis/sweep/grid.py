@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.case.document import build_case
-from fts_analysis.case.limits import MAX_SWEEP_POINTS, check_sweep, human_bytes
+from fts_analysis.case.limits import MAX_SWEEP_POINTS, check_sweep, check_sweep_time, human_bytes
 from fts_analysis.case.limits import count as show_count
 from fts_analysis.case.schema import (
     SCHEMAS,
@@ -171,6 +171,8 @@ def check_points(points: int, doc: dict, axes: tuple, plot: str | None = None,
                  table: bool = True) -> None:
     """The sweep's points and memory within the limits (fts_analysis/limits.py)."""
     check_sweep(points, len(sweep_columns(doc, axes)[0]), table, plot)
+    sampled = "implementation" in doc or any(a.section == "implementation" for a in axes)
+    check_sweep_time(points, doc.get("kind", ""), sampled)
 
 
 def _validate_point(doc: dict, axes: tuple, point) -> None:
