@@ -99,6 +99,11 @@ class Hostile:
     unprivileged: bool = False
     memory: int = MEMORY_LIMIT
     stdout_file: str | None = None  # a file name in the case's folder
+    errors: int | None = None  # error lines expected (default: none on exit 0, else one)
+
+    @property
+    def error_count(self) -> int:
+        return self.errors if self.errors is not None else (0 if self.code == 0 else 1)
 
     def run(self, tmp: Path) -> Run:
         if self.prepare:

@@ -255,6 +255,181 @@ CORPUS = [
 ]
 
 
+def _check_json(name: str, **expected):
+    """A check: the JSON on stdout has the check ``name`` with these fields (or values)."""
+    def check(tmp: Path, run: Run) -> None:
+        checks = {c["name"]: c for c in json.loads(run.stdout)["checks"]}
+        for field, value in expected.items():
+            got = checks[name].get(field, checks[name]["values"].get(field))
+            assert got == value, (name, field, got)
+    return check
+
+
+def _no_sentinel(tmp: Path, run: Run) -> None:
+    """No check passes on the -1 of an answer nobody computed."""
+    for check in json.loads(run.stdout)["checks"]:
+        assert not (check["passed"] and check["values"].get("error") == -1.0), check
+
+
+MIMIC_ABC = _arm6(lambda t: t.replace('<joint name="wrist_3_joint" type="revolute">',
+                                      '<joint name="wrist_3_joint" type="revolute"><mimic '
+                                      'joint="wrist_2_joint" multiplier="abc"/>'))
+MIMIC_INF = _arm6(lambda t: t.replace('<joint name="wrist_3_joint" type="revolute">',
+                                      '<joint name="wrist_3_joint" type="revolute"><mimic '
+                                      'joint="wrist_2_joint" offset="inf"/>'))
+LONG_NAME = "b" * 251 + ".svg"  # 255 bytes, the longest file name Linux allows
+RANK_ONE = "environment.stiffness=[[179.9, 60.18, 0.0], [60.18, 20.13, 0.0], [0.0, 0.0, 0.0]]"
+CONTROL_NAME = r'name="evil\u0000name\u001b[31m"'  # TOML escapes: NUL and ESC
+SAMPLED_1MS = ["--set", "implementation.sample_time=0.001"]
+
+
+def _report_escaped(tmp: Path, run: Run) -> None:
+    html = (tmp / "r.html").read_bytes()
+    assert b"\x00" not in html and b"\x1b" not in html
+    assert b"evil\\x00name\\x1b[31m" in html
+
+
+# the second corpus (issue 28): the new surface -- loaded points, capped margins, long runs
+SECOND_CORPUS = [
+    # -- a load on a frame that cannot move ---------------------------------------------------
+    Hostile("contact-frame-universe", ["check", "arm6", "--set", "load.contact_frame=universe"],
+            says=("load.contact_frame", "'universe'", "tool0")),
+    Hostile("contact-frame-root-joint", ["check", "arm6", "--json", "--set",
+                                         "load.contact_frame=root_joint"],
+            says=("load.contact_frame", "'root_joint'"),
+            check=lambda tmp, run: json.loads(run.stdout)["key"] == "load.contact_frame"),
+    Hostile("contact-frame-base-link-analyze", ["analyze", "arm6", "--json", "--set",
+                                                "load.contact_frame=base_link"], code=0,
+            check=_check_json("response_fidelity", passed=False,
+                              not_applicable=(
+                                  "the loaded point does not move under the case's load (a "
+                                  "point fixed to the base above the sensor: the sensor feels "
+                                  "the load, but the desired impedance (19) gives the point no "
+                                  "motion to compare)"))),
+    Hostile("contact-frame-base-link-check", ["check", "arm6", "--set",
+                                              "load.contact_frame=base_link"], code=1, errors=0,
+            check=lambda tmp, run: "[FAIL] response_fidelity: not applicable: the loaded "
+            "point does not move" in run.stdout),
+    Hostile("contact-frame-ft-sensor", ["check", "arm6", "--json", "--set",
+                                        "load.contact_frame=ft_sensor"], code=1, errors=0,
+            check=_check_json("response_fidelity", passed=False, error=None)),
+    Hostile("contact-frame-bode", ["bode", "arm6", "--set", "load.contact_frame=ft_sensor",
+                                   "-o", "{tmp}/b.svg"], code=0),
+    Hostile("contact-distance-0-link-1", ["check", "paper-L", "--json", "--set",
+                                          "load.contact_link=1", "--set",
+                                          "load.contact_distance=0"], code=1, errors=0,
+            check=_check_json("response_fidelity", passed=False, error=None)),
+    Hostile("contact-distance-0-link-1-bode", ["bode", "paper-L", "--set", "load.contact_link=1",
+                                               "--set", "load.contact_distance=0", "-o",
+                                               "{tmp}/b.svg"], code=0),
+    Hostile("contact-distance-0-link-1-sweep", ["sweep", "paper-L", "--quiet", "--set",
+                                                "load.contact_link=1", "--set",
+                                                "load.contact_distance=0", "--grid",
+                                                "impedance.stiffness[0]=50:100:2"], code=0),
+    # -- requirements beyond what the search can see ------------------------------------------
+    Hostile("min-delay-margin-1e6", ["check", "paper-L", "--json", *SAMPLED_1MS, "--set",
+                                     "requirements.min_delay_margin=1000000"], code=1, errors=0,
+            check=_check_json("delay_margin_requirement", passed=False)),
+    Hostile("min-delay-margin-1000-at-50us", ["check", "paper-L", "--json", "--set",
+                                              "implementation.sample_time=0.00005", "--set",
+                                              "requirements.min_delay_margin=1000"], code=1,
+            errors=0, check=_check_json("delay_margin_requirement", passed=False,
+                                        at_least=True, cap=200)),
+    Hostile("min-environment-stiffness-1e10", ["check", "paper-L", "--set",
+                                               "requirements.min_environment_stiffness=1e10"],
+            code=1, errors=0, check=lambda tmp, run: "[FAIL] environment_stiffness_margin"
+            in run.stdout and "beyond the scan's cap 1e+08 N/m" in run.stdout),
+    Hostile("min-environment-stiffness-1e12-json", ["check", "one-dof", "--json", "--set",
+                                                    "requirements.min_environment_stiffness="
+                                                    "1e12"], code=1, errors=0,
+            check=_check_json("environment_stiffness_margin", passed=False, at_least=True,
+                              cap=1e8)),
+    Hostile("min-environment-stiffness-sweep", ["sweep", "paper-L", "--quiet", "--grid",
+                                                "requirements.min_environment_stiffness="
+                                                "1e6:1e10:3", "--log",
+                                                "requirements.min_environment_stiffness"],
+            code=0),
+    Hostile("min-sample-time-margin-1e6", ["check", "paper-L", "--json", *SAMPLED_1MS,
+                                           "--set", "requirements.min_sample_time_margin=1e6"],
+            code=1, errors=0, check=_check_json("sample_time_margin_requirement",
+                                                passed=False)),
+    Hostile("min-environment-stiffness-report", ["report", "one-dof", "-o", "{tmp}/r.html",
+                                                 "--set", "requirements.min_environment_"
+                                                 "stiffness=1e10"], code=1, errors=0,
+            check=lambda tmp, run: (tmp / "r.html").stat().st_size > 0),
+    # -- hangs and runaway runs (the real ones are measured by hand: docs/guide) -----------------
+    Hostile("wall-1e12-bounded", ["simulate", "one-dof", "--max-seconds", "2", "--set",
+                                  "environment.kind=wall", "--set", "environment.stiffness=1e12"],
+            code=1, says=("stopped at t = ", "2 s of wall clock", "--max-seconds")),
+    Hostile("max-seconds-zero", ["simulate", "one-dof", "--max-seconds", "0"],
+            says=("--max-seconds", "= 0")),
+    Hostile("arm6-delay-100", ["check", "arm6", *SAMPLED_1MS, "--set",
+                               "implementation.delay=100"], code=1, errors=0),
+    Hostile("planar-sweep-time-limit", ["sweep", "paper-L", "--grid",
+                                        "impedance.stiffness[0]=50:100:2000", "--grid",
+                                        "impedance.stiffness[1]=50:100:2000"],
+            says=("--grid", "4e6 points", "h of one core", "4 h")),
+    # -- crashes that were "error: unexpected ..." ----------------------------------------------
+    Hostile("urdf-mimic-multiplier-abc", ["check", "arm6", "--set",
+                                          "robot.urdf={tmp}/robot.urdf"],
+            says=("robot.urdf", "robot.urdf", "wrist_3_joint", "<mimic multiplier='abc'>"),
+            prepare=_write("robot.urdf", MIMIC_ABC)),
+    Hostile("urdf-mimic-offset-inf", ["check", "arm6", "--set", "robot.urdf={tmp}/robot.urdf"],
+            says=("robot.urdf", "wrist_3_joint", "<mimic offset='inf'>"),
+            prepare=_write("robot.urdf", MIMIC_INF)),
+    Hostile("dask-bad-address", ["sweep", "paper-L", "--executor", "dask", "--scheduler",
+                                 "not an address", "--grid", "impedance.stiffness[0]=50:100:2"],
+            says=("--scheduler", "'not an address'", "tcp://")),
+    Hostile("dask-bad-address-json", ["sweep", "paper-L", "--json", "--executor", "dask",
+                                      "--scheduler", "not an address", "--grid",
+                                      "impedance.stiffness[0]=50:100:2"],
+            says=("--scheduler",),
+            check=lambda tmp, run: json.loads(run.stdout)["key"] == "--scheduler"),
+    # -- wrong answers to valid input ---------------------------------------------------------
+    Hostile("wall-normal-tiny", ["check", "paper-L", "--set", "environment.kind=wall", "--set",
+                                 "environment.stiffness=1e5", "--set",
+                                 "environment.normal=[-1e-200, 0.0]"], code=0),
+    Hostile("wall-normal-zero", ["check", "paper-L", "--set", "environment.kind=wall", "--set",
+                                 "environment.stiffness=1e5", "--set",
+                                 "environment.normal=[0.0, 0.0]"],
+            says=("environment.normal", "[0.0, 0.0]", "nonzero")),
+    Hostile("sweep-contact-distance-alone", ["sweep", "paper-L", "--quiet", "--set",
+                                             "load.contact_link=2", "--grid",
+                                             "load.contact_distance=0.1:0.4:3"], code=0),
+    Hostile("contact-distance-without-link", ["check", "paper-L", "--set",
+                                              "load.contact_distance=0.2"],
+            says=("load.contact_distance", "0.2", "load.contact_link")),
+    Hostile("report-control-characters", ["report", "one-dof", "-o", "{tmp}/r.html", "--set",
+                                          CONTROL_NAME], code=0, check=_report_escaped),
+    Hostile("output-name-255-bytes", ["bode", "one-dof", "-o", "{tmp}/" + LONG_NAME], code=0,
+            check=lambda tmp, run: (tmp / LONG_NAME).stat().st_size > 0),
+    Hostile("rank-one-spring-rounded", ["check", "paper-L", "--set", RANK_ONE], code=0),
+    Hostile("spring-not-psd", ["check", "paper-L", "--set",
+                               "environment.stiffness=[[1, 2, 0], [2, 1, 0], [0, 0, 1]]"],
+            says=("environment.stiffness", "positive semidefinite: smallest eigenvalue -1")),
+    # -- messages that name the value the user gave -------------------------------------------
+    Hostile("contacts-points-1e9", ["contacts", "paper-L", "--points", "1e9"],
+            says=("--points", "'1e9'")),
+    Hostile("contacts-points-many", ["contacts", "paper-L", "--points", "many"],
+            says=("--points", "'many'")),
+    Hostile("sweep-jobs-two", ["sweep", "paper-L", "--grid", "impedance.stiffness[0]=50:100:2",
+                               "--jobs", "two"], says=("--jobs", "'two'")),
+    Hostile("sample-time-1.0000001", ["check", "paper-L", "--set",
+                                      "implementation.sample_time=1.0000001"],
+            says=("implementation.sample_time", "= 1.0000001 s", "at most 1 s")),
+    Hostile("locked-joint-1e12", ["check", "arm6", "--set",
+                                  "robot.locked_joints={wrist_3_joint = 1e12}"],
+            says=("robot.locked_joints.wrist_3_joint", "1e+12", "100")),
+    Hostile("locked-joint-1e11-revolute", ["check", "arm6", "--set",
+                                           "robot.locked_joints={wrist_3_joint = 1e11}"],
+            says=("robot.locked_joints.wrist_3_joint", "1e+11")),
+    Hostile("locked-finger-5m", ["check", "panda", "--set",
+                                 "robot.locked_joints={panda_finger_joint1 = 5.0}"],
+            says=("robot.locked_joints.panda_finger_joint1", "5.0", "0 to 0.04")),
+]
+CORPUS += SECOND_CORPUS
+
+
 @pytest.fixture(scope="module")
 def outcomes() -> dict:
     """Every corpus case run once, four at a time; name -> (folder, Run)."""
@@ -279,7 +454,8 @@ def test_hostile_input(case: Hostile, outcomes) -> None:
     context = f"exit {run.code}\nstdout: {run.stdout[-2000:]}\nstderr: {run.stderr[-2000:]}"
     assert run.code == case.code, context
     assert "Traceback" not in run.stderr, context
-    assert len(run.error_lines) == (0 if case.code == 0 else 1), context
+    assert len(run.error_lines) == case.error_count, context
+    assert "Warning" not in run.stderr, context  # no Python warning reaches stderr
     for text in case.says:
         assert text in run.error_lines[0], context
     assert not leftover_temporary_files(folder, *(p for p in folder.iterdir() if p.is_dir())), \
