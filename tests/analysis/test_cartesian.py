@@ -164,7 +164,7 @@ def test_too_stiff_for_p_fails_the_stiffness_bound():
     ("robot.link_lengths=[0.5, 0.5]", "needs at least 3 joints"),
     ("robot.link_lengths=[0.5, 0.5, 0.5, 0.5]", "has 3 entries; expected 4 (one per link)"),
     ("robot.q0=[0.1, -0.2]", "'robot.q0' has 2 entries; expected 3"),
-    ("load.contact_link=2", "go together"),
+    ("load.contact_distance=0.2", "needs 'load.contact_link'"),
     ("load.force=[1.0, 0.0]", "'load.force' has 2 entries; expected 3"),
     ("admittance.solver=magic", "'admittance.solver' = 'magic': expected one of"),
 ])
@@ -172,3 +172,14 @@ def test_bad_planar_configurations_exit_2(override, message):
     result = runner.invoke(app, ["analyze", "paper-L", "--set", override])
     assert result.exit_code == 2, result.output
     assert message in result.stderr and "Traceback" not in result.stderr
+
+
+def test_a_contact_link_alone_is_its_far_end():
+    """load.contact_link without a distance loads the link's far end: link 2 of paper-L is
+    0.5 m long, so the same point as contact_distance = 0.5 (issue 28: a sweep over the
+    distance alone on a case that sets the link)."""
+    alone = analyze(load_case("paper-L", ["load.contact_link=2"]))
+    given = analyze(load_case("paper-L", ["load.contact_link=2",
+                                          "load.contact_distance=0.5"]))
+    assert np.allclose(alone.eigenvalues, given.eigenvalues, rtol=1e-12, atol=0)
+    assert [c.passed for c in alone.checks] == [c.passed for c in given.checks]
