@@ -99,6 +99,11 @@ class Hostile:
     unprivileged: bool = False
     memory: int = MEMORY_LIMIT
     stdout_file: str | None = None  # a file name in the case's folder
+    errors: int | None = None  # error lines expected (default: none on exit 0, else one)
+
+    @property
+    def error_count(self) -> int:
+        return self.errors if self.errors is not None else (0 if self.code == 0 else 1)
 
     def run(self, tmp: Path) -> Run:
         if self.prepare:
@@ -110,7 +115,7 @@ class Hostile:
 
 
 def leftover_temporary_files(*folders: Path) -> list[Path]:
-    """Temporary files an interrupted write might leave: .NAME.XXXX.tmp and probes."""
+    """Temporary files an interrupted write might leave: .fts-XXXXXXXX.tmp and probes."""
     found = []
     for folder in folders:
         if folder.is_dir():

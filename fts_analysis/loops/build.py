@@ -49,9 +49,8 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
     check_q0_limits(arm.model, r.q0)  # the case's q0; the model alone takes any reference q
     check_joint_sizes(case.document, arm.n_joints)
     contact = case.load.contact
-    if contact is not None and not arm.model.existFrame(contact.frame):
-        raise CaseError(f"case key 'load.contact_frame' = '{contact.frame}': no such link or "
-                        "frame in the URDF")
+    if contact is not None:
+        _require_robot_frame(arm.model, contact.frame)
     cond = float(np.linalg.cond(arm.kinematics(r.q0).jacobian))
     if cond > CONDITION_LIMIT:
         names = [arm.model.names[2 + i] for i in range(arm.n_joints)]
@@ -89,6 +88,26 @@ def _regular_move(arm, q0: np.ndarray, names: list[str]) -> str:
     moved, name, value = best
     return (f"move joint '{name}' to {value:.6g} (cond {moved:.3g}), or choose a q0 away "
             "from the singularity")
+
+
+def robot_frames(model) -> list[str]:
+    """The frames of the robot above the sensor: every link and frame of the URDF, without
+    the two the free-flyer model adds (``universe``, the fixed world, and ``root_joint``, the
+    free-flyer joint itself), neither of which is a body the sensor carries."""
+    return [f.name for f in model.frames if f.parentJoint != 0
+            and not (f.parentJoint == 1 and f.name == model.names[1])]
+
+
+def _require_robot_frame(model, frame: str) -> None:
+    """CaseError unless ``frame`` is one of robot_frames(model)."""
+    frames = robot_frames(model)
+    if frame in frames:
+        return
+    what = ("no such link or frame in the URDF" if not model.existFrame(frame) else
+            "not a body of the robot above the sensor (a frame of the floating-base model)")
+    listed = ", ".join(frames[:40]) + (", ..." if len(frames) > 40 else "")
+    raise CaseError(f"case key 'load.contact_frame' = '{frame}': {what}; expected a link or "
+                    f"frame of the robot ({listed})", key="load.contact_frame")
 
 
 def cartesian_loop(case) -> CartesianLoop:

@@ -165,7 +165,7 @@ def check_within_limits(key: str, name: str, value: float, limits: dict) -> None
         return
     lower, upper, unit = limits[name]
     if not lower - LIMIT_SLACK <= value <= upper + LIMIT_SLACK:
-        raise CaseError(f"case key '{key}': joint '{name}' = {value:g} {unit} is outside its "
+        raise CaseError(f"case key '{key}': joint '{name}' = {value!r} {unit} is outside its "
                         f"limit {lower:g} to {upper:g} {unit} (the URDF's <limit>); expected a "
                         "value inside it", key=key.split("[")[0])
 

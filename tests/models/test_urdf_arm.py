@@ -233,8 +233,8 @@ def test_arm6_sweep_runs():
                               "--quiet", "--jobs", "1"])
     assert out.exit_code == 0, out.output
     summary = json.loads(out.stdout)
-    assert summary["columns"][-6:] == [f"effective_stiffness_{a}" for a in
-                                       ("x", "y", "z", "rx", "ry", "rz")]
+    assert summary["columns"][-7:] == [f"effective_stiffness_{a}" for a in
+                                       ("x", "y", "z", "rx", "ry", "rz")] + ["verdict"]
     stable = [row[1] for row in summary["rows"]]
     assert stable == [0.0, 1.0, 1.0]  # 5 kg is below the arm's effective inertia (~10.5 kg)
 

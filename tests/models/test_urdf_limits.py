@@ -27,7 +27,7 @@ def test_elbow_past_its_limit_is_an_error_naming_joint_value_and_limit():
     error = _json_error(["check", "arm6", "--set",
                          "robot.q0=[0.0, -1.2, 4.0, -1.87, -1.5708, 0.0]"])
     assert error["key"] == "robot.q0"
-    assert "elbow_joint" in error["error"] and "= 4 rad" in error["error"]
+    assert "elbow_joint" in error["error"] and "= 4.0 rad" in error["error"]
     assert "-3.1416 to 3.1416" in error["error"]
 
 
@@ -46,7 +46,7 @@ def test_the_limit_itself_is_inside(value, ok):
 def test_a_locked_joint_past_its_limit_is_an_error():
     error = _json_error(["check", "arm6", "--set", "robot.locked_joints={ wrist_3_joint = 7.0 }",
                          "--set", "robot.q0=[0.0, -1.2, 1.5, -1.87, -1.5708]"])
-    assert "wrist_3_joint" in error["error"] and "= 7 rad" in error["error"]
+    assert "wrist_3_joint" in error["error"] and "= 7.0 rad" in error["error"]
     assert "-6.2832 to 6.2832" in error["error"]
     assert error["key"] == "robot.locked_joints.wrist_3_joint"
 
