@@ -253,7 +253,7 @@ def simulate(
     rtol: Annotated[Optional[float], typer.Option(help="Relative tolerance.")] = None,
     atol: Annotated[Optional[float], typer.Option(help="Absolute tolerance.")] = None,
     max_seconds: Annotated[float, typer.Option(
-        "--max-seconds", help="Stop the run (exit 1) after this much wall clock [s].")]
+        "--max-seconds", help="Stop the run (exit 1) after this many seconds of wall clock.")]
         = fa.MAX_SIMULATION_SECONDS,
     strict: StrictOpt = False,
 ) -> None:
@@ -367,7 +367,7 @@ def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
 def sweep(
     case: CaseArg,
     grid: Annotated[list[str], typer.Option(
-        "--grid", help="Axis section.key=start:stop:count (key[i] for a component). 1 or 2.")],
+        "--grid", help="Axis section.key=start:stop:count (key\\[i] for a component). 1 or 2.")],
     log: Annotated[Optional[list[str]], typer.Option(
         "--log", help="Space this grid key logarithmically. Repeatable.")] = None,
     set_: SetOpt = None,

@@ -24,7 +24,8 @@ VERDICT_CODES = {"pass": 2.0, "warn": 1.0, "fail": 0.0}
 REQUIREMENT_CHECKS = (("response_fidelity", None), ("decay_rate", None),
                       ("stiffness_error", "max_stiffness_error"), ("drift", "max_drift"),
                       ("sample_time_margin_requirement", "min_sample_time_margin"),
-                      ("delay_margin_requirement", "min_delay_margin"))
+                      ("delay_margin_requirement", "min_delay_margin"),
+                      ("environment_stiffness_margin", "min_environment_stiffness"))
 
 
 def judged_points(doc: dict, axes: tuple) -> bool:
@@ -57,6 +58,7 @@ def sweep_columns(doc: dict, axes: tuple) -> tuple[tuple, tuple]:
     checks = (check_names(doc) + tuple(c for name in hardware_sections(doc, axes)
                                        for c in HARDWARE_CHECKS[name])
               + requirement_names(doc, axes))
+    checks = tuple(dict.fromkeys(checks))  # an [environment] already has the margin's column
     stiffness = (("effective_stiffness",) if doc["kind"] == "one-dof" else
                  tuple(f"effective_stiffness_{a}" for a in task_axes_of(doc)))
     rest = tuple(c for c in checks if c != "stable")

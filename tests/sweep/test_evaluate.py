@@ -321,3 +321,29 @@ def test_a_sampled_planar_maps_verdict_is_that_of_check_at_its_points(tmp_path):
         warned = [w for w in checked["warnings"] if w["name"] != "body_contacts"]
         expected = "fail" if not checked["passed"] else ("warn" if warned else "pass")
         assert float(row["verdict"]) == codes[expected]
+
+
+def test_a_map_over_a_requirement_has_its_check_and_agrees_with_check():
+    """sweep over requirements.min_environment_stiffness: the map has the environment margin's
+    column, and at each point every check column equals what check --json says there (the
+    1e10 N/m point lies beyond the scan's 1e8 N/m cap, so it fails)."""
+    from fts_analyze.cli import app
+    from typer.testing import CliRunner
+
+    runner = CliRunner()
+    key = "requirements.min_environment_stiffness"
+    out = runner.invoke(app, ["sweep", "paper-L", "--grid", f"{key}=1e3:1e10:2", "--quiet",
+                              "--json"])
+    assert out.exit_code == 0, out.output
+    summary = json.loads(out.stdout)
+    columns = summary["columns"]
+    assert "environment_stiffness_margin" in columns
+    for row in summary["rows"]:
+        checked = json.loads(runner.invoke(app, ["check", "paper-L", "--json", "--set",
+                                                 f"{key}={row[0]!r}"]).stdout)
+        for check in checked["checks"]:
+            if check["name"] in columns:
+                assert row[columns.index(check["name"])] == float(check["passed"]), check
+        assert {c["name"] for c in checked["checks"]} - {"body_contacts"} <= set(columns)
+    assert [row[columns.index("environment_stiffness_margin")] for row in summary["rows"]] \
+        == [1.0, 0.0]
