@@ -34,7 +34,8 @@ from fts_analysis.case.sections import (
     implementation_of,
     task_axes_of,
 )
-from fts_analysis.errors import CaseError, clip
+from fts_analysis.errors import CaseError, clip, shown
+from fts_analysis.numerics.small import double_diagonalization_damping
 
 
 def preset_names() -> list[str]:
@@ -285,8 +286,7 @@ def _cartesian_parts(doc: dict, axes: tuple[str, ...], joints: int | None) -> di
         raise CaseError("case key 'position_controller.d' is missing; give d or damping_ratio")
     return {
         "name": doc["name"],
-        "impedance": Impedance(*(_sized(doc, "impedance", k, task, f"task ({', '.join(axes)})")
-                                 for k in ("inertia", "damping", "stiffness"))),
+        "impedance": _impedance(doc, task, f"task ({', '.join(axes)})"),
         "controller": JointController(_sized(doc, "position_controller", "p", joints, "joints"),
                                       d, pc.get("damping_ratio")),
         "nullspace_stiffness": _nullspace_stiffness(doc, task, joints),
@@ -295,6 +295,42 @@ def _cartesian_parts(doc: dict, axes: tuple[str, ...], joints: int | None) -> di
         "document": doc,
         "implementation": implementation_of(doc),
     }
+
+
+def _impedance(doc: dict, task: int, what: str) -> Impedance:
+    """M_d, D_d, K_d (task, task) of a Cartesian case, D_d given or from impedance.damping_ratio."""
+    inertia = _sized(doc, "impedance", "inertia", task, what)
+    stiffness = _sized(doc, "impedance", "stiffness", task, what)
+    damping = impedance_damping(doc, inertia, stiffness)  # raises for both or neither key
+    if "damping" in doc["impedance"]:
+        damping = _sized(doc, "impedance", "damping", task, what)
+    return Impedance(inertia, damping, stiffness)
+
+
+def impedance_damping(doc: dict, inertia=None, stiffness=None):
+    """D_d of a validated case: impedance.damping, or from impedance.damping_ratio zeta by the
+    double diagonalization the joint PD uses (M_d = Q^T Q, K_d = Q^T K0 Q, D_d = Q^T 2 zeta
+    K0^1/2 Q; 1-DOF: D_d = 2 zeta sqrt(M_d K_d)). A float for the 1-DOF kind, else (m, m).
+
+    Raises CaseError when both keys are given or neither is.
+    """
+    imp = doc["impedance"]
+    if "damping" in imp and "damping_ratio" in imp:
+        raise CaseError(f"case keys 'impedance.damping' = {shown(imp['damping'])} and "
+                        f"'impedance.damping_ratio' = {imp['damping_ratio']:g} are both given; "
+                        "expected one of them (damping_ratio computes the damping)",
+                        key="impedance.damping_ratio")
+    if "damping" in imp:
+        return imp["damping"]
+    if "damping_ratio" not in imp:
+        raise CaseError("case key 'impedance.damping' is missing; give impedance.damping or "
+                        "impedance.damping_ratio", key="impedance.damping")
+    ratio = imp["damping_ratio"]
+    if doc["kind"] == "one-dof":
+        return 2.0 * ratio * math.sqrt(imp["inertia"] * imp["stiffness"])
+    inertia = np.array(imp["inertia"], dtype=float) if inertia is None else inertia
+    stiffness = np.array(imp["stiffness"], dtype=float) if stiffness is None else stiffness
+    return double_diagonalization_damping(inertia, stiffness, ratio)
 
 
 def _nullspace_stiffness(doc: dict, task: int, joints: int) -> np.ndarray | None:
@@ -335,7 +371,7 @@ def _one_dof_case(doc: dict) -> OneDofCase:
     return OneDofCase(
         name=doc["name"],
         mass=mass,
-        impedance=Impedance(imp["inertia"], imp["damping"], imp["stiffness"]),
+        impedance=Impedance(imp["inertia"], impedance_damping(doc), imp["stiffness"]),
         controller=PositionController(pc["p"], d),
         variant=doc["admittance"]["variant"],
         load=Load(load["force"], load["step_time"], load["duration"]),

@@ -51,6 +51,7 @@ SYMBOLS = {
     "impedance.inertia": "Λ_d / M_d (11), (19)",
     "impedance.damping": "D_d (11), (19)",
     "impedance.stiffness": "K_d (11), (19)",
+    "impedance.damping_ratio": "ζ_d: D_d by double diagonalization of M_d, K_d [23]",
     "position_controller.p": "P (7), (25)",
     "position_controller.d": "D (7), (25)",
     "position_controller.damping_ratio": "ζ (Sec. V: 0.7, double diagonalization [23])",
@@ -83,7 +84,9 @@ MEANINGS = {
     "robot.xacro_args": "arguments of a xacro robot.urdf (xacro's name:=value), over the "
                         "file's <xacro:arg> defaults",
     "impedance.inertia": "desired inertia (a matrix: one row per task coordinate)",
-    "impedance.damping": "desired damping",
+    "impedance.damping": "desired damping (or give damping_ratio; not both)",
+    "impedance.damping_ratio": "1-DOF: D_d = 2 ratio sqrt(M_d K_d); else M_d = Q^T Q, "
+                               "K_d = Q^T K0 Q, D_d = Q^T 2 ratio K0^1/2 Q",
     "impedance.stiffness": "desired stiffness",
     "position_controller.p": "PD stiffness gain (a matrix: one row per joint)",
     "position_controller.d": "PD damping gain; takes precedence over damping_ratio",

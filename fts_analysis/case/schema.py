@@ -279,8 +279,9 @@ ONE_DOF = {
     "robot": {"mass": positive("kg")},
     "impedance": {
         "inertia": positive("kg"),
-        "damping": positive("N s/m"),
+        "damping": positive("N s/m", required=False),
         "stiffness": positive("N/m"),
+        "damping_ratio": positive(required=False),
     },
     "position_controller": {
         "p": positive("N/m"),
@@ -306,8 +307,9 @@ PLANAR = {
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),
-        "damping": Matrix(unit="N s/m | N m s/rad"),
+        "damping": Matrix(required=False, unit="N s/m | N m s/rad"),
         "stiffness": Matrix(unit="N/m | N m/rad"),
+        "damping_ratio": positive(required=False),
     },
     "position_controller": {
         "p": Matrix(unit="N m/rad"),
@@ -367,8 +369,9 @@ URDF = {
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),
-        "damping": Matrix(unit="N s/m | N m s/rad"),
+        "damping": Matrix(required=False, unit="N s/m | N m s/rad"),
         "stiffness": Matrix(unit="N/m | N m/rad"),
+        "damping_ratio": positive(required=False),
     },
     "position_controller": PLANAR["position_controller"],
     "admittance": PLANAR["admittance"],

@@ -21,6 +21,7 @@ from fts_analysis.fast import twin_for
 from fts_analysis.loops.setpoint import NullspaceSetpoint
 from fts_analysis.models.base import RobotModel, base_wrench_from_terms
 from fts_analysis.numerics import small
+from fts_analysis.numerics.small import double_diagonalization_damping  # the joint PD's D
 
 EXACT_TOLERANCE = 1e-13  # residual of (27) [N m] at which the Newton iteration stops
 EXACT_MAX_ITERATIONS = 50
@@ -28,16 +29,6 @@ CONTINUATION_SMALLEST = 1e-4  # the smallest load fraction the continuation trie
 NEWTON_HALVINGS = 12  # step halvings of the damped Newton before it gives up
 SECANT_MAX_ITERATIONS = 40  # Broyden steps of the equilibrium before load continuation
 SECANT_FD_STEP = 1e-6  # central-difference step of its first Jacobian, as linearize
-
-
-def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
-    """D of the double diagonalization design: M = Q^T Q, P = Q^T K0 Q, D = Q^T 2 zeta K0^1/2 Q.
-
-    With M = L L^T and S = L^-1 P L^-T = W K0 W^T (Q = W^T L^T): D = 2 zeta L S^1/2 L^T.
-    """
-    chol = small.cholesky(mass)
-    chol_inv = small.inv(chol)
-    return 2.0 * ratio * chol @ small.sqrtm_spd(chol_inv @ p @ chol_inv.T) @ chol.T
 
 
 def state_jacobian(rhs, z: np.ndarray, f_ext: np.ndarray, step: float,

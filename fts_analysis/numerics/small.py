@@ -103,3 +103,15 @@ def cholesky(a: np.ndarray) -> np.ndarray:
     l21 = (a12 - l20 * l10) / l11
     l22 = math.sqrt(a22 - l20 * l20 - l21 * l21)
     return np.array([[l00, 0.0, 0.0], [l10, l11, 0.0], [l20, l21, l22]])
+
+
+def double_diagonalization_damping(mass: np.ndarray, p: np.ndarray, ratio: float) -> np.ndarray:
+    """D of the double diagonalization design: M = Q^T Q, P = Q^T K0 Q, D = Q^T 2 zeta K0^1/2 Q.
+
+    With M = L L^T and S = L^-1 P L^-T = W K0 W^T (Q = W^T L^T): D = 2 zeta L S^1/2 L^T.
+    ``mass`` (n, n) symmetric positive definite, ``p`` (n, n) symmetric positive
+    (semi)definite; returns D (n, n). For n = 1 it is D = 2 zeta sqrt(M P).
+    """
+    chol = cholesky(mass)
+    chol_inv = inv(chol)
+    return 2.0 * ratio * chol @ sqrtm_spd(chol_inv @ p @ chol_inv.T) @ chol.T

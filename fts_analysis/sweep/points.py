@@ -13,7 +13,7 @@ import numpy as np
 from fts_analysis.analysis.cartesian import linear_verdict, loop_verdict, stiffness_at_rest
 from fts_analysis.analysis.one_dof_batch import one_dof_verdicts
 from fts_analysis.analysis.run import analyze
-from fts_analysis.case.document import build_case
+from fts_analysis.case.document import build_case, impedance_damping
 from fts_analysis.case.schema import validate_document
 from fts_analysis.errors import ConfigurationError, finite_numerics
 from fts_analysis.loops.build import cartesian_loop
@@ -124,7 +124,8 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
     d = raw["position_controller.d"] if given_d else (
         2.0 * raw["position_controller.damping_ratio"] * np.sqrt(p * mass))
     verdict = one_dof_verdicts({"M": mass, "M_d": raw["impedance.inertia"],
-                                "D_d": raw["impedance.damping"], "K_d": raw["impedance.stiffness"],
+                                "D_d": _one_dof_impedance_damping(doc, raw, swept),
+                                "K_d": raw["impedance.stiffness"],
                                 "P": p, "D": d}, doc["admittance"]["variant"])
     columns, _ = sweep_columns(doc, axes)
     table = np.empty((points.shape[0], len(columns)), order="F")  # columns written, then read
@@ -137,6 +138,20 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
         table[:, j] = np.broadcast_to(values, np.broadcast_shapes(
             verdict.stable.shape, *(v.shape for v in block))).ravel()
     return table
+
+
+def _one_dof_impedance_damping(doc: dict, raw: dict, swept: set):
+    """D_d of the points: impedance.damping, or 2 zeta sqrt(M_d K_d) from
+    impedance.damping_ratio (as case/document.impedance_damping; both given: its CaseError)."""
+    given = {k for k in doc["impedance"]} | {k.split(".", 1)[1] for k in swept
+                                             if k.startswith("impedance.")}
+    if {"damping", "damping_ratio"} <= given:
+        impedance_damping({"kind": "one-dof", "impedance": {
+            k: float(np.ravel(raw[f"impedance.{k}"])[0]) for k in ("damping", "damping_ratio")}})
+    if "damping" in given:
+        return raw["impedance.damping"]
+    return 2.0 * raw["impedance.damping_ratio"] * np.sqrt(raw["impedance.inertia"]
+                                                          * raw["impedance.stiffness"])
 
 
 def _grid_block(points: np.ndarray) -> tuple:
