@@ -18,6 +18,7 @@ from fts_analysis.analysis.checks import (
     stability_check,
 )
 from fts_analysis.analysis.hardware import hardware_checks
+from fts_analysis.analysis.joint_limits import limit_distances, margin_of
 from fts_analysis.analysis.linear import frequency_grid, frequency_response, is_hurwitz
 from fts_analysis.analysis.nullspace import nullspace_check
 from fts_analysis.analysis.ports import contact_label, perceived_stiffness, port_passivity_check
@@ -157,6 +158,10 @@ def analyze_cartesian(case: PlanarCase | UrdfCase,
     reason, equilibrium, effective = head.reason, head.equilibrium, head.effective
     required, response = requirement_checks(running, case, effective, extra)
     extra["requirements"] = requirements_json(case)
+    if case.kind == "urdf":
+        extra["joint_limits"] = (
+            {"joint": None, "reason": reason} if equilibrium["q"] is None else
+            limit_distances(loop.model.model, equilibrium["q"], margin_of(case.document)))
     z_values, sampled_response = sampled_views(running, extra)
     return AnalysisResult(
         kind=case.kind,

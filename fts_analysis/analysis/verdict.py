@@ -7,6 +7,9 @@ Warnings are listed whatever the verdict (a failing design still shows its thin 
   quotes ``sample_time_limit``, the largest sample time at which it stays stable;
 - ``thin_<check>``: a check passes with a normalised slack below ``requirements.thin_margin``
   (``slack`` says what each check's slack is measured against);
+- ``joint_limits``: at the equilibrium under the case's load a joint of a URDF arm is nearer
+  its ``<limit>`` than ``requirements.joint_limit_margin`` (default 5 %) of its range
+  (analysis/joint_limits.py);
 - ``body_contacts``: a point of the arm's body gives way to a contact spring softer than
   ``requirements.min_contact_stiffness`` (with ``requirements.contacts = "required"`` this is
   the failing check ``contact_stiffness_margin`` instead).
@@ -159,6 +162,24 @@ def body_contacts(margins: BodyMargins | None, minimum: float, required: bool,
                                "(requirements.min_contact_stiffness)", values)
 
 
+def joint_limits_warning(limits: dict | None) -> DesignWarning | None:
+    """``joint_limits``: the loaded equilibrium is inside the margin of a joint limit (the
+    ``joint_limits`` JSON of analysis/joint_limits.limit_distances), or None."""
+    if not limits or not limits.get("within_margin"):
+        return None
+    others = len(limits["within_margin"]) - 1
+    also = f" ({others} more joint{'s' if others > 1 else ''} inside the margin)" if others else ""
+    unit = limits["unit"]
+    return DesignWarning(
+        "joint_limits", f"near a joint limit: under the load '{limits['joint']}' settles at "
+        f"{limits['position']:.4g} {unit}, {limits['distance']:.3g} {unit} from its "
+        f"{limits['side']} limit {limits['limit']:.4g} {unit} ({limits['share']:.1%} of its "
+        f"range, below requirements.joint_limit_margin = {limits['margin_share']:g}){also}; "
+        "move robot.q0 away from it",
+        {k: limits[k] for k in ("joint", "position", "side", "limit", "distance", "share",
+                                "margin_share", "within_margin")})
+
+
 def judged(result, case, margins: BodyMargins | None, why_none: str = "not scanned"):
     """``result`` with its warnings, and the check contact_stiffness_margin where the case
     requires it (``margins``: the body scan, None where it did not run, ``why_none`` says
@@ -178,5 +199,7 @@ def judged(result, case, margins: BodyMargins | None, why_none: str = "not scann
                                   {"labels": list(margins.labels),
                                    "margins": list(margins.margins), "cap": margins.cap,
                                    "required": req.min_contact_stiffness})
+    limits = joint_limits_warning(extra.get("joint_limits"))
+    warnings += [limits] if limits is not None else []
     warnings += thin_margins(checks, req.thin_margin)
     return replace(result, checks=checks, warnings=tuple(warnings), extra=extra)

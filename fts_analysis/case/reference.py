@@ -128,6 +128,9 @@ MEANINGS = {
     "requirements.min_environment_stiffness": "environment_stiffness_margin must reach it",
     "requirements.thin_margin": "a passing check with less slack than this warns "
                                 "(thin_<check>; docs/guide/checks-and-verdicts.md)",
+    "requirements.joint_limit_margin": "joint_limits warns when the loaded equilibrium is "
+                                        "nearer a limit than this share of the joint's range "
+                                        "(default 0.05)",
     "requirements.min_contact_stiffness": "body_contacts: the softest contact spring every "
                                           "body point must withstand (a braced human arm)",
     "requirements.contacts": '"warn": body_contacts warns; "required": the failing check '

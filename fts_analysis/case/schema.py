@@ -402,6 +402,9 @@ REQUIREMENTS = {
     "min_contact_stiffness": nonnegative("N/m", default=1000.0),
     "contacts": Choice(("warn", "required", "off"), default="warn"),
     "strict": Boolean(default=False),
+    # analysis/joint_limits.py: warn when the loaded equilibrium is nearer a joint limit than
+    # this share of the joint's range (default 0.05 there, so presets resolve unchanged)
+    "joint_limit_margin": Number(required=False, minimum=0.0, strict=False, maximum=1.0),
 }
 for _schema in (ONE_DOF, PLANAR, URDF):
     _schema["requirements"] = REQUIREMENTS
