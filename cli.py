@@ -345,6 +345,9 @@ def sweep(
     csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the table as CSV.")] = None,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Figure: .svg or .png.")] = None,
     json_: JsonOpt = False,
+    junit: Annotated[Optional[Path], typer.Option(
+        "--junit", help="Also write JUnit XML to FILE: one testcase per check, failed where "
+                        "the check fails at any grid point (with the count).")] = None,
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar.")] = False,
     executor: Annotated[str, typer.Option(help="local or dask.")] = "local",
     scheduler: Annotated[Optional[str], typer.Option(
@@ -360,6 +363,7 @@ def sweep(
     if jobs < 0:
         fail(f"--jobs = {jobs}: expected a whole number >= 0 (0: every core)")
     csv_target, plot_target = _output("--csv", csv), _output("--plot", plot)
+    junit_target = _output("--junit", junit)
     loaded = _load(case, set_)
     axes = fa.parse_grids(grid, loaded.document, log or [], plot=plot_format,
                                 table=False)
@@ -374,6 +378,8 @@ def sweep(
         if json_:
             fa.write_json_spooled(result, spool, sys.stdout)  # json.dumps(to_json_dict())
             sys.stdout.flush()
+    if junit_target is not None:
+        _write(junit_target, lambda f: f.write(fa.sweep_junit_xml(result, loaded.name or case)))
     if not json_:
         typer.echo(fa.sweep_text(result))
 

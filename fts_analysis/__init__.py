@@ -94,6 +94,7 @@ _EXPORTS = {
     "inspection_text": ("fts_analysis.models.urdf_inspect", "inspection_text"),
     # CI: JUnit XML and comparisons of results (text/)
     "junit_xml": ("fts_analysis.text.junit", "junit_xml"),
+    "sweep_junit_xml": ("fts_analysis.text.junit", "sweep_junit_xml"),
     "compare_results": ("fts_analysis.text.compare", "compare_results"),
     "comparison_text": ("fts_analysis.text.compare", "comparison_text"),
     "DEFAULT_TOLERANCE": ("fts_analysis.text.compare", "DEFAULT_TOLERANCE"),
