@@ -32,7 +32,8 @@ def test_failures_are_counted_per_check_against_the_closed_form(tmp_path):
     assert cases["positive_gains"].find("failure") is None
     failure = cases["stable"].find("failure")
     assert failure.get("message") == f"stable fails at {unstable} of 12 grid points"
-    assert cases["passive"].find("failure").get("message").startswith(f"passive fails at {unstable} ")
+    passive = cases["passive"].find("failure").get("message")
+    assert passive.startswith(f"passive fails at {unstable} ")
     suite = root.find("testsuite")
     assert int(suite.get("tests")) == len(cases)
     assert int(suite.get("failures")) == sum(c.find("failure") is not None
