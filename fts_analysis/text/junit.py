@@ -1,8 +1,9 @@
 """JUnit XML of a verdict, the report format CI servers read (GitHub Actions, GitLab, Jenkins).
 
 One <testsuite> per case (``sweep_junit_xml``: per grid), one <testcase> per check (named by
-the check), a <failure> for a check that failed (its detail and values), and the result's warnings (issue 23: a list of
-{name, detail, values}, where the result has them) as the suite's <system-out>. Written with
+the check), a <failure> for a check that failed (its detail and values), and the result's
+warnings (issue 23: a list of {name, detail, values}, where the result has them) as the
+suite's <system-out>. Written with
 the standard library; tests validate it against a JUnit XSD.
 """
 
