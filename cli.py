@@ -517,6 +517,59 @@ def inspect(urdf: Annotated[str, typer.Argument(help="URDF or xacro file, or pac
     typer.echo(json.dumps(info) if json_ else fa.inspection_text(info))
 
 
+def _q0_values(text: str) -> list[float]:
+    parts = [p for p in text.strip().strip("[]").replace(",", " ").split() if p]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        fail(f"--q0 '{text}': expected numbers [rad, m], e.g. \"[0.0, -1.2, 1.5]\"", key="--q0")
+    if not values:
+        fail(f"--q0 '{text}': expected one number per joint of the chain", key="--q0")
+    return values
+
+
+@app.command()
+def init(
+    urdf: Annotated[str, typer.Argument(help="URDF or xacro file, or package:// URI.")],
+    out: Annotated[Optional[Path], typer.Option(
+        "-o", "--output", help="Write the case to FILE (never over a file without --force); "
+                               "default: print it.")] = None,
+    task: Annotated[str, typer.Option(help="spatial or planar.")] = "spatial",
+    end_effector: Annotated[Optional[str], typer.Option(
+        "--end-effector", help="The end-effector frame (default: the tip of the longest "
+                               "chain, tool0-like where there is one).")] = None,
+    sensor_frame: Annotated[Optional[str], typer.Option(
+        "--sensor-frame", help="F_b's frame (default: the base link).")] = None,
+    q0: Annotated[Optional[str], typer.Option(
+        "--q0", help="The rest pose, one value per chain joint (default: searched).")] = None,
+    sample_time: Annotated[Optional[float], typer.Option(
+        "--sample-time", help="Controller period [s]: adds [implementation].")] = None,
+    xacro_arg: XacroArgOpt = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite FILE.")] = False,
+) -> None:
+    """Write a starting case for a URDF arm that analyses: a regular q0, joint PD gains from
+    the arm's inertia, a target impedance that passes inertia_condition, [sources] for every
+    value. Says which end effector it picked and which joints it locked (on stderr)."""
+    if sample_time is not None and not 0 < sample_time <= 1:
+        fail(f"--sample-time = {sample_time:g}: expected a period in seconds, > 0 and <= 1",
+             key="--sample-time")
+    if out is not None and out.exists() and not force:
+        fail(f"-o '{out}': the file exists; expected a new path, or --force to overwrite it",
+             key="-o")
+    target = _output("-o", out)
+    values = _q0_values(q0) if q0 is not None else None
+    case = fa.starting_case(urdf, task, end_effector, sensor_frame, values, sample_time,
+                            _xacro_args(xacro_arg))
+    for note in case.notes:
+        typer.echo(f"init: {note}", err=True)
+    if target is None:
+        typer.echo(case.toml(Path.cwd()), nl=False)
+        return
+    folder = Path(out).resolve().parent
+    _write(target, lambda f: f.write(case.toml(folder).encode("utf-8")))
+    typer.echo(f"init: wrote {out}", err=True)
+
+
 @app.command()
 def presets() -> None:
     """List the built-in presets."""

@@ -92,6 +92,7 @@ _EXPORTS = {
     # robots from their makers' files (models/)
     "inspect_urdf": ("fts_analysis.models.urdf_inspect", "inspect_urdf"),
     "inspection_text": ("fts_analysis.models.urdf_inspect", "inspection_text"),
+    "starting_case": ("fts_analysis.analysis.starting_case", "starting_case"),
     # CI: JUnit XML and comparisons of results (text/)
     "junit_xml": ("fts_analysis.text.junit", "junit_xml"),
     "sweep_junit_xml": ("fts_analysis.text.junit", "sweep_junit_xml"),
