@@ -142,7 +142,7 @@ def starting_case(urdf: str, task: str = "spatial", end_effector: str | None = N
     if locked:
         notes.append("locked off the chain (robot.locked_joints): " + ", ".join(
             f"{k} = {v:g}" for k, v in locked.items()))
-    source = str(resolve_uri(urdf)) if not urdf.startswith("package://") else urdf
+    source = urdf if urdf.startswith("package://") else str(resolve_uri(urdf).resolve())
     arm = load_urdf_arm(source, info["base_link"], end_effector, np.zeros(len(chain)),
                         GRAVITY, task, sensor_frame, locked_joints=locked,
                         xacro_args=xacro_args)

@@ -121,3 +121,13 @@ def test_output_is_never_overwritten_without_force(tmp_path):
     assert path.read_text() == "kept\n"
     assert runner.invoke(app, ["init", ARM6, "-o", str(path), "--force"]).exit_code == 0
     assert path.read_text().count("[sources]") == 1
+
+
+def test_a_relative_urdf_is_written_relative_to_the_case_file(tmp_path, monkeypatch):
+    monkeypatch.chdir(resolve_uri(ARM6).parent)
+    out = tmp_path / "deeper" / "case.toml"
+    out.parent.mkdir()
+    assert runner.invoke(app, ["init", "arm6.urdf", "-o", str(out)]).exit_code == 0
+    written = tomllib.loads(out.read_text())["robot"]["urdf"]
+    assert (out.parent / written).resolve() == resolve_uri(ARM6).resolve()
+    assert runner.invoke(app, ["check", str(out)]).exit_code in (0, 1)
