@@ -287,8 +287,9 @@ ONE_DOF = {
     "robot": {"mass": positive("kg")},
     "impedance": {
         "inertia": positive("kg"),
-        "damping": positive("N s/m"),
+        "damping": positive("N s/m", required=False),
         "stiffness": positive("N/m"),
+        "damping_ratio": positive(required=False),
     },
     "position_controller": {
         "p": positive("N/m"),
@@ -314,8 +315,9 @@ PLANAR = {
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),
-        "damping": Matrix(unit="N s/m | N m s/rad"),
+        "damping": Matrix(required=False, unit="N s/m | N m s/rad"),
         "stiffness": Matrix(unit="N/m | N m/rad"),
+        "damping_ratio": positive(required=False),
     },
     "position_controller": {
         "p": Matrix(unit="N m/rad"),
@@ -375,8 +377,9 @@ URDF = {
     },
     "impedance": {
         "inertia": Matrix(unit="kg | kg m^2"),
-        "damping": Matrix(unit="N s/m | N m s/rad"),
+        "damping": Matrix(required=False, unit="N s/m | N m s/rad"),
         "stiffness": Matrix(unit="N/m | N m/rad"),
+        "damping_ratio": positive(required=False),
     },
     "position_controller": PLANAR["position_controller"],
     "admittance": PLANAR["admittance"],
@@ -407,6 +410,9 @@ REQUIREMENTS = {
     "min_contact_stiffness": nonnegative("N/m", default=1000.0),
     "contacts": Choice(("warn", "required", "off"), default="warn"),
     "strict": Boolean(default=False),
+    # analysis/joint_limits.py: warn when the loaded equilibrium is nearer a joint limit than
+    # this share of the joint's range (default 0.05 there, so presets resolve unchanged)
+    "joint_limit_margin": Number(required=False, minimum=0.0, strict=False, maximum=1.0),
 }
 for _schema in (ONE_DOF, PLANAR, URDF):
     _schema["requirements"] = REQUIREMENTS
