@@ -29,6 +29,9 @@ PLANAR_1000 = grid("[0]=0.5:10:40", "[0]=10:1000:25")
 PLANAR_QUICK = grid("[0]=0.5:10:4", "[0]=10:1000:5")
 SAMPLED = ["--set", "implementation.sample_time=0.001"]
 SAMPLED_GRID = ["--grid", "implementation.sample_time=0.0005:0.0015:11"]
+COMPLIANT_SENSOR = ["--set", "sensor.stiffness=[1e7, 1e7, 1e7]", "--set",
+                    "sensor.damping=[100, 100, 1]", "--set", "sensor.base_mass=0.5", "--set",
+                    "sensor.base_inertia=0.01"]
 SIMULATE_FIELDS = ("n_rhs", "compute_seconds")
 SWEEP_FIELDS = ("points", "compute_seconds", "points_per_second")
 
@@ -47,6 +50,17 @@ COMMANDS = {
                          "integration (compute_seconds) <= 20 ms; issue 22: unchanged or better"),
     "simulate arm6": (["simulate", "arm6", "--json"], None, SIMULATE_FIELDS, (0,),
                       "integration (compute_seconds) <= 60 ms"),
+    "simulate paper-L sampled --json": (
+        ["simulate", "paper-L", "--json", *SAMPLED], None, SIMULATE_FIELDS, (0, 1),
+        "issue 23: integration (compute_seconds) <= 0.3 s"),
+    "simulate paper-L compliant sampled --json": (
+        ["simulate", "paper-L", "--json", *COMPLIANT_SENSOR, *SAMPLED], None, SIMULATE_FIELDS,
+        (0, 1), "issue 23: <= 3 s wall, the whole command"),
+    "simulate panda --json": (["simulate", "panda", "--json"], None, SIMULATE_FIELDS, (0, 1),
+                              "issue 23: compute_seconds / n_rhs <= 50 us, <= 5x the floor"),
+    "simulate panda sampled 0.46 ms --json": (
+        ["simulate", "panda", "--json", "--set", "implementation.sample_time=0.00046"], None,
+        SIMULATE_FIELDS, (0, 1), "issue 23: <= 3 s wall, the whole command"),
     "analyze paper-L sampled": (["analyze", "paper-L", *SAMPLED], None, (), (0,),
                                 "<= 0.1 s per design"),
     "analyze paper-L sampled --json": (["analyze", "paper-L", "--json", *SAMPLED], None, (), (0,),

@@ -14,6 +14,11 @@ run when named: the general CartesianLoop code, the before numbers):
   compare code by their spread, not by one run's count;
 - "rhs (moving x_d)", "setpoints (moving x_d)", "plant", "admittance": CPU microseconds per
   call (best of 5 x 2,000).
+- "per rhs PRESET" (arm6, panda; issue 23): ``compute_seconds / n_rhs`` of fresh continuous
+  runs (us per evaluation, as of ``simulate --json``), and in the same process "pinocchio
+  floor PRESET": Pinocchio's computeAllTerms + getFrameJacobian + rnea for the same URDF
+  at a random q, called from Python (us CPU per triple; best of 5 x 2,000). Target: the
+  first <= 50 us and <= 5 times the second.
 Everything runs inside one BLAS thread, as fts_analysis.simulate does. Package names come from
 internals.py.
 
@@ -34,7 +39,11 @@ PARTS = {"integration": "integration <= 60 ms",
          "ensemble": "n_rhs spread over loads F (1 + k 1e-14)",
          "rhs (moving x_d)": "us per call", "setpoints (moving x_d)": "us per call",
          "plant": "us per call", "admittance": "us per call"}
+FLOOR_PRESETS = ("arm6", "panda")
 ITEMS = {}
+for _preset in FLOOR_PRESETS:
+    ITEMS[f"per rhs {_preset}"] = "compute_seconds / n_rhs <= 50 us and <= 5x the floor"
+    ITEMS[f"pinocchio floor {_preset}"] = "computeAllTerms + frame Jacobian + rnea, us"
 for _route in ("fused", "general"):
     for _part, _target in PARTS.items():
         ITEMS[f"urdf loop {PRESET} {_route}: {_part}"] = (
@@ -56,6 +65,8 @@ def run(rec) -> None:
     case = load_case(PRESET)
     load = load_step(case)
     with one_blas_thread():
+        for preset in FLOOR_PRESETS:
+            per_rhs_and_floor(rec, preset)
         for route in ("fused", "general"):
             name = f"urdf loop {PRESET} {route}"
             if not any(rec.wanted(f"{name}: {part}") for part in PARTS):
@@ -102,6 +113,42 @@ def run(rec) -> None:
             for part, call in calls.items():
                 rec.measure(f"{name}: {part}", call, repeat=5, number=200 if rec.quick else 2000,
                             scale=1e6, unit="us")
+
+
+def per_rhs_and_floor(rec, preset: str) -> None:
+    """compute_seconds / n_rhs of the continuous run beside Pinocchio's floor (see above)."""
+    import numpy as np
+    from internals import closed_loop, integration_clock, load_case, load_step, simulate_loop
+
+    case = load_case(preset)
+    load = load_step(case)
+    if rec.wanted(f"per rhs {preset}"):
+        before, wall, cpu, counts = load_average(), [], [], []
+        for _ in range(rec.repeats(3)):
+            with integration_clock(time.process_time):
+                result = simulate_loop(closed_loop(case), load, case.axes)
+            cpu.append(result.compute_seconds / result.n_rhs * 1e6)
+            result = simulate_loop(closed_loop(case), load, case.axes)
+            wall.append(result.compute_seconds / result.n_rhs * 1e6)
+            counts.append(result.n_rhs)
+        rec.add(f"per rhs {preset}", wall, cpu, len(wall), before, unit="us", n_rhs=counts)
+    if rec.wanted(f"pinocchio floor {preset}"):
+        import pinocchio as pin
+
+        arm = closed_loop(case).model
+        model, data = arm.model, arm.model.createData()
+        rng = np.random.default_rng(0)
+        config = arm.workspace.config.copy()
+        config[7:] = arm.q_ref + 0.01 * rng.normal(size=arm.n_joints)
+        velocity, acceleration = 0.1 * rng.normal(size=model.nv), rng.normal(size=model.nv)
+
+        def floor():
+            pin.computeAllTerms(model, data, config, velocity)
+            pin.getFrameJacobian(model, data, arm.end_effector, pin.LOCAL_WORLD_ALIGNED)
+            pin.rnea(model, data, config, velocity, acceleration)
+
+        rec.measure(f"pinocchio floor {preset}", floor, repeat=5,
+                    number=200 if rec.quick else 2000, scale=1e6, unit="us")
 
 
 if __name__ == "__main__":
