@@ -4,7 +4,9 @@ A twin evaluates the same equations as the readable loop in loops/cartesian.py, 
 model kind (scalar code around the generated terms of the 3-link arm; the fewest passes over a
 URDF arm's Pinocchio data), with the readable loop's signatures and results: ``rhs``,
 ``setpoints``, ``plant``, ``admittance``, ``measured_wrench`` and the batched
-``sample_outputs``. ``CartesianLoop`` asks ``twin_for`` once and each of those methods hands
+``sample_outputs`` (and, on the 3-link arm, ``joint_torque``); a compliant sensor's plant
+has its own (``plant_twin_for``: ``plant_response``, fast/compliant.py). ``CartesianLoop``
+asks ``twin_for`` once (CompliantLoop ``plant_twin_for``) and each of those methods hands
 over to the twin in its first lines; nothing replaces a method. A twin that does not cover a
 loop (a [plant], a redundant arm, another link count, the exact solver of (27)) is None, and
 the readable loop runs. tests/fast/ holds every twin to the readable loop to 1e-12
@@ -16,9 +18,11 @@ is given by its public fields).
 
 from __future__ import annotations
 
-from fts_analysis.fast import planar3, urdf
+from fts_analysis.fast import compliant, planar3, urdf
 
 TWINS = {"planar": planar3.fused_loop, "urdf": urdf.fused_urdf}  # model kind -> twin builder
+# the plant arm's kind -> the builder of a compliant sensor's plant (loops/compliant.py)
+PLANT_TWINS = {"urdf": compliant.fused_plant}
 
 
 def twin_for(loop):
@@ -26,3 +30,10 @@ def twin_for(loop):
     covers the loop (then the readable loop in loops/cartesian.py runs)."""
     build = TWINS.get(loop.model.kind)
     return None if build is None else build(loop)
+
+
+def plant_twin_for(compliant_loop):
+    """The tested twin of a CompliantLoop's ``plant_response`` for its plant arm's kind, or
+    None (then loops/compliant.py runs its own code)."""
+    build = PLANT_TWINS.get(compliant_loop.arm.kind)
+    return None if build is None else build(compliant_loop)

@@ -328,6 +328,20 @@ class FusedPlanar3:
                                _floats(f_ext))
         return np.array(ddq), np.array(f_b)
 
+    def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
+        """The PD (25) with gravity compensation (3,), as CartesianLoop.joint_torque."""
+        q, dq, q_d, dq_d = _floats(q), _floats(dq), _floats(q_d), _floats(dq_d)
+        (_, _, _, _, _, _, _, _, _, _, _, _, _, _, _, m0, m1, m2, _, m4, m5, _, _, m8,
+         *_, g0, g1, g2, _, _, _) = planar3_terms(*q, *dq, *self.params)
+        mass = m0, m1, m2, m4, m5, m8
+        dv0, dv1, dv2 = self._damping_times(mass, _symmetric_inverse(*mass), dq_d[0] - dq[0],
+                                            dq_d[1] - dq[1], dq_d[2] - dq[2])
+        p0, p1, p2, p3, p4, p5, p6, p7, p8 = self.p
+        e0, e1, e2 = q_d[0] - q[0], q_d[1] - q[1], q_d[2] - q[2]
+        return np.array(((p0 * e0 + p1 * e1 + p2 * e2) + dv0 + g0,
+                         (p3 * e0 + p4 * e1 + p5 * e2) + dv1 + g1,
+                         (p6 * e0 + p7 * e1 + p8 * e2) + dv2 + g2))
+
     def admittance(self, x_d, dx_d, q_d, dq_d, f_b) -> np.ndarray:
         """x_d'' (3,) as CartesianLoop.admittance."""
         q_d = _floats(q_d)

@@ -191,6 +191,8 @@ class CartesianLoop:
 
     def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
         """The PD (25) with gravity compensation, from the controller's model, shape (n,)."""
+        if getattr(self.twin, "joint_torque", None) is not None:  # fast/: the tested twin
+            return self.twin.joint_torque(q, dq, q_d, dq_d)
         return self._pd_torque(self.model.dynamics(q, dq), q, dq, q_d, dq_d)
 
     def plant_under_torque(self, q, dq, tau, f_ext):

@@ -20,8 +20,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.errors import CaseError
+from fts_analysis.fast import plant_twin_for
 from fts_analysis.loops.cartesian import CartesianLoop, central_differences
 from fts_analysis.loops.plant import planar_pinocchio_arm
+from fts_analysis.numerics import small
 
 
 @dataclass(frozen=True)
@@ -34,8 +36,10 @@ class CompliantLoop:
     damping: np.ndarray
     base_mass: float = 0.0
     base_inertia: float = 0.0
+    fused_evaluation: bool = True  # False: always the code below (tests/fast/ compares)
     _plate: np.ndarray = field(init=False, repr=False, compare=False)
     _sag: np.ndarray = field(init=False, repr=False, compare=False)
+    twin: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         k = self.loop.m
@@ -52,6 +56,8 @@ class CompliantLoop:
             raise CaseError("[sensor]: the base has no mass or no rotational inertia to move "
                             "with the sensor plate; set sensor.base_mass and "
                             "sensor.base_inertia > 0")
+        # fast/'s tested twin of plant_response, or None; plant_response hands over to it
+        object.__setattr__(self, "twin", plant_twin_for(self) if self.fused_evaluation else None)
 
     @property
     def n(self) -> int:
@@ -60,6 +66,11 @@ class CompliantLoop:
     @property
     def m(self) -> int:
         return self.loop.m
+
+    @property
+    def plate_inertia(self) -> np.ndarray:
+        """The sensor plate's mass and inertia (k + n, k + n), on the base's rows only."""
+        return self._plate
 
     @property
     def x0(self) -> np.ndarray:
@@ -85,12 +96,14 @@ class CompliantLoop:
     def plant_response(self, base, q, dbase, dq, tau, f_ext):
         """(the plate's and the joints' accelerations (m + n,), F_b (m,)) under the joint
         torque ``tau`` and the wrench ``f_ext`` at the load's point."""
+        if self.twin is not None:  # fast/: the tested twin of the code below
+            return self.twin.plant_response(base, q, dbase, dq, tau, f_ext)
         mass, nle, _ = self.arm.floating_terms(base, dbase, q, dq)
         f_b = self.sensor_force(base, dbase)
         tau_b, tau_m = self.arm.external_torques(q, f_ext, self.loop.contact) if np.any(
             f_ext) else (np.zeros(self.m), np.zeros(self.n))
         generalized = np.concatenate([tau_b - f_b, tau + tau_m]) - nle
-        return np.linalg.solve(mass + self._plate, generalized), f_b
+        return small.solve(mass + self._plate, generalized), f_b
 
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         loop = self.loop
@@ -126,7 +139,8 @@ class CompliantLoop:
 def with_stiffness(compliant: CompliantLoop, scale: float) -> CompliantLoop:
     """The same loop on a sensor ``scale`` times as stiff (damping kept)."""
     return CompliantLoop(compliant.loop, compliant.arm, compliant.stiffness * scale,
-                         compliant.damping, compliant.base_mass, compliant.base_inertia)
+                         compliant.damping, compliant.base_mass, compliant.base_inertia,
+                         compliant.fused_evaluation)
 
 
 def compliant_loop(case, loop: CartesianLoop) -> CompliantLoop | None:

@@ -55,6 +55,14 @@ class RigidBase:
         ddq, f_b = self.loop.plant_under_torque(q, dq, tau, f_ext)
         return np.concatenate([dq, ddq]), f_b
 
+    def reading(self, y, q_d, dq_d, f_ext) -> np.ndarray:
+        """F_b (m,) the sensor reads under the continuous PD (25) toward (q_d, q_d')."""
+        return self.response(y, q_d, dq_d, f_ext)[1]
+
+    def reading_under_torque(self, y, tau, f_ext) -> np.ndarray:
+        """F_b (m,) the sensor reads under a held joint torque."""
+        return self.response_under_torque(y, tau, f_ext)[1]
+
     def pose(self, y) -> np.ndarray:
         return self.loop.model.kinematics(self.joints(y)[0]).x
 
@@ -87,6 +95,14 @@ class CompliantBase:
     def response(self, y, q_d, dq_d, f_ext):
         q, dq = self.joints(y)
         return self.response_under_torque(y, self.loop.joint_torque(q, dq, q_d, dq_d), f_ext)
+
+    def reading(self, y, q_d=None, dq_d=None, f_ext=None) -> np.ndarray:
+        """F_b = K_s xi + D_s xi' (m,): the spring's force, whatever the torque and the load."""
+        m, n = self.m, self.n
+        return self.compliant.sensor_force(y[:m], y[m + n:2 * m + n])
+
+    def reading_under_torque(self, y, tau=None, f_ext=None) -> np.ndarray:
+        return self.reading(y)
 
     def pose(self, y) -> np.ndarray:
         z = np.concatenate([y, self.loop.x0, np.zeros(self.m)])

@@ -110,6 +110,7 @@ class UrdfArm:
         rotation = self._frame_rotation(np.asarray(self.q_ref, dtype=float))
         self.rotation_ref_t = rotation.T.copy()
         self.phi_ref = float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+        self._floating_map = self.base_map()  # constant: floating_terms runs it per call
         full = pin.crba(self.model, self.workspace.data, self.workspace.config)
         if not np.allclose(full, full.T):  # Pinocchio < 3 fills only the upper triangle
             raise ConfigurationError("this Pinocchio returns a triangular mass matrix; "
@@ -219,7 +220,7 @@ class UrdfArm:
         Returns (M (k+n, k+n), nle (k+n,), g (k+n,)).
         """
         pin, model, data = self._pin, self.model, self.workspace.data
-        t = self.base_map()
+        t = self._floating_map
         displacement = t @ np.concatenate([base, np.zeros(self.n_joints)])
         config = pin.integrate(model, self._configuration(q), displacement)
         velocity = t @ np.concatenate([dbase, dq])

@@ -3,15 +3,25 @@
 Each period: F_b is measured on the plant with the set-point (or, with a sampled PD, the
 torque) held so far, the controller steps once, and the plant is integrated over the period
 with the new set-point held; a sampled PD recomputes its torque from the measured joints every
-``pd_sample_time`` and holds it. Integration: classical Runge-Kutta in substeps of at most
-0.2 / |lambda| for the plant's fastest rest eigenvalue (truncation below 1e-6 per step on that
-strongly damped mode, far less on the slow ones). On a compliant sensor (continuous PD, no
-environment) that mode is the sensor's and costs about 50 substeps per millisecond, so the
-plant takes exponential steps instead (ExponentialSteps: the rest Jacobian exactly, the
-remainder by ETDRK4) at 0.035 / |lambda| of the rigid arm's fastest mode: paper-L on a 1e7
-N/m sensor, 0.5 s, in 5.4x fewer evaluations, within 3.5e-10 m of Runge-Kutta at a quarter
-step where the shipped Runge-Kutta is within 6.7e-10 m. Samples are taken at the
-controller's instants.
+``pd_sample_time`` and holds it. Samples are taken at the controller's instants.
+
+Integration between samples, under the continuous PD without an environment: exponential
+steps (Cox and Matthews' ETDRK4, ExponentialSteps), the linear part e^{hJ} exactly and the
+remainder f - J (y - y_L) to fourth order:
+- rigid base: J the closed-form Jacobian at rest, steps of at most RIGID_EXPONENTIAL_REACH /
+  |lambda| for its fastest mode (paper-L at 1 ms and the panda at 0.46 ms: one step of four
+  evaluations per period, against two Runge-Kutta substeps (eight) before; 0.5 s of
+  paper-L within 1.5e-9 m of Runge-Kutta at a tenth of the step, where the two substeps
+  were within 2.5e-8 m);
+- compliant sensor: its stiff, lightly damped modes ring at every set-point step, and how they
+  ring depends on the configuration (the sensor's spring force times d M^-1/dq), so the
+  Jacobian at rest leaves a remainder that oscillates at the sensor's rate. J is instead taken
+  at the current state by forward differences every RELINEARIZE_PERIODS periods, and the
+  steps follow the rigid arm's rates (EXPONENTIAL_REACH): paper-L on a 1e7 N/m sensor needs
+  about 8 evaluations per period instead of 36.
+Elsewhere (a sampled PD, an environment) classical Runge-Kutta in substeps of at most
+RK4_REACH / |lambda| for the plant's fastest rest eigenvalue (truncation below 1e-6 per step
+on that strongly damped mode, far less on the slow ones).
 """
 
 from __future__ import annotations
@@ -35,10 +45,17 @@ from fts_analysis.simulation.continuous import (
 )
 
 RK4_REACH = 0.2  # |lambda| h of the fastest plant mode per Runge-Kutta substep
-# |lambda| h of the rigid arm's fastest mode per exponential step: paper-L on a 1e7 N/m sensor,
-# 0.5 s, then lands below the Runge-Kutta error against Runge-Kutta at a quarter step
-# (3.5e-10 against 6.7e-10 m; 0.05 gives 1.5e-9, 0.025 gives 1.2e-10)
-EXPONENTIAL_REACH = 0.035
+# |lambda| h of the rigid arm's fastest mode per exponential step on a rigid base (the rest
+# Jacobian): paper-L at 1 ms takes one step (|lambda| T = 0.34), within 1.5e-9 m over 0.5 s of
+# Runge-Kutta at a tenth of the step (the two Runge-Kutta substeps: 2.5e-8 m)
+RIGID_EXPONENTIAL_REACH = 0.5
+# the same on a compliant sensor, with J refreshed at the current state every
+# RELINEARIZE_PERIODS periods: paper-L on a 1e7 N/m sensor at 1 ms, 0.2 s, one step per period,
+# J every period: 1.3e-9 m from ETDRK4 at a quarter of the shipped step about the rest
+# Jacobian (which was within 1.5e-9 m); every 5: 1.9e-9 m; every 20: 1.4e-8 m
+EXPONENTIAL_REACH = 0.5
+RELINEARIZE_PERIODS = 5
+FD_STEP = 1e-7  # forward-difference step of the refreshed Jacobian [rad, m, rad/s, m/s]
 
 
 class SampledPlant:
@@ -70,16 +87,18 @@ class SampledPlant:
         return float(np.abs(np.linalg.eigvals(jac)).max()), jac
 
     def _exponential_steps(self, jac: np.ndarray):
-        """ExponentialSteps for a compliant base under the continuous PD with no environment
-        (its stiff sensor modes set the Runge-Kutta substeps; the exponential steps take the
-        rigid arm's count), else None."""
-        if isinstance(self.base, RigidBase) or self.force is not None or self.sampled_pd:
+        """The exponential steps under the continuous PD with no environment (see the
+        module): ExponentialSteps about the rest Jacobian on a rigid base, RelinearizedSteps
+        on a compliant one; None (Runge-Kutta) elsewhere."""
+        if self.force is not None or self.sampled_pd:
             return None
-        slow = float(np.abs(np.linalg.eigvals(_rigid_jacobian(self.loop))).max())
+        rigid = _rigid_jacobian(self.loop)
+        slow = float(np.abs(np.linalg.eigvals(rigid)).max())
+        if isinstance(self.base, RigidBase):
+            substeps = max(1, int(np.ceil(slow * self.period / RIGID_EXPONENTIAL_REACH)))
+            return ExponentialSteps(rigid, self.base.rest(), self.period / substeps, substeps)
         substeps = max(1, int(np.ceil(slow * self.period / EXPONENTIAL_REACH)))
-        if substeps >= self.substeps:
-            return None
-        return ExponentialSteps(jac, self.base.rest(), self.period / substeps, substeps)
+        return RelinearizedSteps(self.period / substeps, substeps, RELINEARIZE_PERIODS)
 
     def _total(self, y, f):
         return f if self.force is None else f + self.force(y)
@@ -90,14 +109,16 @@ class SampledPlant:
     def measure(self, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """F_b now, with the set-point (or the torque) held so far."""
         if self.sampled_pd:
-            return self.base.response_under_torque(y, self.held, self._total(y, f))[1]
-        return self.base.response(y, q_d, dq_d, self._total(y, f))[1]
+            return self.base.reading_under_torque(y, self.held, self._total(y, f))
+        return self.base.reading(y, q_d, dq_d, self._total(y, f))
 
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
         if self.exponential is not None:
-            self.count += 4 * self.exponential.substeps
-            return self.exponential.advance(lambda v: self._held_setpoint(t, v, q_d, dq_d, f), y)
+            rate = _Counted(lambda v: self._held_setpoint(t, v, q_d, dq_d, f))
+            y = self.exponential.advance(rate, y)
+            self.count += rate.count
+            return y
         if not self.sampled_pd:
             return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
         step = self.period / self.pd_steps
@@ -135,22 +156,23 @@ class ExponentialSteps:
 
     def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int) -> None:
         self.jac, self.rest, self.substeps = jac, rest, substeps
-        phi, half = _phi_functions(h * jac, 3), _phi_functions(0.5 * h * jac, 1)
+        phi, half = _phi_functions_and_halves(h * jac, 3)
         self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1]
         self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])
         self.f2 = h * (phi[2] - 2.0 * phi[3])
         self.f3 = h * (4.0 * phi[3] - phi[2])
 
-    def advance(self, rate, y: np.ndarray) -> np.ndarray:
-        """``substeps`` steps of h from y; ``rate(y)`` is f(y) with the inputs held."""
+    def advance(self, rate, y: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
+        """``substeps`` steps of h from y; ``rate(y)`` is f(y) with the inputs held; ``first``:
+        f(y) where the caller has it already."""
         jac = self.jac
 
         def remainder(u):
             return rate(self.rest + u) - jac @ u
 
         u = y - self.rest
-        for _ in range(self.substeps):
-            n_u = remainder(u)
+        for i in range(self.substeps):
+            n_u = first - jac @ u if i == 0 and first is not None else remainder(u)
             a = self.e_half @ u + self.q @ n_u
             n_a = remainder(a)
             b = self.e_half @ u + self.q @ n_a
@@ -159,6 +181,40 @@ class ExponentialSteps:
             n_c = remainder(c)
             u = self.e @ u + self.f1 @ n_u + 2.0 * self.f2 @ (n_a + n_b) + self.f3 @ n_c
         return self.rest + u
+
+
+class RelinearizedSteps:
+    """ExponentialSteps about the Jacobian at the current state, refreshed every ``every``
+    periods by forward differences (the state's size in evaluations; f(y) there is the first
+    stage of the same period's step)."""
+
+    def __init__(self, h: float, substeps: int, every: int) -> None:
+        self.h, self.substeps, self.every = h, substeps, every
+        self.periods, self.steps = 0, None
+
+    def advance(self, rate, y: np.ndarray) -> np.ndarray:
+        first = None
+        if self.periods % self.every == 0:
+            first = rate(y)
+            jac = np.empty((y.size, y.size))
+            for k in range(y.size):
+                shifted = y.copy()
+                shifted[k] += FD_STEP
+                jac[:, k] = (rate(shifted) - first) / FD_STEP
+            self.steps = ExponentialSteps(jac, y.copy(), self.h, self.substeps)
+        self.periods += 1
+        return self.steps.advance(rate, y, first)
+
+
+class _Counted:
+    """A rate function that counts its evaluations."""
+
+    def __init__(self, rate) -> None:
+        self.rate, self.count = rate, 0
+
+    def __call__(self, y: np.ndarray) -> np.ndarray:
+        self.count += 1
+        return self.rate(y)
 
 
 def _rigid_jacobian(loop: CartesianLoop) -> np.ndarray:
@@ -170,23 +226,45 @@ def _rigid_jacobian(loop: CartesianLoop) -> np.ndarray:
     return jac
 
 
-def _phi_functions(a: np.ndarray, order: int) -> list:
-    """[phi_0(a), ..., phi_order(a)], phi_0 = e^a, phi_k(a) = sum_j a^j / (j + k)!, from one
-    exponential of the block matrix [[a, I, 0..], [0, 0, I, ..], ..., [0 ... 0]]."""
+def _phi_functions_and_halves(a: np.ndarray, order: int) -> tuple[list, list]:
+    """([phi_0(a), ..., phi_order(a)], [phi_0(a/2), ..., phi_order(a/2)]) from one
+    exponential: with B the block matrix of ``_phi_functions``, the top block row of e^{B/2}
+    is [phi_0(a/2), phi_1(a/2) / 2, ..., phi_k(a/2) / 2^k], and e^B = (e^{B/2})^2."""
+    n = a.shape[0]
+    half = expm(_phi_block(a, order) / 2.0)
+    top = half[:n]
+    full = top @ half
+    return ([full[:, k * n:(k + 1) * n] for k in range(order + 1)],
+            [top[:, k * n:(k + 1) * n] * 2.0 ** k for k in range(order + 1)])
+
+
+def _phi_block(a: np.ndarray, order: int) -> np.ndarray:
     n = a.shape[0]
     block = np.zeros(((order + 1) * n, (order + 1) * n))
     block[:n, :n] = a
     for k in range(order):
         block[k * n:(k + 1) * n, (k + 1) * n:(k + 2) * n] = np.eye(n)
-    top = expm(block)[:n]
+    return block
+
+
+def _phi_functions(a: np.ndarray, order: int) -> list:
+    """[phi_0(a), ..., phi_order(a)], phi_0 = e^a, phi_k(a) = sum_j a^j / (j + k)!, from one
+    exponential of the block matrix [[a, I, 0..], [0, 0, I, ..], ..., [0 ... 0]]."""
+    n = a.shape[0]
+    top = expm(_phi_block(a, order))[:n]
     return [top[:, k * n:(k + 1) * n] for k in range(order + 1)]
 
 
 def _check_budget(plant: SampledPlant, periods: int) -> None:
     """ResourceError before the run where the plant's Runge-Kutta substeps over every period
     would pass MAX_RHS evaluations (a fast plant under a long period)."""
-    per_period = (4 * plant.exponential.substeps if plant.exponential is not None
-                  else 4 * plant.substeps * plant.pd_steps)
+    exponential = plant.exponential
+    per_period = 4 * plant.substeps * plant.pd_steps
+    if isinstance(exponential, ExponentialSteps):
+        per_period = 4 * exponential.substeps
+    elif exponential is not None:  # RelinearizedSteps: its Jacobians spread over the periods
+        size = plant.rest().size
+        per_period = 4 * exponential.substeps + int(np.ceil(size / exponential.every))
     if per_period * max(periods, 1) > MAX_RHS:
         raise ResourceError(
             f"case key 'implementation.sample_time' = {plant.period:g} s: the sampled "

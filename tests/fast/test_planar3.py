@@ -81,6 +81,7 @@ def test_every_fused_evaluation_equals_the_general_loop(name):
             _close(fused, exact)
         _close(loop.admittance(x_d, dx_d, q_d, dq_d, f_b),
                general.admittance(x_d, dx_d, q_d, dq_d, f_b))
+        _close(loop.joint_torque(q, dq, q_d, dq_d), general.joint_torque(q, dq, q_d, dq_d))
     zero = np.zeros(3)  # no load: the general code skips the external torques
     _close(loop.rhs(0.0, rest + 0.01, zero), general.rhs(0.0, rest + 0.01, zero))
 
