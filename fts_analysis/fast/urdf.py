@@ -70,6 +70,16 @@ def fused_urdf(loop) -> "FusedUrdf | None":
     return FusedUrdf(loop)
 
 
+def fused_urdf_plant(loop) -> "UrdfPlant | None":
+    """The fused plant alone of a loop the whole twin does not cover because its arm is
+    redundant (n > m: the null-space set-point map of loops/setpoint.py), or None."""
+    model = loop.model
+    if (not isinstance(model, UrdfArm) or loop.plant_model is not None
+            or loop.setpoint_map is None):
+        return None
+    return UrdfPlant(loop)
+
+
 def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     _, _, x, info = dgesv(a, b)
     if info > 0:
@@ -103,8 +113,10 @@ class _Pose:
         return np.zeros(self.x.size)
 
 
-class FusedUrdf:
-    """setpoints, admittance and plant of a CartesianLoop on a UrdfArm; see the module."""
+class UrdfPlant:
+    """The plant (4) under (25) and F_b (5) of a CartesianLoop on a UrdfArm; see the module.
+    Alone (``fused_urdf_plant``) for a redundant arm, whose null-space set-point map and
+    admittance stay in loops/; FusedUrdf adds the set-points and the admittance."""
 
     def __init__(self, loop) -> None:
         arm = loop.model
@@ -128,14 +140,77 @@ class FusedUrdf:
         diagonal = np.diag(np.diag(loop.p))
         self.p_diagonal = np.diag(loop.p).copy() if np.array_equal(diagonal, loop.p) else None
         self._load_flags = (None, False, False)  # (F as bytes, F != 0, F has a moment)
+        self._eigen_work = (np.empty((self.n, self.n), order="F"),
+                            np.empty((self.n, self.n), order="F"))
+
+    def _in_w(self, rows: np.ndarray) -> np.ndarray:
+        """Root rows (6, ...) in the wrench coordinates W (see __init__)."""
+        if self.spatial:
+            return rows
+        return (rows if self.dual is None else self.dual.dot(rows))[PLANAR_ROWS]
+
+    # -- plant -------------------------------------------------------------------------------
+    def plant(self, q, dq, q_d, dq_d, f_ext):
+        """(q'' (n,), F_b (m,)) as CartesianLoop.plant: (4) under (25), and (5)."""
+        ddq, wrench = self._plant(q, dq, q_d, dq_d, f_ext)
+        return ddq, (wrench if self.undual is None else self.dual.dot(wrench))
+
+    def _plant(self, q, dq, q_d, dq_d, f_ext):
+        """(q'', F_b in W): M q'' = P (q_d - q) + D (q_d' - q') + g - (C q' + g) + tau_ext,m."""
+        pin, model, data, config, velocity = (self.pin, self.model, self.data, self.config,
+                                              self.velocity)
+        config[7:], velocity[6:] = q, dq
+        pin.computeAllTerms(model, data, config, velocity)  # M, nle, joint Jacobians
+        full_mass, nle = data.M, data.nle  # views: no later call here writes them
+        mass = full_mass[6:, 6:]
+        torque = (pin.computeGeneralizedGravity(model, data, config) - nle)[6:] + (
+            self.p_diagonal * (q_d - q) if self.p_diagonal is not None else self.p.dot(q_d - q))
+        flags, key = self._load_flags, f_ext.tobytes()
+        if key != flags[0]:
+            flags = self._load_flags = (key, bool(f_ext.any()), bool(f_ext[3:].any()))
+        _, loaded, moment = flags
+        if loaded:
+            tau_root, tau_m = self._load(q, f_ext, moment)
+            torque = torque + tau_m
+        if self.d is None:
+            ddq = damped_acceleration(mass, self.p, self.two_zeta, torque, dq_d - dq,
+                                      self._eigen_work)
+        else:
+            ddq = _solve(mass, torque + self.d.dot(dq_d - dq))
+        root = full_mass[:6, 6:].dot(ddq) + nle[:6]  # M_c q'' + C_1 q' + g_b, root axes
+        return ddq, self._in_w(tau_root - root if loaded else -root)  # (5)
+
+    def _load(self, q, f_ext, moment: bool):
+        """tau_ext (root rows (6,), joints (n,)) of the wrench at the tip, from the pass at q, or
+        at the loop's contact by the model."""
+        if self.loop.contact is not None:
+            generalized = self.arm.contact_torques(q, f_ext, self.loop.contact)
+            return generalized[:6], generalized[6:]
+        pin, model, data = self.pin, self.model, self.data
+        frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)  # sets oMf too
+        if self.spatial and moment:
+            relative = data.oMf[self.frame_id].rotation.dot(self.arm.rotation_ref_t)
+            wrench = np.concatenate((f_ext[:3], pin.Jlog3(relative).dot(f_ext[3:])))  # T^T F
+        elif self.spatial:  # a pure force: T^T F = F
+            wrench = f_ext
+        else:
+            wrench = np.zeros(6)
+            wrench[PLANAR_ROWS] = f_ext
+        generalized = frame.T.dot(wrench)
+        return generalized[:6], generalized[6:]
+
+
+class FusedUrdf(UrdfPlant):
+    """setpoints, admittance and plant of a CartesianLoop on a UrdfArm; see the module."""
+
+    def __init__(self, loop) -> None:
+        super().__init__(loop)
         imp = loop.impedance
         self.inertia_d, self.damping_d = imp.inertia, imp.damping
         # (24): D_d x_d' + K_d (x_d - x_0) = [K_d D_d] ((x_d, x_d') - (x_0, 0)), one product
         self.spring = np.hstack([imp.stiffness, imp.damping]) if loop.variant == "basic" else None
         self.spring_origin = np.concatenate([loop.x0, np.zeros(self.m)])
         self.eye = np.eye(self.m)
-        self._eigen_work = (np.empty((self.n, self.n), order="F"),
-                            np.empty((self.n, self.n), order="F"))
         self._last = None  # (_Pose at q_d, q_d' (n,)) of the last set-points: a cache
 
     # -- kinematics --------------------------------------------------------------------------
@@ -176,12 +251,6 @@ class FusedUrdf:
                 raise np.linalg.LinAlgError("Singular matrix")
             pose.lu = (lu, piv)
         return pose.lu
-
-    def _in_w(self, rows: np.ndarray) -> np.ndarray:
-        """Root rows (6, ...) in the wrench coordinates W (see __init__)."""
-        if self.spatial:
-            return rows
-        return (rows if self.dual is None else self.dual.dot(rows))[PLANAR_ROWS]
 
     # -- the loop's evaluations (CartesianLoop's FUSED_METHODS) -------------------------------
     def rhs(self, t: float, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
@@ -322,56 +391,6 @@ class FusedUrdf:
         ax, ay, az, *_ = acc.tolist()
         wx, wy, wz = pose.a.dot(acc[3:]).tolist()  # A w' + A' w: the rotation vector's rows
         return np.array([ax, ay, az, wx + rate[0], wy + rate[1], wz + rate[2]])
-
-    # -- plant -------------------------------------------------------------------------------
-    def plant(self, q, dq, q_d, dq_d, f_ext):
-        """(q'' (n,), F_b (m,)) as CartesianLoop.plant: (4) under (25), and (5)."""
-        ddq, wrench = self._plant(q, dq, q_d, dq_d, f_ext)
-        return ddq, (wrench if self.undual is None else self.dual.dot(wrench))
-
-    def _plant(self, q, dq, q_d, dq_d, f_ext):
-        """(q'', F_b in W): M q'' = P (q_d - q) + D (q_d' - q') + g - (C q' + g) + tau_ext,m."""
-        pin, model, data, config, velocity = (self.pin, self.model, self.data, self.config,
-                                              self.velocity)
-        config[7:], velocity[6:] = q, dq
-        pin.computeAllTerms(model, data, config, velocity)  # M, nle, joint Jacobians
-        full_mass, nle = data.M, data.nle  # views: no later call here writes them
-        mass = full_mass[6:, 6:]
-        torque = (pin.computeGeneralizedGravity(model, data, config) - nle)[6:] + (
-            self.p_diagonal * (q_d - q) if self.p_diagonal is not None else self.p.dot(q_d - q))
-        flags, key = self._load_flags, f_ext.tobytes()
-        if key != flags[0]:
-            flags = self._load_flags = (key, bool(f_ext.any()), bool(f_ext[3:].any()))
-        _, loaded, moment = flags
-        if loaded:
-            tau_root, tau_m = self._load(q, f_ext, moment)
-            torque = torque + tau_m
-        if self.d is None:
-            ddq = damped_acceleration(mass, self.p, self.two_zeta, torque, dq_d - dq,
-                                      self._eigen_work)
-        else:
-            ddq = _solve(mass, torque + self.d.dot(dq_d - dq))
-        root = full_mass[:6, 6:].dot(ddq) + nle[:6]  # M_c q'' + C_1 q' + g_b, root axes
-        return ddq, self._in_w(tau_root - root if loaded else -root)  # (5)
-
-    def _load(self, q, f_ext, moment: bool):
-        """tau_ext (root rows (6,), joints (n,)) of the wrench at the tip, from the pass at q, or
-        at the loop's contact by the model."""
-        if self.loop.contact is not None:
-            generalized = self.arm.contact_torques(q, f_ext, self.loop.contact)
-            return generalized[:6], generalized[6:]
-        pin, model, data = self.pin, self.model, self.data
-        frame = pin.getFrameJacobian(model, data, self.frame_id, self.frame)  # sets oMf too
-        if self.spatial and moment:
-            relative = data.oMf[self.frame_id].rotation.dot(self.arm.rotation_ref_t)
-            wrench = np.concatenate((f_ext[:3], pin.Jlog3(relative).dot(f_ext[3:])))  # T^T F
-        elif self.spatial:  # a pure force: T^T F = F
-            wrench = f_ext
-        else:
-            wrench = np.zeros(6)
-            wrench[PLANAR_ROWS] = f_ext
-        generalized = frame.T.dot(wrench)
-        return generalized[:6], generalized[6:]
 
 
 def damped_acceleration(mass: np.ndarray, p: np.ndarray, two_zeta: float, torque: np.ndarray,

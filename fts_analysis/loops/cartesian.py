@@ -17,7 +17,7 @@ import numpy as np
 
 from fts_analysis.case.sections import Contact, Impedance
 from fts_analysis.errors import ConfigurationError, FtsError
-from fts_analysis.fast import twin_for
+from fts_analysis.fast import plant_twin_for, twin_for
 from fts_analysis.loops.setpoint import NullspaceSetpoint
 from fts_analysis.models.base import RobotModel, base_wrench_from_terms
 from fts_analysis.numerics import small
@@ -119,6 +119,7 @@ class CartesianLoop:
     x0: np.ndarray = field(init=False, repr=False, compare=False)
     setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
     twin: object = field(init=False, repr=False, compare=False)
+    plant_twin: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         # virtual equilibrium x_0 = f(q0), shape (m,); read on every right-hand side
@@ -129,6 +130,9 @@ class CartesianLoop:
         # fast/'s tested twin of rhs, setpoints, plant, admittance and measured_wrench for this
         # model kind, or None; each of those methods hands over to it in its first lines
         object.__setattr__(self, "twin", twin_for(self) if self.fused_evaluation else None)
+        # the twin's plant, or where no twin covers the loop a twin of the plant alone
+        object.__setattr__(self, "plant_twin", self.twin if self.twin is not None or not
+                           self.fused_evaluation else plant_twin_for(self))
 
     @property
     def n(self) -> int:
@@ -181,8 +185,8 @@ class CartesianLoop:
         The plant runs ``plant_model`` where one is given; the PD's gravity compensation and
         damping design always use the controller's ``model``. Returns (ddq (n,), f_b (m,)).
         """
-        if self.twin is not None:  # fast/: the tested twin of the code below
-            return self.twin.plant(q, dq, q_d, dq_d, f_ext)
+        if self.plant_twin is not None:  # fast/: the tested twin of the code below
+            return self.plant_twin.plant(q, dq, q_d, dq_d, f_ext)
         plant = self.plant_model or self.model
         kin, dyn = plant.terms(q, dq)
         controller = dyn if self.plant_model is None else self.model.dynamics(q, dq)

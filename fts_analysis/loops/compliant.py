@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fts_analysis.errors import CaseError
-from fts_analysis.fast import plant_twin_for
+from fts_analysis.fast import sensor_twin_for
 from fts_analysis.loops.cartesian import CartesianLoop, central_differences
 from fts_analysis.loops.plant import planar_pinocchio_arm
 from fts_analysis.numerics import small
@@ -57,7 +57,8 @@ class CompliantLoop:
                             "with the sensor plate; set sensor.base_mass and "
                             "sensor.base_inertia > 0")
         # fast/'s tested twin of plant_response, or None; plant_response hands over to it
-        object.__setattr__(self, "twin", plant_twin_for(self) if self.fused_evaluation else None)
+        object.__setattr__(self, "twin",
+                           sensor_twin_for(self) if self.fused_evaluation else None)
 
     @property
     def n(self) -> int:

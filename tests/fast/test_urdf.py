@@ -172,3 +172,29 @@ def test_the_damped_acceleration_by_one_generalized_eigenproblem():
 def test_loops_the_fused_steps_do_not_cover_run_the_general_code():
     assert fused_urdf(api.closed_loop(load_case("paper-L"))) is None
     assert api.closed_loop(load_case("arm6", ["plant.mass_scale=1.1"])).twin is None
+
+
+@pytest.mark.parametrize("overrides", [
+    [],
+    ["load.force=[5.0, -3.0, 10.0, 0.5, -0.2, 0.3]"],
+    ["load.contact_frame=panda_link5", "load.contact_point=[0.0, 0.0, 0.1]"],
+])
+def test_the_redundant_panda_runs_the_fused_plant_alone(overrides):
+    """panda (n = 7 > m = 6, its null-space set-point map): no whole twin, but the fused plant
+    (fast/urdf.py's UrdfPlant) equals the general plant to 1e-12, and the right-hand side
+    through it equals the general one to 1e-12 (the same set-point code on both routes)."""
+    fast = api.closed_loop(load_case("panda", overrides))
+    reference = dataclasses.replace(fast, fused_evaluation=False)
+    assert fast.twin is None and fast.plant_twin is not None and reference.plant_twin is None
+    assert type(fast.plant_twin).__name__ == "UrdfPlant"
+    rng = np.random.default_rng(11 + len(overrides))
+    f_scale = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
+    for z in random_states(fast, rng, 12):
+        q, dq, x_d, dx_d = fast.split(z)
+        q_d, dq_d = reference.setpoints(x_d, dx_d)
+        for f in (f_scale * rng.normal(size=6), np.zeros(6)):
+            for got, want in zip(fast.plant(q, dq, q_d, dq_d, f),
+                                 reference.plant(q, dq, q_d, dq_d, f)):
+                close(got, want)
+            close(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
+            close(fast.measured_wrench(z, f), reference.measured_wrench(z, f))
