@@ -39,7 +39,7 @@ class CompliantLoop:
     fused_evaluation: bool = True  # False: always the code below (tests/fast/ compares)
     _plate: np.ndarray = field(init=False, repr=False, compare=False)
     _sag: np.ndarray = field(init=False, repr=False, compare=False)
-    twin: object = field(init=False, repr=False, compare=False)
+    plant_twin: object = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         k = self.loop.m
@@ -57,7 +57,7 @@ class CompliantLoop:
                             "with the sensor plate; set sensor.base_mass and "
                             "sensor.base_inertia > 0")
         # fast/'s tested twin of plant_response, or None; plant_response hands over to it
-        object.__setattr__(self, "twin",
+        object.__setattr__(self, "plant_twin",
                            sensor_twin_for(self) if self.fused_evaluation else None)
 
     @property
@@ -97,8 +97,8 @@ class CompliantLoop:
     def plant_response(self, base, q, dbase, dq, tau, f_ext):
         """(the plate's and the joints' accelerations (m + n,), F_b (m,)) under the joint
         torque ``tau`` and the wrench ``f_ext`` at the load's point."""
-        if self.twin is not None:  # fast/: the tested twin of the code below
-            return self.twin.plant_response(base, q, dbase, dq, tau, f_ext)
+        if self.plant_twin is not None:  # fast/: the tested twin of the code below
+            return self.plant_twin.plant_response(base, q, dbase, dq, tau, f_ext)
         mass, nle, _ = self.arm.floating_terms(base, dbase, q, dq)
         f_b = self.sensor_force(base, dbase)
         tau_b, tau_m = self.arm.external_torques(q, f_ext, self.loop.contact) if np.any(

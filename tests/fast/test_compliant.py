@@ -39,7 +39,7 @@ def _compliant(name):
 def test_the_fused_plant_equals_the_readable_code(name):
     fused = _compliant(name)
     general = dataclasses.replace(fused, fused_evaluation=False)
-    assert fused.twin is not None and general.twin is None
+    assert fused.plant_twin is not None and general.plant_twin is None
     k, n = fused.m, fused.n
     rng = np.random.default_rng(zlib.crc32(name.encode()))
     rest = fused.rest_state()
@@ -58,4 +58,4 @@ def test_the_fused_plant_equals_the_readable_code(name):
 def test_a_contact_runs_the_readable_code():
     compliant = _compliant("paper-L")
     loop = dataclasses.replace(compliant.loop, contact=Contact(2, 0.3))
-    assert dataclasses.replace(compliant, loop=loop).twin is None
+    assert dataclasses.replace(compliant, loop=loop).plant_twin is None
