@@ -3,9 +3,8 @@
 CompliantLoop.plant_response writes the arm with its base free through UrdfArm's
 ``floating_terms`` and ``external_torques``: the base map T (6 + n, k + n) applied to the
 displacement, the velocity and, as T^T M T and T^T nle, to Pinocchio's full mass matrix and
-bias; the tip load's J_b^T F and J^T F from a fresh kinematics pass. Each of those builds
-arrays Pinocchio has already computed. T is block diagonal (S = the sensor's twist rows on the
-root (6, k), and the identity on the joints), so here
+bias; the tip load's J_b^T F and J^T F from a fresh kinematics pass, each mapped on its own
+(about 190 us per call on paper-L's planar URDF, against about 40 us here). Here
 
   T^T (J^T w + (0, tau) - nle) = (tau_ext,b - C_1 v - g_b, tau + tau_ext,m - C v - g),
 

@@ -17,8 +17,12 @@ remainder f - J (y - y_L) to fourth order:
   ring depends on the configuration (the sensor's spring force times d M^-1/dq), so the
   Jacobian at rest leaves a remainder that oscillates at the sensor's rate. J is instead taken
   at the current state by forward differences every RELINEARIZE_PERIODS periods, and the
-  steps follow the rigid arm's rates (EXPONENTIAL_REACH): paper-L on a 1e7 N/m sensor needs
-  about 8 evaluations per period instead of 36.
+  steps follow the rigid arm's rates (EXPONENTIAL_REACH): paper-L on a 1e7 N/m sensor takes
+  6.4 evaluations per period (one step of four, the Jacobian's 12 spread over 5 periods)
+  instead of 36, and over 1 s lands 3.0e-8 m from the old steps at a quarter of their step
+  (the old steps: 3.6e-8 m; the loop at 1 ms is 6.8 % from its sample-time limit, so every
+  route's error grows over the run). The sensor's reading F_b = K_s xi + D_s xi' needs no
+  evaluation (CompliantBase.reading).
 Elsewhere (a sampled PD, an environment) classical Runge-Kutta in substeps of at most
 RK4_REACH / |lambda| for the plant's fastest rest eigenvalue (truncation below 1e-6 per step
 on that strongly damped mode, far less on the slow ones).
