@@ -119,9 +119,11 @@ class SampledPlant:
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
         if self.exponential is not None:
-            rate = _Counted(lambda v: self._held_setpoint(t, v, q_d, dq_d, f))
-            y = self.exponential.advance(rate, y)
-            self.count += rate.count
+            steps = self.exponential
+            before = steps.count() if isinstance(steps, RelinearizedSteps) else steps.evaluations
+            y = steps.advance(lambda v: self._held_setpoint(t, v, q_d, dq_d, f), y)
+            after = steps.count() if isinstance(steps, RelinearizedSteps) else steps.evaluations
+            self.count += after - before
             return y
         if not self.sampled_pd:
             return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
@@ -163,28 +165,36 @@ class ExponentialSteps:
         phi, half = _phi_functions_and_halves(h * jac, 3)
         self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1]
         self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])
-        self.f2 = h * (phi[2] - 2.0 * phi[3])
+        self.f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])  # twice Cox and Matthews' (n_a + n_b) weight
         self.f3 = h * (4.0 * phi[3] - phi[2])
+        # in y itself: N(y) = f(y) - J y + J y_r, and e^{sJ} (y - y_r) + y_r = e^{sJ} y + c_s
+        self.jac_rest = jac.dot(rest)
+        self.shift_half, self.shift = rest - self.e_half.dot(rest), rest - self.e.dot(rest)
+        self.evaluations = 0  # of ``rate``, over every call of advance
 
     def advance(self, rate, y: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
         """``substeps`` steps of h from y; ``rate(y)`` is f(y) with the inputs held; ``first``:
-        f(y) where the caller has it already."""
-        jac = self.jac
-
-        def remainder(u):
-            return rate(self.rest + u) - jac @ u
-
-        u = y - self.rest
+        f(y) where the caller has it already. (ndarray.dot throughout: on these sizes ``@``
+        costs twice as much, and a step makes 13 products.)"""
+        jac, e_half, q, jac_rest, shift_half = (self.jac, self.e_half, self.q, self.jac_rest,
+                                                self.shift_half)
         for i in range(self.substeps):
-            n_u = first - jac @ u if i == 0 and first is not None else remainder(u)
-            a = self.e_half @ u + self.q @ n_u
-            n_a = remainder(a)
-            b = self.e_half @ u + self.q @ n_a
-            n_b = remainder(b)
-            c = self.e_half @ a + self.q @ (2.0 * n_b - n_u)
-            n_c = remainder(c)
-            u = self.e @ u + self.f1 @ n_u + 2.0 * self.f2 @ (n_a + n_b) + self.f3 @ n_c
-        return self.rest + u
+            if i == 0 and first is not None:
+                n_u = first - jac.dot(y) + jac_rest
+            else:
+                n_u = rate(y) - jac.dot(y) + jac_rest
+                self.evaluations += 1
+            half_y = shift_half + e_half.dot(y)
+            a = half_y + q.dot(n_u)
+            n_a = rate(a) - jac.dot(a) + jac_rest
+            b = half_y + q.dot(n_a)
+            n_b = rate(b) - jac.dot(b) + jac_rest
+            c = shift_half + e_half.dot(a) + q.dot(2.0 * n_b - n_u)
+            n_c = rate(c) - jac.dot(c) + jac_rest
+            self.evaluations += 3
+            y = (self.shift + self.e.dot(y) + self.f1.dot(n_u) + self.f2.dot(n_a + n_b)
+                 + self.f3.dot(n_c))
+        return y
 
 
 class RelinearizedSteps:
@@ -194,7 +204,7 @@ class RelinearizedSteps:
 
     def __init__(self, h: float, substeps: int, every: int) -> None:
         self.h, self.substeps, self.every = h, substeps, every
-        self.periods, self.steps = 0, None
+        self.periods, self.steps, self.evaluations = 0, None, 0
 
     def advance(self, rate, y: np.ndarray) -> np.ndarray:
         first = None
@@ -205,20 +215,15 @@ class RelinearizedSteps:
                 shifted = y.copy()
                 shifted[k] += FD_STEP
                 jac[:, k] = (rate(shifted) - first) / FD_STEP
+            self.evaluations += 1 + y.size + (0 if self.steps is None else
+                                              self.steps.evaluations)
             self.steps = ExponentialSteps(jac, y.copy(), self.h, self.substeps)
         self.periods += 1
         return self.steps.advance(rate, y, first)
 
-
-class _Counted:
-    """A rate function that counts its evaluations."""
-
-    def __init__(self, rate) -> None:
-        self.rate, self.count = rate, 0
-
-    def __call__(self, y: np.ndarray) -> np.ndarray:
-        self.count += 1
-        return self.rate(y)
+    def count(self) -> int:
+        """Evaluations of ``rate`` so far."""
+        return self.evaluations + (0 if self.steps is None else self.steps.evaluations)
 
 
 def _rigid_jacobian(loop: CartesianLoop) -> np.ndarray:
