@@ -32,6 +32,15 @@ for _variant in VARIANTS:
                                           else "the general loop: before numbers")
         ITEMS[f"{_name}: simulate call"] = "the whole simulate call"
         ITEMS[f"{_name}: sampled outputs"] = "3,001 samples' outputs"
+SAMPLED = {  # issue 23: name -> case overrides (paper-L at 1 ms; on the 1e7 N/m sensor)
+    "in-process simulate paper-L sampled 1 ms": ["implementation.sample_time=0.001"],
+    "in-process simulate paper-L compliant sampled 1 ms": [
+        "sensor.stiffness=[1e7, 1e7, 1e7]", "sensor.damping=[100, 100, 1]",
+        "sensor.base_mass=0.5", "sensor.base_inertia=0.01", "implementation.sample_time=0.001"],
+}
+for _name in SAMPLED:
+    ITEMS[_name] = ("issue 23: wall = compute_seconds <= 0.3 s (rigid); CPU = the whole "
+                    "fts_analysis.simulate call, process time")
 ITEMS["python-control input_output_response paper-L"] = {
     "target": "for comparison: RK45 on the same right-hand side", "optional": True}
 
@@ -83,6 +92,26 @@ def run(rec) -> None:
                             samples=int(result.t.size))
         if rec.wanted("python-control input_output_response paper-L"):
             python_control(rec)
+    sampled_runs(rec)
+
+
+def sampled_runs(rec) -> None:
+    """The sampled runs of issue 23 through fts_analysis.simulate: wall = compute_seconds,
+    CPU = the call's process time (less sensitive to the machine's load)."""
+    from internals import load_case, simulate
+
+    for name, overrides in SAMPLED.items():
+        if not rec.wanted(name):
+            continue
+        case = load_case("paper-L", overrides)
+        before, wall, cpu, counts = load_average(), [], [], []
+        for _ in range(rec.repeats(3)):
+            started = time.process_time()
+            result = simulate(case)
+            cpu.append(time.process_time() - started)
+            wall.append(result.compute_seconds)
+            counts.append(result.n_rhs)
+        rec.add(name, wall, cpu, len(wall), before, n_rhs=counts)
 
 
 def python_control(rec) -> None:
