@@ -206,10 +206,10 @@ def test_phi_functions_are_their_series_on_a_diagonal_matrix():
 
 
 def test_exponential_steps_on_a_stiff_sensor_match_finer_runge_kutta(monkeypatch):
-    """paper-L on a 1e7 N/m sensor at 1 kHz: the exponential steps (the rigid arm's step
-    count, about 20x fewer evaluations than this reference) against classical Runge-Kutta at
-    a quarter of the shipped substep: poses within 1e-10 m (0.01 s; on 0.5 s the exponential
-    steps are within 3.5e-10 m and the shipped Runge-Kutta within 6.7e-10 m)."""
+    """paper-L on a 1e7 N/m sensor at 1 kHz: the exponential steps (one step per period about
+    a Jacobian refreshed every 5 periods, over 10x fewer evaluations than this reference)
+    against classical Runge-Kutta at a quarter of its substep: poses within 1e-10 m (0.01 s;
+    tests/simulation/test_sampled.py holds longer runs to the route they replaced)."""
     from fts_analysis.simulation import sampled as sampled_simulation
 
     case = load_case("paper-L", ["sensor.stiffness=[1e7, 1e7, 1e6]", "sensor.base_mass=0.5",
