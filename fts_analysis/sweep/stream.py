@@ -18,8 +18,6 @@ import os
 import pickle
 import sys
 import time
-from collections import deque
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from multiprocessing import BufferTooShort
 from typing import Callable, Iterable, Iterator
@@ -27,13 +25,11 @@ from typing import Callable, Iterable, Iterator
 import numpy as np
 
 from fts_analysis.analysis.one_dof_batch import prepare
-from fts_analysis.errors import CaseError, clip
+from fts_analysis.numerics.executor import ordered_map
 from fts_analysis.sweep.columns import hardware_sections, judged_points, sweep_columns
 from fts_analysis.sweep.grid import value_at
 from fts_analysis.sweep.points import CHUNK, evaluate_chunk
 from fts_analysis.sweep.summary import SweepSummary, SweepTally
-
-IN_FLIGHT_PER_WORKER = 2  # chunks submitted ahead per worker: keeps workers busy, memory bounded
 
 
 def chunk_points(axes: tuple, first: int, stop: int) -> np.ndarray:
@@ -130,7 +126,8 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     ``evaluate``: evaluate_chunk with the sweep's options (picklable)."""
 
     if executor == "dask":
-        return ((rows, None) for rows in _on_dask(doc, axes, bounds, scheduler, evaluate)), True
+        return ((rows, None) for rows in _chunks_by(evaluate, doc, axes, bounds, executor,
+                                                    1, scheduler)), True
     cores = os.cpu_count() or 1
     if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: workers beside the writer
         if texts is not None and _beside_pays(doc, executor, jobs, chunks):
@@ -140,7 +137,14 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
         jobs = cores if chunks > 4 else 1
     if jobs <= 1 or chunks <= 1:
         return ((evaluate(doc, axes, chunk_points(axes, *b)), None) for b in bounds), False
-    return ((rows, None) for rows in _in_pool(doc, axes, bounds, jobs, evaluate)), True
+    return ((rows, None) for rows in _chunks_by(evaluate, doc, axes, bounds, executor,
+                                                jobs, scheduler)), True
+
+
+def _chunks_by(evaluate, doc, axes, bounds, executor, jobs, scheduler) -> Iterator[np.ndarray]:
+    """The chunks' rows from the shared executor (numerics/executor.py), in grid order."""
+    return ordered_map(evaluate, ((doc, axes, chunk_points(axes, *b)) for b in bounds),
+                       executor, jobs, scheduler)
 
 
 def forks_workers(doc: dict, axes: tuple, executor: str = "local", jobs: int = 0) -> bool:
@@ -299,58 +303,3 @@ def _keep_freed_memory() -> None:
         return
     mallopt(-3, 32 << 20)  # M_MMAP_THRESHOLD (its maximum): blocks below it come from the heap
     mallopt(-1, 1 << 30)  # M_TRIM_THRESHOLD: freed memory stays in the process
-
-
-def _in_order(submit: Callable, bounds: Iterable, window: int) -> Iterator[np.ndarray]:
-    """Results of ``submit(first, stop)`` futures in submission order, at most ``window``
-    submitted and not yet handed on."""
-    pending: deque = deque()
-    for first, stop in bounds:
-        pending.append(submit(first, stop))
-        if len(pending) >= window:
-            yield pending.popleft().result()
-    while pending:
-        yield pending.popleft().result()
-
-
-def _in_pool(doc, axes, bounds, jobs, evaluate=evaluate_chunk) -> Iterator[np.ndarray]:
-
-    pool = ProcessPoolExecutor(max_workers=jobs)
-    try:
-        yield from _in_order(lambda first, stop: pool.submit(
-            evaluate, doc, axes, chunk_points(axes, first, stop)), bounds,
-            IN_FLIGHT_PER_WORKER * jobs)
-    finally:  # also when a sink fails: nothing more is computed
-        pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _on_dask(doc, axes, bounds, scheduler, evaluate=evaluate_chunk) -> Iterator[np.ndarray]:
-    try:
-        import distributed  # noqa: F401
-    except ImportError:
-        raise CaseError("--executor dask needs the optional extra: pip install "
-                        "'fts-analyze[dask]'") from None
-    if not scheduler:
-        raise CaseError("--executor dask needs --scheduler ADDRESS (e.g. tcp://host:8786)",
-                        key="--scheduler")
-    return _dask_parts(doc, axes, bounds, scheduler, evaluate)
-
-
-def _dask_parts(doc, axes, bounds, scheduler, evaluate=evaluate_chunk) -> Iterator[np.ndarray]:
-    from distributed import Client  # Dask: the optional extra, only with --executor dask
-
-
-    try:
-        client = Client(scheduler, timeout="10s")
-    except (OSError, TimeoutError) as err:
-        raise CaseError(f"--scheduler '{clip(scheduler)}': cannot connect ({err})",
-                        key="--scheduler") from None
-    except (ValueError, TypeError) as err:  # Dask's parse of the address
-        raise CaseError(f"--scheduler '{clip(scheduler)}': not a scheduler address ({err}); "
-                        "expected PROTOCOL://HOST:PORT, e.g. tcp://host:8786",
-                        key="--scheduler") from None
-    with client:
-        workers = max(sum(client.nthreads().values()), 1)
-        yield from _in_order(lambda first, stop: client.submit(
-            evaluate, doc, axes, chunk_points(axes, first, stop), pure=False), bounds,
-            IN_FLIGHT_PER_WORKER * workers)
