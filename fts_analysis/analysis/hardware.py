@@ -39,7 +39,7 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
             "stable at every sample time up to the search limit"}
     elif report_margin:
         extra["sample_time_limit"] = sample_time_limit(loop, plant)
-    if loop.plant_model is not None:
+    if loop.has_model_error:
         check, extra["model_error"] = model_error(loop)
         checks += (check,)
     if compliant is not None:

@@ -197,7 +197,7 @@ def loop_models(loop, case, a: np.ndarray, b: np.ndarray) -> tuple[LinearModel, 
         a_c, b_c = compliant.linearize_at_rest()
         return ideal, LinearModel(a_c, b_c, _compliant_rows(loop, kin, a_c.shape[0]), None,
                                   "loop on the compliant sensor", **common)
-    if loop.plant_model is not None:
+    if loop.has_model_error:
         zeros = np.zeros(loop.m)
         z_eq = loop.equilibrium(zeros)
         a_p, b_p = loop.linearize(z_eq, zeros)

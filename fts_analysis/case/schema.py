@@ -168,6 +168,30 @@ class Vector:
 
 
 @dataclass(frozen=True)
+class NumberOrVector:
+    """One number or a list of numbers, each of magnitude at most ``maximum`` (the size is
+    checked where the robot's task is known); ``nonnegative`` bounds them below by 0."""
+
+    required: bool = False
+    default: float | None = None
+    unit: str = ""
+    maximum: float = MAGNITUDE
+    nonnegative: bool = False
+
+    def validate(self, key: str, value: Any):
+        if isinstance(value, list):
+            return [self.validate(f"{key}[{i}]", v) for i, v in enumerate(value)] or \
+                Vector().validate(key, value)
+        number = Number(minimum=None, maximum=MAGNITUDE, unit=self.unit).validate(key, value)
+        if abs(number) > self.maximum or (self.nonnegative and number < 0):
+            allowed = (f"0 to {self.maximum:g}" if self.nonnegative else
+                       f"-{self.maximum:g} to {self.maximum:g}")
+            raise CaseError(f"case key '{key}' = {given(number)}: expected {allowed}"
+                            f"{' ' + self.unit if self.unit and self.unit != '1' else ''}")
+        return number
+
+
+@dataclass(frozen=True)
 class Matrix:
     """A symmetric positive definite matrix, given as its diagonal or as a list of rows.
 
@@ -354,10 +378,15 @@ ONE_DOF["plant"] = {"mass": positive("kg", required=False),
 PLANAR["plant"] = {"link_masses": Vector(required=False, positive=True, unit="kg"),
                    "payload": nonnegative("kg", required=False)}
 # [sensor]: a compliant sensor, a spring-damper per task wrench axis carrying the base
+# (stiffness, ...), and its calibration against the one the controller assumes (gain,
+# misalignment, bias: loops/sensor.py); the calibration alone keeps the base rigid
 SENSOR = {"stiffness": Vector(required=False, positive=True, unit="N/m | N m/rad"),
           "damping": Vector(required=False, nonnegative=True, unit="N s/m | N m s/rad"),
           "base_mass": nonnegative("kg", required=False),
-          "base_inertia": nonnegative("kg m^2", required=False)}
+          "base_inertia": nonnegative("kg m^2", required=False),
+          "gain": NumberOrVector(unit="1", maximum=1.0),
+          "misalignment": NumberOrVector(unit="rad", maximum=math.pi / 2),
+          "bias": NumberOrVector(unit="N, N m")}
 PLANAR["sensor"] = SENSOR
 # [nullspace]: the posture task of a redundant arm's set-point map (loops/setpoint.py)
 NULLSPACE = {"stiffness": Matrix(required=False, unit="N m/rad")}

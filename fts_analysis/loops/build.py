@@ -10,7 +10,8 @@ from fts_analysis.case.sections import Case, PlanarCase, UrdfCase
 from fts_analysis.errors import CaseError, ConfigurationError
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.one_dof import one_dof_loop
-from fts_analysis.loops.plant import plant_model
+from fts_analysis.loops.plant import plant_model, plant_path
+from fts_analysis.loops.sensor import sensor_calibration
 from fts_analysis.models.planar_arm import PlanarArm, require_regular
 from fts_analysis.models.urdf_arm import load_urdf_arm
 from fts_analysis.models.urdf_source import check_q0_limits, joint_limits
@@ -36,6 +37,8 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
         elbow=r.elbow,
         plant_model=plant_model(case),
         nullspace_stiffness=case.nullspace_stiffness,
+        plant_path=plant_path(case),
+        calibration=sensor_calibration(case.document.get("sensor"), arm.task_dim),
     )
 
 
@@ -62,7 +65,10 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
                          d=case.controller.d, damping_ratio=case.controller.damping_ratio or 0.0,
                          q0=r.q0, variant=case.variant, solver=case.solver, contact=contact,
                          plant_model=plant_model(case),
-                         nullspace_stiffness=case.nullspace_stiffness)
+                         nullspace_stiffness=case.nullspace_stiffness,
+                         plant_path=plant_path(case),
+                         calibration=sensor_calibration(case.document.get("sensor"),
+                                                        arm.task_dim))
 
 
 SINGULAR_STEPS = (0.3, -0.3, 0.6, -0.6)  # [rad, m] the moves of one joint _regular_move tries

@@ -11,13 +11,14 @@ C_1 = 0, g_b = 0) the loop is (14)-(15), and (28) is (18).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from fts_analysis.case.sections import Contact, Impedance
 from fts_analysis.errors import ConfigurationError, FtsError
 from fts_analysis.fast import plant_twin_for, twin_for
+from fts_analysis.loops.sensor import SensorCalibration
 from fts_analysis.loops.setpoint import NullspaceSetpoint
 from fts_analysis.models.base import RobotModel, base_wrench_from_terms
 from fts_analysis.numerics import small
@@ -50,6 +51,24 @@ def central_differences(rhs, z: np.ndarray, f_ext: np.ndarray, step: float):
     b = np.column_stack([(rhs(0.0, z, f_ext + step * e) - rhs(0.0, z, f_ext - step * e))
                          / (2 * step) for e in np.eye(f_ext.size)])
     return a, b
+
+
+def _continue(solve, z: np.ndarray, failure) -> np.ndarray:
+    """Natural continuation in a share from 0 to 1: ``solve(share, start)`` returns the root at
+    ``share`` from the last one; the whole way is tried first, a step that fails is cut in
+    four, one that succeeds doubles the next. ConfigurationError(``failure(reached, step,
+    err)``) when the step falls below CONTINUATION_SMALLEST."""
+    reached, increment = 0.0, 1.0
+    while reached < 1.0:
+        trial = min(1.0, reached + increment)
+        try:
+            z = solve(trial, z)
+            reached, increment = trial, 2.0 * increment
+        except (FtsError, np.linalg.LinAlgError) as err:
+            increment /= 4.0
+            if increment < CONTINUATION_SMALLEST:
+                raise ConfigurationError(failure(reached, increment * 4, err)) from None
+    return z
 
 
 @dataclass(frozen=True)
@@ -92,6 +111,13 @@ class CartesianLoop:
     solver : "first-order" or "exact" solution of (27)
     contact : Contact or None
         Where the external wrench acts (None: the tip).
+    plant_model : RobotModel or None
+        The plant where it differs from the controller's model ([plant]).
+    plant_path : callable or None
+        share in [0, 1] -> the plant's model that share of the way from ``model`` to
+        ``plant_model`` (loops/plant.PlantPath): the model-error homotopy of ``equilibrium``.
+    calibration : SensorCalibration or None
+        The base sensor's gain, misalignment and bias errors (loops/sensor.py).
     """
 
     model: RobotModel
@@ -106,6 +132,8 @@ class CartesianLoop:
     elbow: str = "up"
     plant_model: RobotModel | None = None
     nullspace_stiffness: np.ndarray | None = None  # K_n (n, n) of a redundant arm; None: M(q0)
+    plant_path: object = field(default=None, repr=False, compare=False)
+    calibration: SensorCalibration | None = None
     fused_evaluation: bool = True  # False: always the general code below (tests compare)
     x0: np.ndarray = field(init=False, repr=False, compare=False)
     setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
@@ -120,7 +148,9 @@ class CartesianLoop:
             self.model, self.q0, self.nullspace_stiffness) if redundant else None)
         # fast/'s tested twin of rhs, setpoints, plant, admittance and measured_wrench for this
         # model kind, or None; each of those methods hands over to it in its first lines
-        object.__setattr__(self, "twin", twin_for(self) if self.fused_evaluation else None)
+        # (a miscalibrated sensor reads through the readable rhs: no twin applies it)
+        object.__setattr__(self, "twin", twin_for(self) if self.fused_evaluation
+                           and self.calibration is None else None)
         # the twin's plant, or where no twin covers the loop a twin of the plant alone
         object.__setattr__(self, "plant_twin", self.twin if self.twin is not None or not
                            self.fused_evaluation else plant_twin_for(self))
@@ -177,12 +207,31 @@ class CartesianLoop:
         damping design always use the controller's ``model``. Returns (ddq (n,), f_b (m,)).
         """
         if self.plant_twin is not None:  # fast/: the tested twin of the code below
-            return self.plant_twin.plant(q, dq, q_d, dq_d, f_ext)
+            ddq, f_b = self.plant_twin.plant(q, dq, q_d, dq_d, f_ext)
+            return ddq, self.sensor_reading(f_b)
         plant = self.plant_model or self.model
         kin, dyn = plant.terms(q, dq)
         controller = dyn if self.plant_model is None else self.model.dynamics(q, dq)
         return self._response(plant, q, kin, dyn, self._pd_torque(controller, q, dq, q_d, dq_d),
                               f_ext)
+
+    def sensor_reading(self, f_b: np.ndarray) -> np.ndarray:
+        """What the sensor reads of the base wrench F_b (m,): F_b itself, or through the
+        case's SensorCalibration."""
+        return f_b if self.calibration is None else self.calibration.read(f_b)
+
+    @property
+    def has_model_error(self) -> bool:
+        """The plant or its sensor differ from what the controller assumes."""
+        return self.plant_model is not None or self.calibration is not None
+
+    def at_share(self, share: float) -> "CartesianLoop":
+        """This loop with ``share`` in [0, 1] of its model error: the plant (plant_path) and
+        the sensor's calibration that share of the way from the controller's model."""
+        plant = self.plant_path(share) if self.plant_path is not None else (
+            self.plant_model if share > 0 else None)
+        calibration = None if self.calibration is None else self.calibration.scaled(share)
+        return replace(self, plant_model=plant, calibration=calibration)
 
     def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
         """The PD (25) with gravity compensation, from the controller's model, shape (n,)."""
@@ -204,7 +253,7 @@ class CartesianLoop:
         """(q'', F_b) of (4) and (5) for the plant's terms under the joint torque ``tau``."""
         tau_b, tau_m = self._external(plant, q, kin, f_ext)
         ddq = small.solve(dyn.mass, tau + tau_m - dyn.bias - dyn.gravity)
-        return ddq, base_wrench_from_terms(dyn, ddq, tau_b)
+        return ddq, self.sensor_reading(base_wrench_from_terms(dyn, ddq, tau_b))
 
     def joint_gravity_jacobian(self, q: np.ndarray, step: float = 1e-6) -> np.ndarray:
         """dg/dq (n, n) of the controller's model, by central differences."""
@@ -365,8 +414,10 @@ class CartesianLoop:
         Unknowns (q, x_d) with all velocities zero; the equations are q'' = 0 and x_d'' = 0 of
         the full nonlinear loop, i.e. P (q_d - q) + tau_ext,m = 0 and the static admittance.
         First Broyden's method from the rest linearization's prediction (``_secant``: about
-        2 (n + m) + 10 loop evaluations); where it does not converge, load continuation: the load is
-        ramped from zero (the whole load first; a fraction that fails is cut in four, one that
+        2 (n + m) + 10 loop evaluations); where it does not converge, continuation: first, where
+        the plant or its sensor differ from the model, in the model error (from plant = model,
+        whose unloaded equilibrium is the rest state, to the case's plant, unloaded), then in
+        the load, ramped from zero (the whole load first; a fraction that fails is cut in four, one that
         succeeds doubles the next increment) and each Newton solve (``_solve``: full steps, damped
         where they fail) starts from the last equilibrium. Returns the state z (2 n + 2 m,). Raises
         ConfigurationError only when the continuation itself fails, naming the fraction of the load
@@ -380,22 +431,25 @@ class CartesianLoop:
 
     def continuation(self, f_ext: np.ndarray, step_tolerance: float = 1e-12,
                      max_iterations: int = 30) -> np.ndarray:
-        """The equilibrium by load continuation alone (see ``equilibrium``)."""
+        """The equilibrium by continuation alone (see ``equilibrium``): in the model error,
+        then in the load."""
         f_ext = np.asarray(f_ext, dtype=float)
-        z, reached, increment = self.rest_state(), 0.0, 1.0
-        while reached < 1.0:
-            trial = min(1.0, reached + increment)
-            try:
-                z = self._solve(z, trial * f_ext, step_tolerance, max_iterations)
-                reached, increment = trial, 2.0 * increment
-            except (FtsError, np.linalg.LinAlgError) as err:
-                increment /= 4.0
-                if increment < CONTINUATION_SMALLEST:
-                    raise ConfigurationError(
-                        f"no equilibrium found under the load {f_ext.tolist()}: the load "
-                        f"continuation stopped at {reached:.4g} of the load (a further "
-                        f"{increment * 4:.2g} of it failed: {err})") from None
-        return z
+        z = self.rest_state()
+        if self.has_model_error:
+            zeros = np.zeros(self.m)
+            z = _continue(lambda share, start: self.at_share(share)._solve(
+                start, zeros, step_tolerance, max_iterations), z,
+                lambda reached, step, err: (
+                    "no unloaded equilibrium found for the plant unlike the model: the "
+                    f"model-error continuation (from plant = model to the case's [plant] and "
+                    f"[sensor]) stopped at {reached:.4g} of the error (a further {step:.2g} of "
+                    f"it failed: {err})"))
+        return _continue(lambda share, start: self._solve(
+            start, share * f_ext, step_tolerance, max_iterations), z,
+            lambda reached, step, err: (
+                f"no equilibrium found under the load {f_ext.tolist()}: the load continuation "
+                f"stopped at {reached:.4g} of the load (a further {step:.2g} of it failed: "
+                f"{err})"))
 
     def _secant(self, f_ext: np.ndarray, step_tolerance: float) -> np.ndarray:
         """The equilibrium near the rest linearization's prediction, by Broyden's method.

@@ -23,6 +23,7 @@ from fts_analysis.errors import CaseError
 from fts_analysis.fast import sensor_twin_for
 from fts_analysis.loops.cartesian import CartesianLoop, central_differences
 from fts_analysis.loops.plant import planar_pinocchio_arm
+from fts_analysis.loops.sensor import CALIBRATION_KEYS
 from fts_analysis.numerics import small
 
 
@@ -112,7 +113,7 @@ class CompliantLoop:
         q_d, dq_d = loop.setpoints(x_d, dx_d)
         tau = loop.joint_torque(q, dq, q_d, dq_d)
         acceleration, f_b = self.plant_response(base, q, dbase, dq, tau, f_ext)
-        ddx_d = loop.admittance(x_d, dx_d, q_d, dq_d, f_b)
+        ddx_d = loop.admittance(x_d, dx_d, q_d, dq_d, loop.sensor_reading(f_b))
         return np.concatenate([dbase, dq, acceleration, dx_d, ddx_d])
 
     def linearize(self, z: np.ndarray, f_ext: np.ndarray, step: float = 1e-7):
@@ -134,7 +135,7 @@ class CompliantLoop:
 
     def measured_wrench(self, z: np.ndarray, f_ext: np.ndarray) -> np.ndarray:
         base, _, dbase = self.split(z)[:3]
-        return self.sensor_force(base, dbase)
+        return self.loop.sensor_reading(self.sensor_force(base, dbase))
 
 
 def with_stiffness(compliant: CompliantLoop, scale: float) -> CompliantLoop:
@@ -147,11 +148,13 @@ def with_stiffness(compliant: CompliantLoop, scale: float) -> CompliantLoop:
 def compliant_loop(case, loop: CartesianLoop) -> CompliantLoop | None:
     """The loop of a case with a [sensor] section on its compliant sensor (None without one)."""
     section = case.document.get("sensor")
-    if not section:
-        return None
+    if not section or set(section) <= set(CALIBRATION_KEYS):
+        return None  # no [sensor], or its calibration alone: the base stays rigid
     m = loop.m
     if "stiffness" not in section:
-        raise CaseError("case key 'sensor.stiffness' is missing; it is required in [sensor]")
+        raise CaseError("case key 'sensor.stiffness' is missing; it is required in [sensor] "
+                        "with damping, base_mass or base_inertia (a [sensor] with only gain, "
+                        "misalignment and bias keeps the base rigid)", key="sensor.stiffness")
     stiffness = np.asarray(section["stiffness"], dtype=float)
     damping = np.asarray(section.get("damping", [0.0] * m), dtype=float)
     for key, value in (("stiffness", stiffness), ("damping", damping)):

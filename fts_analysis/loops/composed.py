@@ -90,7 +90,7 @@ class CompliantBase:
         m, n = self.m, self.n
         base, q, dbase, dq = y[:m], y[m:m + n], y[m + n:2 * m + n], y[2 * m + n:]
         acceleration, f_b = self.compliant.plant_response(base, q, dbase, dq, tau, f_ext)
-        return np.concatenate([dbase, dq, acceleration]), f_b
+        return np.concatenate([dbase, dq, acceleration]), self.loop.sensor_reading(f_b)
 
     def response(self, y, q_d, dq_d, f_ext):
         q, dq = self.joints(y)
@@ -99,7 +99,7 @@ class CompliantBase:
     def reading(self, y, q_d=None, dq_d=None, f_ext=None) -> np.ndarray:
         """F_b = K_s xi + D_s xi' (m,): the spring's force, whatever the torque and the load."""
         m, n = self.m, self.n
-        return self.compliant.sensor_force(y[:m], y[m + n:2 * m + n])
+        return self.loop.sensor_reading(self.compliant.sensor_force(y[:m], y[m + n:2 * m + n]))
 
     def reading_under_torque(self, y, tau=None, f_ext=None) -> np.ndarray:
         return self.reading(y)

@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from fts_analysis.errors import CaseError
 from fts_analysis.models.base import RobotModel
 from fts_analysis.models.mass_on_sensor import MassOnSensor
@@ -16,25 +18,52 @@ from fts_analysis.models.planar_urdf import planar_urdf
 from fts_analysis.models.urdf_arm import load_urdf_arm, planar_arm_from_xml
 
 
-def plant_model(case) -> RobotModel | None:
-    """The plant's robot model, or None where it is the controller's own."""
+def plant_model(case, share: float = 1.0) -> RobotModel | None:
+    """The plant's robot model, or None where it is the controller's own.
+
+    ``share`` in [0, 1] takes that share of the way from the controller's model (0) to the
+    case's [plant] (1): every mass, scale and payload interpolated linearly. The
+    equilibrium's homotopy in the model error walks along it (CartesianLoop.continuation).
+    """
     section = case.document.get("plant")
     if not section:
         return None
+
+    def between(model_value, plant_value):
+        return model_value + share * (plant_value - model_value)
+
+    payload = between(0.0, section.get("payload", 0.0))
     if case.kind == "one-dof":
-        return MassOnSensor(section.get("mass", case.mass) + section.get("payload", 0.0))
+        return MassOnSensor(between(case.mass, section.get("mass", case.mass)) + payload)
     if case.kind == "planar":
         r = case.robot
         masses = section.get("link_masses", list(r.link_masses))
         if len(masses) != len(r.link_lengths):
             raise CaseError(f"case key 'plant.link_masses' has {len(masses)} entries; expected "
-                            f"{len(r.link_lengths)}, one per link")
-        return planar_pinocchio_arm(r, masses, section.get("payload", 0.0))
+                            f"{len(r.link_lengths)}, one per link", key="plant.link_masses")
+        return planar_pinocchio_arm(r, [between(a, b) for a, b in zip(r.link_masses, masses)],
+                                    payload)
 
     r = case.robot
     return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
-                         r.sensor_frame, section.get("payload", 0.0),
-                         section.get("mass_scale", 1.0), r.locked_joints, r.xacro_args)
+                         r.sensor_frame, payload, between(1.0, section.get("mass_scale", 1.0)),
+                         r.locked_joints, r.xacro_args)
+
+
+@dataclass(frozen=True)
+class PlantPath:
+    """share -> the plant's model that share of the way from the controller's model to the
+    case's [plant] (plant_model); the path the equilibrium's model-error homotopy follows."""
+
+    case: object
+
+    def __call__(self, share: float) -> RobotModel | None:
+        return plant_model(self.case, share)
+
+
+def plant_path(case) -> PlantPath | None:
+    """The case's PlantPath, or None without a [plant]."""
+    return PlantPath(case) if case.document.get("plant") else None
 
 
 def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0):
