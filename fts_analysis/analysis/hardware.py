@@ -9,6 +9,7 @@ from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.compliance import compliant_plant, sensor_checks
 from fts_analysis.analysis.environment import environment_report
 from fts_analysis.analysis.linear import is_hurwitz
+from fts_analysis.analysis.sensitivity import model_sensitivity
 from fts_analysis.analysis.sampled import sample_time_limit, sampled_verdict
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.compliant import compliant_loop
@@ -42,6 +43,8 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
     if loop.has_model_error:
         check, extra["model_error"] = model_error(loop)
         checks += (check,)
+    if report_margin:
+        extra["model_sensitivity"] = model_sensitivity(loop, case)
     if compliant is not None:
         sensor, extra["sensor"] = sensor_checks(compliant)
         checks += sensor

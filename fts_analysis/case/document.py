@@ -15,6 +15,7 @@ import numpy as np
 
 from fts_analysis.case.limits import check_samples
 from fts_analysis.case.packages import package_above
+from fts_analysis.case.uncertainty import uncertain_parameters
 from fts_analysis.case.schema import validate_document
 from fts_analysis.case.sections import (
     PLANAR_TASK,
@@ -199,6 +200,7 @@ def load_case(source: str, overrides: list[str] | tuple[str, ...] = ()) -> Case:
 def build_case(doc: dict) -> Case:
     """The typed case of a validated document."""
     _check_load_window(doc)
+    uncertain_parameters(doc)  # [uncertainty]'s list sizes against the robot, checked once
     if doc["kind"] == "planar":
         case = _planar_case(doc)
     elif doc["kind"] == "urdf":

@@ -29,6 +29,7 @@ from fts_analysis.case.schema import (
     Integer,
     Matrix,
     Number,
+    NumberOrVector,
     NumberTable,
     Stiffness,
     Text,
@@ -118,6 +119,22 @@ MEANINGS = {
     "sensor.damping": "one damper per wrench axis",
     "sensor.base_mass": "the moving plate (and any base link above it)",
     "sensor.base_inertia": "about each rotation axis",
+    "sensor.gain": "the sensor's scale error: reads (1 + gain) F_b; a number (every axis) "
+                   "or one per wrench axis (a [sensor] of calibration keys alone keeps the "
+                   "base rigid)",
+    "sensor.misalignment": "the sensor turned against the frame the controller assumes "
+                           "(planar: one angle about z; spatial: a rotation vector), at most "
+                           "pi/2",
+    "sensor.bias": "a constant offset of the reading; a number (every axis) or one per axis",
+    "uncertainty.link_masses": "each link's mass within +-this share of the plant's, "
+                               "independently (a number for all, or one per link)",
+    "uncertainty.mass_scale": "every mass by one common factor within +-this share",
+    "uncertainty.payload": "the payload at the tip within +-this of the plant's (>= 0)",
+    "uncertainty.sensor_gain": "the sensor's gain error within +-this: a number (one common "
+                               "error) or one per axis (independent)",
+    "uncertainty.sensor_misalignment": "the sensor's misalignment within +-this (each "
+                                       "angle), at most pi/2",
+    "uncertainty.sensor_bias": "the sensor's bias within +-this on each axis, independently",
     "nullspace.stiffness": "K_n of the posture task of a redundant arm (default M(q0))",
     "requirements.max_response_error": "response_fidelity: step response against (19)",
     "requirements.min_decay_ratio": "decay_rate: slowest mode against the desired slowest",
@@ -154,7 +171,10 @@ SECTIONS = {
     "implementation": "The controller as it runs: a sampled-data admittance "
                       "([Sampled implementations](../guide/sampled-implementations.md)).",
     "plant": "The robot as it is, where it differs from the controller's model.",
-    "sensor": "A compliant sensor: the base on a spring-damper per wrench axis.",
+    "sensor": "A compliant sensor (the base on a spring-damper per wrench axis) and its "
+              "calibration ([Robustness](../guide/robustness.md)).",
+    "uncertainty": "Ranges around the nominal plant and sensor: the robust checks "
+                   "([Robustness](../guide/robustness.md)).",
     "nullspace": "The posture task of a redundant arm's set-point map "
                  "([Case files](../guide/case-files.md#redundant-arms-n--m-the-null-space-task)).",
     "requirements": "What PASS means ([Checks and verdicts]"
@@ -220,6 +240,9 @@ def describe(field) -> tuple[str, str]:
         return "boolean", "true or false"
     if isinstance(field, Text):
         return "string", "any"
+    if isinstance(field, NumberOrVector):
+        low = "0" if field.nonnegative else f"-{_g(field.maximum)}"
+        return "number or list of numbers", f"each {low} to {_g(field.maximum)}"
     if isinstance(field, NumberTable):
         return "table of names to numbers", "finite numbers"
     if isinstance(field, ArgumentTable):

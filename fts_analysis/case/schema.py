@@ -426,6 +426,21 @@ URDF = {
     "nullspace": NULLSPACE,
 }
 
+# [uncertainty]: ranges around the nominal plant and sensor (case/uncertainty.py): each a
+# half-width, relative (a share, 0 to 1) or absolute in the unit given
+RELATIVE = "1 (relative half-width)"
+UNCERTAINTY = {
+    "link_masses": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
+    "mass_scale": Number(required=False, minimum=0.0, strict=False, maximum=1.0, unit=RELATIVE),
+    "payload": nonnegative("kg", required=False),
+    "sensor_gain": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
+    "sensor_misalignment": NumberOrVector(unit="rad", maximum=math.pi / 2, nonnegative=True),
+    "sensor_bias": NumberOrVector(unit="N, N m", nonnegative=True),
+}
+ONE_DOF["uncertainty"] = {k: UNCERTAINTY[k] for k in ("mass_scale", "payload")}
+PLANAR["uncertainty"] = UNCERTAINTY
+URDF["uncertainty"] = {k: v for k, v in UNCERTAINTY.items() if k != "link_masses"}
+
 # [requirements]: what PASS means (analysis/requirements.py); every kind, with defaults
 REQUIREMENTS = {
     "max_response_error": positive(default=0.25),

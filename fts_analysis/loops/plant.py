@@ -72,3 +72,15 @@ def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0):
     xml = planar_urdf(robot.link_lengths, robot.link_masses if masses is None else masses,
                       robot.link_inertias, payload)
     return planar_arm_from_xml(xml, robot.q0, robot.gravity)
+
+
+def scaled_plant(case, scale: float) -> RobotModel:
+    """The controller's model with every mass (and inertia) times ``scale``, as a plant: the
+    model error of model_sensitivity (no payload, no [plant])."""
+    if case.kind == "one-dof":
+        return MassOnSensor(case.mass * scale)
+    r = case.robot
+    if case.kind == "planar":
+        return planar_pinocchio_arm(r, [mass * scale for mass in r.link_masses], 0.0)
+    return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
+                         r.sensor_frame, 0.0, scale, r.locked_joints, r.xacro_args)

@@ -1,0 +1,52 @@
+"""model_sensitivity: how far the unloaded tip moves per 1 % model error, every design.
+
+A base sensor turns every model error into a phantom force: the controller subtracts the
+gravity it believes the arm has from a base wrench that holds the gravity the arm does have.
+Two errors, each by central differences of the full nonlinear equilibrium at +-1 %:
+
+- ``mass``: the plant's masses (and inertias) 1 % above the model's, all together;
+- ``sensor_gain``: the sensor reading 1 % high on every axis.
+
+Both act on the loop as the controller's model and ideal sensor would run it, rigid base and
+no environment, whatever the case's [plant] and [sensor] state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from fts_analysis.case.sections import task_axes_of
+from fts_analysis.loops.cartesian import CartesianLoop
+from fts_analysis.loops.plant import scaled_plant
+from fts_analysis.loops.sensor import SensorCalibration
+
+PERCENT = 0.01  # the error the sensitivity is quoted per
+
+
+def unloaded_drift(loop: CartesianLoop) -> np.ndarray:
+    """x - x_0 (m,) of the loop's unloaded equilibrium."""
+    return loop.pose(loop.equilibrium(np.zeros(loop.m))) - loop.x0
+
+
+def gain_calibration(loop: CartesianLoop, gain: float) -> SensorCalibration:
+    """A sensor reading ``gain`` too high on every axis, aligned and unbiased."""
+    angles = 3 if loop.m == 6 else 1
+    return SensorCalibration(np.full(loop.m, gain), np.zeros(angles), np.zeros(loop.m))
+
+
+def model_sensitivity(loop: CartesianLoop, case) -> dict:
+    """The unloaded tip's motion (m,) per 1 % mass error and per 1 % sensor-gain error, with
+    the task's axes; each the central difference of two nonlinear equilibria."""
+    ideal = replace(loop, plant_model=None, plant_path=None, calibration=None)
+
+    def central(build) -> list[float]:
+        up, down = unloaded_drift(build(PERCENT)), unloaded_drift(build(-PERCENT))
+        return ((up - down) / 2.0).tolist()
+
+    mass = central(lambda e: replace(ideal, plant_model=scaled_plant(case, 1.0 + e)))
+    gain = central(lambda e: replace(ideal, calibration=gain_calibration(ideal, e)))
+    return {"axes": list(task_axes_of(case.document)), "mass": mass, "sensor_gain": gain,
+            "per": "1 % error (plant's masses 1 % above the model's; sensor reading 1 % high)",
+            "unit": "m | rad", "assumes": "rigid base, unloaded, no environment"}

@@ -1,0 +1,128 @@
+"""[uncertainty]: the set of plants and sensors a case's robust checks range over.
+
+Each key is a half-width around the nominal, the plant and sensor the case states ([plant],
+[sensor]; the controller's model where they are absent):
+
+- ``link_masses`` (planar): each link's mass within (1 +- h_i) of nominal, independently;
+- ``mass_scale``: every mass by one common factor (1 +- h);
+- ``payload`` [kg]: the payload at the tip within +- h of nominal, never below 0;
+- ``sensor_gain``: one number is one common gain error +- h of every axis; a list gives each
+  axis its own independent range;
+- ``sensor_misalignment`` [rad]: each angle (planar one, spatial three) within +- h;
+- ``sensor_bias`` [N, N m]: each axis's bias within +- h, independently.
+
+A point of the set is a deviation per ``Uncertain`` parameter; ``document_at`` writes it into
+the case's [plant] and [sensor] and validates the result, so the point is analysed as any case.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+from fts_analysis.case.schema import validate_document
+from fts_analysis.errors import CaseError
+
+
+@dataclass(frozen=True)
+class Uncertain:
+    """One uncertain scalar: ``name`` (``link_masses[0]``, ``sensor_gain``, ...), its case key,
+    the deviation's range [low, high] and its unit (``1``: relative to nominal)."""
+
+    name: str
+    key: str
+    low: float
+    high: float
+    unit: str
+
+    def to_json_dict(self) -> dict:
+        return {"name": self.name, "key": self.key, "low": self.low, "high": self.high,
+                "unit": self.unit}
+
+
+def _task_dim(doc: dict) -> int:
+    if doc["kind"] == "planar" or doc["robot"].get("task") == "planar":
+        return 3
+    return 6
+
+
+def _widths(section: dict, key: str, size: int, what: str) -> list[float]:
+    """h as ``size`` half-widths: one number for every entry, or exactly ``size`` of them."""
+    value = section[key]
+    if not isinstance(value, list):
+        return [float(value)] * size
+    if len(value) != size:
+        raise CaseError(f"case key 'uncertainty.{key}' has {len(value)} entries; expected one "
+                        f"number or {size}, {what}", key=f"uncertainty.{key}")
+    return [float(v) for v in value]
+
+
+def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
+    """The uncertain scalars of a validated document's [uncertainty] (empty without one);
+    CaseError where a range does not fit the robot (list sizes)."""
+    section = doc.get("uncertainty") or {}
+    out: list[Uncertain] = []
+
+    def add(name, key, h, unit, low=None):
+        if h > 0:
+            out.append(Uncertain(name, f"uncertainty.{key}", -h if low is None else low, h, unit))
+
+    if "link_masses" in section:
+        links = len(doc["robot"]["link_masses"])
+        for i, h in enumerate(_widths(section, "link_masses", links, "one per link")):
+            add(f"link_masses[{i}]", "link_masses", h, "1")
+    if "mass_scale" in section:
+        add("mass_scale", "mass_scale", section["mass_scale"], "1")
+    if "payload" in section:
+        nominal = (doc.get("plant") or {}).get("payload", 0.0)
+        add("payload", "payload", section["payload"], "kg", max(-section["payload"], -nominal))
+    m = _task_dim(doc) if doc["kind"] != "one-dof" else 1
+    if "sensor_gain" in section:
+        value = section["sensor_gain"]
+        if isinstance(value, list):
+            for i, h in enumerate(_widths(section, "sensor_gain", m, "one per wrench axis")):
+                add(f"sensor_gain[{i}]", "sensor_gain", h, "1")
+        else:
+            add("sensor_gain", "sensor_gain", value, "1")
+    if "sensor_misalignment" in section:
+        angles = 1 if m == 3 else 3
+        widths = _widths(section, "sensor_misalignment", angles, "one angle per rotation axis")
+        for i, h in enumerate(widths):
+            add(f"sensor_misalignment[{i}]", "sensor_misalignment", h, "rad")
+    if "sensor_bias" in section:
+        for i, h in enumerate(_widths(section, "sensor_bias", m, "one per wrench axis")):
+            add(f"sensor_bias[{i}]", "sensor_bias", h, "N | N m")
+    return tuple(out)
+
+
+def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dict:
+    """The validated document of the case at one point of its set: [plant] and [sensor]
+    moved by ``deviations`` (one per parameter), [uncertainty] removed."""
+    point = copy.deepcopy(doc)
+    point.pop("uncertainty", None)
+    plant = point.setdefault("plant", {})
+    sensor = dict(point.get("sensor") or {})
+    by_name = dict(zip((p.name for p in parameters), (float(d) for d in deviations)))
+    scale = 1.0 + by_name.get("mass_scale", 0.0)
+    if doc["kind"] == "planar":
+        masses = plant.get("link_masses", doc["robot"]["link_masses"])
+        plant["link_masses"] = [mass * scale * (1.0 + by_name.get(f"link_masses[{i}]", 0.0))
+                                for i, mass in enumerate(masses)]
+    elif doc["kind"] == "urdf" and "mass_scale" in by_name:
+        plant["mass_scale"] = plant.get("mass_scale", 1.0) * scale
+    elif "mass_scale" in by_name:
+        plant["mass"] = plant.get("mass", doc["robot"]["mass"]) * scale
+    if "payload" in by_name:
+        plant["payload"] = max(0.0, plant.get("payload", 0.0) + by_name["payload"])
+    for key in ("gain", "misalignment", "bias"):
+        entries = sorted((name, value) for name, value in by_name.items()
+                         if name.startswith(f"sensor_{key}"))
+        if entries:
+            moved = np.asarray(sensor.get(key, 0.0), dtype=float) + np.array(
+                [value for _, value in entries])
+            sensor[key] = float(moved[0]) if moved.size == 1 else moved.tolist()
+    if sensor:
+        point["sensor"] = sensor
+    return validate_document(point)
