@@ -9,8 +9,8 @@ from fts_analysis.analysis.checks import Check
 from fts_analysis.analysis.compliance import compliant_plant, sensor_checks
 from fts_analysis.analysis.environment import environment_report
 from fts_analysis.analysis.linear import is_hurwitz
-from fts_analysis.analysis.sensitivity import model_sensitivity
 from fts_analysis.analysis.sampled import sample_time_limit, sampled_verdict
+from fts_analysis.analysis.sensitivity import model_sensitivity
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.compliant import compliant_loop
 from fts_analysis.loops.environment import environment_of

@@ -15,7 +15,6 @@ import numpy as np
 
 from fts_analysis.case.limits import check_samples
 from fts_analysis.case.packages import package_above
-from fts_analysis.case.uncertainty import uncertain_parameters
 from fts_analysis.case.schema import validate_document
 from fts_analysis.case.sections import (
     PLANAR_TASK,
@@ -35,6 +34,7 @@ from fts_analysis.case.sections import (
     implementation_of,
     task_axes_of,
 )
+from fts_analysis.case.uncertainty import uncertain_parameters
 from fts_analysis.errors import CaseError, clip, shown
 from fts_analysis.numerics.small import double_diagonalization_damping
 

@@ -414,13 +414,14 @@ class CartesianLoop:
         Unknowns (q, x_d) with all velocities zero; the equations are q'' = 0 and x_d'' = 0 of
         the full nonlinear loop, i.e. P (q_d - q) + tau_ext,m = 0 and the static admittance.
         First Broyden's method from the rest linearization's prediction (``_secant``: about
-        2 (n + m) + 10 loop evaluations); where it does not converge, continuation: first, where
-        the plant or its sensor differ from the model, in the model error (from plant = model,
-        whose unloaded equilibrium is the rest state, to the case's plant, unloaded), then in
-        the load, ramped from zero (the whole load first; a fraction that fails is cut in four, one that
-        succeeds doubles the next increment) and each Newton solve (``_solve``: full steps, damped
-        where they fail) starts from the last equilibrium. Returns the state z (2 n + 2 m,). Raises
-        ConfigurationError only when the continuation itself fails, naming the fraction of the load
+        2 (n + m) + 10 loop evaluations); where it does not converge, continuation: first,
+        where the plant or its sensor differ from the model, in the model error (from plant =
+        model, whose unloaded equilibrium is the rest state, to the case's plant, unloaded;
+        ``at_share``), then in the load, ramped from zero (``_continue``: the whole way first;
+        a fraction that fails is cut in four, one that succeeds doubles the next increment),
+        each Newton solve (``_solve``: full steps, damped where they fail) starting from the
+        last equilibrium. Returns the state z (2 n + 2 m,). Raises ConfigurationError only when
+        a continuation itself fails, naming which one and the fraction of the way it reached:
         it reached.
         """
         f_ext = np.asarray(f_ext, dtype=float)
