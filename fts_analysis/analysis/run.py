@@ -3,19 +3,25 @@ a numerical breakdown reported as a ConfigurationError (errors.finite_numerics).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from fts_analysis.analysis.body_scan import body_margins
 from fts_analysis.analysis.cartesian import analyze_cartesian
 from fts_analysis.analysis.contacts import ContactMap
 from fts_analysis.analysis.contacts import contact_map as build_contact_map
+from fts_analysis.analysis.hardware import model_error
 from fts_analysis.analysis.one_dof import analyze_one_dof
 from fts_analysis.analysis.requirements import requirements_of
 from fts_analysis.analysis.result import AnalysisResult
+from fts_analysis.analysis.robust import REQUIREMENT_CHECKS, robust_checks
 from fts_analysis.analysis.sampled import spectral_radius
-from fts_analysis.analysis.verdict import judged
-from fts_analysis.case.sections import Case
-from fts_analysis.errors import CaseError, finite_numerics
+from fts_analysis.analysis.verdict import judged, slack
+from fts_analysis.case.document import build_case
+from fts_analysis.case.sections import Case, task_axes_of
+from fts_analysis.case.uncertainty import document_at
+from fts_analysis.errors import CaseError, FtsError, finite_numerics
 from fts_analysis.loops.build import closed_loop
 from fts_analysis.numerics.threads import single_threaded
 
@@ -35,6 +41,8 @@ def analyze(case: Case, environment_margin: bool = True,
         result = finite_numerics(lambda: analyze_one_dof(case, environment_margin))
     else:
         result = finite_numerics(lambda: analyze_cartesian(case, environment_margin, views))
+    if case.document.get("uncertainty"):
+        result = with_robust(result, case)
     mode = requirements_of(case.document).contacts
     if contacts is None:
         contacts = mode == "required" or (mode == "warn" and environment_margin)
@@ -75,3 +83,34 @@ def loop_not_stable(loop, case) -> str | None:
         if radius >= 1.0:
             return f"the sampled loop is not stable (largest |z| {radius:.6g})"
     return None
+
+
+def with_robust(result: AnalysisResult, case: Case, executor: str = "local", jobs: int = 1,
+                scheduler: str | None = None) -> AnalysisResult:
+    """``result`` with the robust checks of the case's [uncertainty] (analysis/robust.py) and
+    their JSON ``robust``."""
+    m = len(task_axes_of(case.document))
+    checks, robust = robust_checks(case, robust_point, m, executor, jobs, scheduler)
+    return replace(result, checks=tuple(result.checks) + checks,
+                   extra={**(result.extra or {}), "robust": robust})
+
+
+def robust_point(doc: dict, parameters, deviations, full: bool) -> dict:
+    """One point of an [uncertainty] set (case/uncertainty.document_at): its stability, the
+    largest real part and the unloaded drift (``plant_stable``), and with ``full`` each
+    requirement check's pass and slack from the whole analysis. A point whose equilibrium
+    or loop is lost: ``stable`` False, ``max_real_eig`` and ``drift`` None."""
+    try:
+        case = build_case(document_at(doc, parameters, deviations))
+        if not full:
+            _, values = model_error(closed_loop(case))
+            return {"stable": values["stable"], "max_real_eig": values["max_real_eig"],
+                    "drift": values["drift"]}
+        result = analyze(case, environment_margin=False, contacts=False, views=False)
+    except (FtsError, np.linalg.LinAlgError, FloatingPointError) as err:
+        return {"stable": False, "max_real_eig": None, "drift": None, "error": str(err)}
+    values = next(c.values for c in result.checks if c.name == "plant_stable")
+    requirements = {c.name: {"passed": bool(c.passed), "slack": slack(c), "detail": c.detail}
+                    for c in result.checks if c.name in REQUIREMENT_CHECKS}
+    return {"stable": values["stable"], "max_real_eig": values["max_real_eig"],
+            "drift": values["drift"], "requirements": requirements}

@@ -139,6 +139,9 @@ class CartesianLoop:
     setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
     twin: object = field(init=False, repr=False, compare=False)
     plant_twin: object = field(init=False, repr=False, compare=False)
+    # the unloaded equilibrium of the model-error homotopy, found once (a pure function of the
+    # loop: analysis, response and load continuation all start from it)
+    error_root: dict = field(init=False, repr=False, compare=False, default_factory=dict)
 
     def __post_init__(self) -> None:
         # virtual equilibrium x_0 = f(q0), shape (m,); read on every right-hand side
@@ -435,22 +438,45 @@ class CartesianLoop:
         """The equilibrium by continuation alone (see ``equilibrium``): in the model error,
         then in the load."""
         f_ext = np.asarray(f_ext, dtype=float)
-        z = self.rest_state()
-        if self.has_model_error:
-            zeros = np.zeros(self.m)
-            z = _continue(lambda share, start: self.at_share(share)._solve(
-                start, zeros, step_tolerance, max_iterations), z,
-                lambda reached, step, err: (
-                    "no unloaded equilibrium found for the plant unlike the model: the "
-                    f"model-error continuation (from plant = model to the case's [plant] and "
-                    f"[sensor]) stopped at {reached:.4g} of the error (a further {step:.2g} of "
-                    f"it failed: {err})"))
+        z = self.unloaded_root(step_tolerance, max_iterations) if self.has_model_error \
+            else self.rest_state()
         return _continue(lambda share, start: self._solve(
             start, share * f_ext, step_tolerance, max_iterations), z,
             lambda reached, step, err: (
                 f"no equilibrium found under the load {f_ext.tolist()}: the load continuation "
                 f"stopped at {reached:.4g} of the load (a further {step:.2g} of it failed: "
                 f"{err})"))
+
+    def unloaded_root(self, step_tolerance: float = 1e-12, max_iterations: int = 30):
+        """The unloaded equilibrium by the model-error homotopy, from plant = model (the rest
+        state) along ``at_share`` to this loop; found once (``error_root`` keeps the root, or
+        the failure, which is raised again)."""
+        if "z" not in self.error_root:
+            try:
+                self.error_root["z"] = _continue(
+                    lambda share, start: self.at_share(share).homotopy_step(
+                        start, step_tolerance, max_iterations), self.rest_state(),
+                    lambda reached, step, err: (
+                        "no unloaded equilibrium found for the plant unlike the model: the "
+                        "model-error continuation (from plant = model to the case's [plant] "
+                        f"and [sensor]) stopped at {reached:.4g} of the error (a further "
+                        f"{step:.2g} of it failed: {err})"))
+            except ConfigurationError as err:
+                self.error_root["z"] = err
+        root = self.error_root["z"]
+        if isinstance(root, ConfigurationError):
+            raise ConfigurationError(str(root)) from None
+        return root.copy()
+
+    def homotopy_step(self, start: np.ndarray, step_tolerance: float,
+                      max_iterations: int) -> np.ndarray:
+        """The unloaded equilibrium from the last one of the model-error homotopy: Broyden
+        (one Jacobian), where it fails Newton (``_solve``)."""
+        zeros = np.zeros(self.m)
+        try:
+            return self.broyden(start, zeros, step_tolerance)
+        except (FtsError, np.linalg.LinAlgError, FloatingPointError):
+            return self._solve(start, zeros, step_tolerance, max_iterations)
 
     def _secant(self, f_ext: np.ndarray, step_tolerance: float) -> np.ndarray:
         """The equilibrium near the rest linearization's prediction, by Broyden's method.
@@ -471,7 +497,18 @@ class CartesianLoop:
         z = rest.copy()
         z[positions] -= np.linalg.solve(a[np.ix_(accelerations, positions)],
                                         self.rhs(0.0, rest, f_ext)[accelerations])
-        predicted, reach = z.copy(), float(np.max(np.abs(z - rest)))
+        return self.broyden(z, f_ext, step_tolerance, float(np.max(np.abs(z - rest))))
+
+    def broyden(self, z: np.ndarray, f_ext: np.ndarray, step_tolerance: float,
+                reach: float = np.inf) -> np.ndarray:
+        """The equilibrium near ``z`` by Broyden's method: the Jacobian by central differences
+        over the positions (q, x_d) at ``z``, then rank-one secant updates of its inverse
+        (see ``_secant``). ConfigurationError after SECANT_MAX_ITERATIONS steps, or when the
+        root wanders from ``z`` by more than ``reach``."""
+        n, m = self.n, self.m
+        positions = np.r_[0:n, 2 * n:2 * n + m]
+        accelerations = np.r_[n:2 * n, 2 * n + m:2 * n + 2 * m]
+        predicted = z.copy()
         inverse = np.linalg.inv(
             state_jacobian(self.rhs, z, f_ext, SECANT_FD_STEP, positions)[accelerations])
         residual = self.rhs(0.0, z, f_ext)[accelerations]
@@ -508,8 +545,7 @@ class CartesianLoop:
         accelerations = np.r_[n:2 * n, 2 * n + m:2 * n + 2 * m]
         residual = self.rhs(0.0, z, f_ext)[accelerations]
         for _ in range(max_iterations):
-            a, _ = self.linearize(z, f_ext)
-            jacobian = a[np.ix_(accelerations, positions)]
+            jacobian = state_jacobian(self.rhs, z, f_ext, 1e-6, positions)[accelerations]
             step = np.linalg.solve(jacobian, residual)
             if np.max(np.abs(step)) < step_tolerance:
                 z = z.copy()

@@ -18,13 +18,15 @@ LIGHT = "plant.link_masses=[0.8, 0.8, 0.8]"  # links 20 % lighter than the model
 
 def test_light_plant_is_analysed_and_its_drift_is_a_simulations():
     """The 20 %-light plant: Newton from rest fails (main exited 2); the homotopy finds the
-    equilibrium, and a 30 s nonlinear simulation without load settles there (to 1e-4)."""
+    equilibrium, and the nonlinear simulation without load settles there (to 1e-4). 12 s
+    suffice: the slowest mode decays at 0.99 1/s, so 0.39 rad of transient is down to 3e-6
+    (a 30 s run agrees to 5e-13, measured once)."""
     out = runner.invoke(app, ["check", "paper-L", "--set", LIGHT, "--json"])
     assert out.exit_code in (0, 1), out.stdout
     checks = {c["name"]: c for c in json.loads(out.stdout)["checks"]}
     drift = np.array(checks["plant_stable"]["values"]["drift"])
     run = api.simulate(load_case("paper-L", [LIGHT, "load.force=[0.0, 0.0, 0.0]",
-                                             "load.duration=30.0"]))
+                                             "load.duration=12.0"]))
     assert run.success
     np.testing.assert_allclose(run.final_offset, drift, atol=1e-4)
     assert abs(drift[2]) > 0.3  # the tip really turns by ~0.39 rad: not a trivial root

@@ -1,0 +1,114 @@
+"""[uncertainty] and the robust checks: worst cases against closed forms and simulation."""
+
+import json
+
+import numpy as np
+import pytest
+from fts_analyze.cli import app
+from scipy.integrate import solve_ivp
+from typer.testing import CliRunner
+
+from fts_analysis.analysis.robust import robust_checks
+from fts_analysis.analysis.run import analyze, robust_point
+from fts_analysis.case.document import load_case
+from fts_analysis.case.uncertainty import uncertain_parameters
+from fts_analysis.loops.build import closed_loop, planar_loop
+
+runner = CliRunner()
+
+
+def _check_json(*sets):
+    args = ["check", "paper-L", "--json"]
+    for s in sets:
+        args += ["--set", s]
+    out = runner.invoke(app, args)
+    return out.exit_code, json.loads(out.stdout)
+
+
+def phantom_drift(gain: float) -> np.ndarray:
+    """The sensor reading (1 + gain) F_b: at rest F_b = -g_b(q) and the PD holds q = q_d
+    (the plant is the model), so (24) settles where K_d (x_d - x_0) = -gain J_b^-T g_b(q_d)
+    and x = x_d: a fixed point of the model's kinematics and base gravity alone, solved here by
+    iteration (no loop, no Newton)."""
+    loop = planar_loop(load_case("paper-L"))
+    model, k = loop.model, loop.impedance.stiffness
+    x = loop.x0.copy()
+    for _ in range(200):
+        q = model.inverse_kinematics(x, elbow="up")
+        kin, dyn = model.terms(q, np.zeros(3))
+        x = loop.x0 - gain * np.linalg.solve(k, np.linalg.solve(kin.base_jacobian.T,
+                                                                  dyn.base_gravity))
+    return x - loop.x0
+
+
+def test_sensor_gain_worst_drift_is_the_phantom_force():
+    """sensor_gain = 0.02: the worst drift per axis is the phantom 2 % of the arm's weight,
+    5.886 mm in y (0.02 x 29.43 N / 100 N/m) and 0.0386 rad in phi (at the gain 2 % low)."""
+    code, data = _check_json("uncertainty.sensor_gain=0.02", "requirements.max_drift=0.001")
+    assert code == 1
+    robust = data["robust"]["robust_drift"]
+    assert robust["method"] == "bound"
+    y, phi = robust["per_axis"][1], robust["per_axis"][2]
+    assert y["value"] == pytest.approx(0.02 * 3 * 9.81 / 100.0, rel=1e-9)
+    for entry, axis in ((y, 1), (phi, 2)):
+        gain = entry["values"]["sensor_gain"]
+        assert abs(gain) == pytest.approx(0.02)
+        assert entry["value"] == pytest.approx(abs(phantom_drift(gain)[axis]), rel=1e-6)
+    assert phi["value"] == pytest.approx(0.0386, abs=5e-4)
+    checks = {c["name"]: c for c in data["checks"]}
+    assert not checks["robust_drift"]["passed"] and checks["robust_stable"]["passed"]
+
+
+def test_link_mass_uncertainty_fails_robust_drift_with_3_cm_in_y():
+    code, data = _check_json("uncertainty.link_masses=0.1", "requirements.max_drift=0.01")
+    assert code == 1
+    checks = {c["name"]: c for c in data["checks"]}
+    assert not checks["robust_drift"]["passed"]
+    assert "robust_stable" in checks and "robust_requirements" in checks
+    worst = data["robust"]["robust_drift"]["per_axis"][1]
+    # all links 10 % light: the same plant as plant.link_masses = [0.9, 0.9, 0.9]
+    assert worst["values"] == {f"link_masses[{i}]": pytest.approx(-0.1) for i in range(3)}
+    plant = closed_loop(load_case("paper-L", ["plant.link_masses=[0.9, 0.9, 0.9]"]))
+    z = plant.equilibrium(np.zeros(3))
+    assert worst["value"] == pytest.approx(abs(plant.pose(z) - plant.x0)[1], rel=1e-6)
+    assert worst["value"] == pytest.approx(0.0301, abs=2e-4)
+    for entry in data["robust"].values():
+        if isinstance(entry, dict):
+            assert entry["evaluations"] >= 9 and entry["method"] in ("bound", "search")
+
+
+def test_no_uncertainty_no_robust_checks():
+    result = analyze(load_case("paper-L"))
+    assert not any(c.name.startswith("robust") for c in result.checks)
+    assert "robust" not in (result.extra or {})
+
+
+def test_robust_stable_worst_point_diverges_in_simulation():
+    """Desired inertia 3 kg: the plant's coupling inertia grows with its mass (and its sag)
+    until Lambda_d - J_b^-T Lambda_c is no longer definite. The search reports an unstable
+    worst point; simulated from its equilibrium it diverges, while the nominal loop and a
+    plant just inside (the worst mass share less 0.01) stay stable."""
+    case = load_case("paper-L", ["impedance.inertia=[3.0, 3.0, 3.0]",
+                                 "uncertainty.mass_scale=0.3"])
+    checks, robust = robust_checks(case, robust_point, 3, search_evaluations=6)
+    stable = next(c for c in checks if c.name == "robust_stable")
+    assert not stable.passed
+    share = robust["robust_stable"]["worst"]["values"]["mass_scale"]
+    rate = robust["robust_stable"]["worst"]["value"]
+    parameters = uncertain_parameters(case.document)
+    inside = robust_point(case.document, parameters, (share - 0.01,), False)
+    assert inside["stable"] and robust_point(case.document, parameters, (0.0,), False)["stable"]
+
+    def growth(sets, horizon):
+        loop = closed_loop(load_case("paper-L", ["impedance.inertia=[3.0, 3.0, 3.0]"] + sets))
+        zeros = np.zeros(3)
+        z_eq = loop.equilibrium(zeros)
+        kick = np.zeros_like(z_eq)
+        kick[-3:] = 1e-6  # a small set-point velocity
+        run = solve_ivp(lambda t, z: loop.rhs(t, z, zeros), (0.0, horizon), z_eq + kick,
+                        method="LSODA", rtol=1e-9, atol=1e-12)
+        return np.max(np.abs(run.y[:, -1] - z_eq)) / 1e-6
+
+    masses = [1.0 + share] * 3
+    assert growth([f"plant.link_masses={masses}"], 12.0 / rate) > 1e3  # e^12 ~ 1.6e5
+    assert growth([], 3.0) < 1.0
