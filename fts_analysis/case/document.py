@@ -34,7 +34,7 @@ from fts_analysis.case.sections import (
     implementation_of,
     task_axes_of,
 )
-from fts_analysis.case.uncertainty import uncertain_parameters
+from fts_analysis.case.uncertainty import check_sensor_calibration, uncertain_parameters
 from fts_analysis.errors import CaseError, clip, shown
 from fts_analysis.numerics.small import double_diagonalization_damping
 
@@ -201,6 +201,7 @@ def build_case(doc: dict) -> Case:
     """The typed case of a validated document."""
     _check_load_window(doc)
     uncertain_parameters(doc)  # [uncertainty]'s list sizes against the robot, checked once
+    check_sensor_calibration(doc)
     if doc["kind"] == "planar":
         case = _planar_case(doc)
     elif doc["kind"] == "urdf":

@@ -187,7 +187,7 @@ class NumberOrVector:
             allowed = (f"0 to {self.maximum:g}" if self.nonnegative else
                        f"-{self.maximum:g} to {self.maximum:g}")
             raise CaseError(f"case key '{key}' = {given(number)}: expected {allowed}"
-                            f"{' ' + self.unit if self.unit and self.unit != '1' else ''}")
+                            f"{f' ({self.unit})' if self.unit else ''}", key=key.split("[")[0])
         return number
 
 
@@ -428,7 +428,7 @@ URDF = {
 
 # [uncertainty]: ranges around the nominal plant and sensor (case/uncertainty.py): each a
 # half-width, relative (a share, 0 to 1) or absolute in the unit given
-RELATIVE = "1 (relative half-width)"
+RELATIVE = "relative to nominal, 1 = 100 %"
 UNCERTAINTY = {
     "link_masses": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
     "mass_scale": Number(required=False, minimum=0.0, strict=False, maximum=1.0, unit=RELATIVE),

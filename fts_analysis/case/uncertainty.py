@@ -59,6 +59,21 @@ def _widths(section: dict, key: str, size: int, what: str) -> list[float]:
     return [float(v) for v in value]
 
 
+def check_sensor_calibration(doc: dict) -> None:
+    """[sensor] gain and bias: one number or one per wrench axis; misalignment: one number
+    or (spatial) three angles. CaseError naming the key otherwise."""
+    sensor = doc.get("sensor") or {}
+    if doc["kind"] == "one-dof" or not sensor:
+        return
+    m = _task_dim(doc)
+    sizes = {"gain": m, "bias": m, "misalignment": 1 if m == 3 else 3}
+    for key, size in sizes.items():
+        value = sensor.get(key)
+        if isinstance(value, list) and len(value) not in (1, size):
+            raise CaseError(f"case key 'sensor.{key}' has {len(value)} entries; expected one "
+                            f"number or {size}", key=f"sensor.{key}")
+
+
 def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
     """The uncertain scalars of a validated document's [uncertainty] (empty without one);
     CaseError where a range does not fit the robot (list sizes)."""
