@@ -28,10 +28,27 @@ REQUIREMENT_CHECKS = (("response_fidelity", None), ("decay_rate", None),
                       ("environment_stiffness_margin", "min_environment_stiffness"))
 
 
+ROBUST_CHECKS = ("robust_stable", "robust_drift", "robust_requirements")  # with [uncertainty]
+CALIBRATION = ("gain", "misalignment", "bias")  # [sensor] keys that make the plant_stable check
+
+
 def judged_points(doc: dict, axes: tuple) -> bool:
     """Whether the points go through ``analyze`` and get the whole verdict (every kind but a
-    1-DOF grid without hardware sections, which the closed forms evaluate)."""
-    return doc["kind"] != "one-dof" or bool(hardware_sections(doc, axes))
+    1-DOF grid without hardware sections or [uncertainty], which the closed forms evaluate)."""
+    return doc["kind"] != "one-dof" or bool(hardware_sections(doc, axes)) or _has(
+        doc, axes, "uncertainty")
+
+
+def _has(doc: dict, axes: tuple, section: str, keys=None) -> bool:
+    """The case or a grid axis sets ``section`` (one of ``keys`` of it, where given)."""
+    given = set(doc.get(section) or {}) | {a.key for a in axes if a.section == section}
+    return bool(given if keys is None else given & set(keys))
+
+
+def model_error_names(doc: dict, axes: tuple) -> tuple[str, ...]:
+    """plant_stable for a miscalibrated [sensor], and the robust checks of [uncertainty]."""
+    return ((("plant_stable",) if _has(doc, axes, "sensor", CALIBRATION) else ())
+            + (ROBUST_CHECKS if _has(doc, axes, "uncertainty") else ()))
 
 
 def requirement_names(doc: dict, axes: tuple) -> tuple[str, ...]:
@@ -57,7 +74,7 @@ def sweep_columns(doc: dict, axes: tuple) -> tuple[tuple, tuple]:
     """(all columns, check columns) of a sweep of this case."""
     checks = (check_names(doc) + tuple(c for name in hardware_sections(doc, axes)
                                        for c in HARDWARE_CHECKS[name])
-              + requirement_names(doc, axes))
+              + requirement_names(doc, axes) + model_error_names(doc, axes))
     checks = tuple(dict.fromkeys(checks))  # an [environment] already has the margin's column
     stiffness = (("effective_stiffness",) if doc["kind"] == "one-dof" else
                  tuple(f"effective_stiffness_{a}" for a in task_axes_of(doc)))

@@ -22,6 +22,7 @@ from fts_analysis.case.schema import (
     Integer,
     Matrix,
     Number,
+    NumberOrVector,
     Stiffness,
     Vector,
     validate_document,
@@ -49,7 +50,7 @@ class GridAxis:
 def numeric_keys(kind: str) -> dict:
     """Swept keys of a kind: dotted key -> "scalar", "integer", "vector" or "matrix"."""
     shapes = {Number: "scalar", Integer: "integer", Vector: "vector", Matrix: "matrix",
-              Stiffness: "scalar or matrix"}
+              Stiffness: "scalar or matrix", NumberOrVector: "scalar or vector"}
     return {f"{section}.{key}": shapes[type(field)]
             for section, fields in SCHEMAS[kind].items() for key, field in fields.items()
             if type(field) in shapes}
@@ -84,6 +85,8 @@ def _grid_key(where: str, label: str, doc: dict) -> tuple[str, str, int | None]:
     shape = keys[dotted]
     if shape == "scalar or matrix":  # [environment] stiffness: a number, a diagonal or rows
         shape = "matrix" if isinstance(doc.get(section, {}).get(key), list) else "scalar"
+    if shape == "scalar or vector":  # [sensor] gain, [uncertainty] ranges: a number or a list
+        shape = "vector" if isinstance(doc.get(section, {}).get(key), list) else "scalar"
     if shape in ("scalar", "integer") and index is not None:
         raise CaseError(f"{where}: '{dotted}' is a number; it takes no [index]")
     if shape not in ("scalar", "integer"):
