@@ -15,6 +15,7 @@ from fts_analysis.case.sections import STIFFNESS_UNITS, Case
 from fts_analysis.case.sections import UNITS as AXIS_UNITS
 from fts_analysis.errors import CaseError
 from fts_analysis.loops.build import closed_loop
+from fts_analysis.loops.sensor import CALIBRATION_KEYS
 from fts_analysis.numerics.flow import second_order_matrix
 from fts_analysis.plotting.bode import bode_figure
 from fts_analysis.plotting.contacts import contact_map_figure
@@ -24,6 +25,7 @@ from fts_analysis.plotting.sampled import discrete_step_figure, z_plane_figure
 from fts_analysis.plotting.svg import figure_svg
 from fts_analysis.plotting.sweep import sweep_figure
 from fts_analysis.sweep import evaluate as sweep
+from fts_analysis.text.robustness import robustness_rows
 
 SYMBOLS = {
     "robot.mass": "M", "robot.link_lengths": "l_i", "robot.link_masses": "m_i",
@@ -66,6 +68,7 @@ class ReportSection:
     sweeps: list
     implementation: dict | None = None
     model_error: dict | None = None
+    robustness: dict | None = None  # model_sensitivity and, with [uncertainty], robust_*
     sensor: dict | None = None
     contacts: dict | None = None  # the map of the arm's body (planar and URDF cases)
     anchor: str = "section-1"
@@ -270,7 +273,10 @@ def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:
     """The [plant] section and what it does: drift per axis, stability."""
     if values is None:
         return None
-    plant = ", ".join(f"{k} = {_format(v)}" for k, v in case.document["plant"].items())
+    given = {**(case.document.get("plant") or {}),
+             **{f"sensor.{k}": v for k, v in (case.document.get("sensor") or {}).items()
+                if k in CALIBRATION_KEYS}}
+    plant = ", ".join(f"{k} = {_format(v)}" for k, v in given.items())
     rows = [{"axis": a, "drift": f"{values['drift'][i]:.6g}",
              "setpoint": f"{values['setpoint_drift'][i]:.6g}"} for i, a in enumerate(axes)]
     drift = ", ".join(f"{a} {values['drift'][i]:.4g}" for i, a in enumerate(axes))
@@ -278,6 +284,18 @@ def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:
                f"{'stable' if values['stable'] else 'not stable'}, drifting by {drift}")
     return {"summary": summary, "plant": plant, "rows": rows, "stable": values["stable"],
             "max_real_eig": f"{values['max_real_eig']:.6g}"}
+
+
+def robustness_panel(extra: dict) -> dict | None:
+    """model_sensitivity per axis and the robustness table of [uncertainty] (text/robustness)."""
+    sensitivity = extra.get("model_sensitivity")
+    if not sensitivity:
+        return None
+    rows = [{"axis": a, "mass": f"{sensitivity['mass'][i]:.4g}",
+             "gain": f"{sensitivity['sensor_gain'][i]:.4g}"}
+            for i, a in enumerate(sensitivity["axes"])]
+    return {"sensitivity": rows, "assumes": sensitivity["assumes"],
+            "robust": robustness_rows(extra.get("robust"))}
 
 
 def implementation_panel(sampled: dict | None) -> dict | None:

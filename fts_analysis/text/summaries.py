@@ -8,6 +8,7 @@ from fts_analysis.analysis.result import AnalysisResult
 from fts_analysis.case.sections import PLANAR_TASK, SPATIAL_TASK, STIFFNESS_UNITS
 from fts_analysis.case.sections import UNITS as LENGTH_UNITS
 from fts_analysis.sweep.summary import as_summary
+from fts_analysis.text.robustness import robustness_lines
 
 AXES = {1: ("x",), 3: PLANAR_TASK, 6: SPATIAL_TASK}
 FORCE_UNITS = {"m": "N", "rad": "N m"}
@@ -112,6 +113,7 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
         lines += _stiffness_lines(result)
     lines += _port_lines((result.extra or {}).get("contact_port"))
     lines += _environment_lines((result.extra or {}).get("environment"))
+    lines += robustness_lines(result.extra)
     lines.append("checks:")
     lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
     return "\n".join(lines)
