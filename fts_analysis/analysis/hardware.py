@@ -44,7 +44,8 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
         check, extra["model_error"] = model_error(loop)
         checks += (check,)
     if report_margin:
-        extra["model_sensitivity"] = model_sensitivity(loop, case)
+        stable = all(c.passed for c in checks if c.name == "stable")
+        extra["model_sensitivity"] = model_sensitivity(loop, case, stable)
     if compliant is not None:
         sensor, extra["sensor"] = sensor_checks(compliant)
         checks += sensor

@@ -18,6 +18,7 @@ from dataclasses import replace
 import numpy as np
 
 from fts_analysis.case.sections import task_axes_of
+from fts_analysis.errors import FtsError
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.plant import scaled_plant
 from fts_analysis.loops.sensor import SensorCalibration
@@ -36,17 +37,27 @@ def gain_calibration(loop: CartesianLoop, gain: float) -> SensorCalibration:
     return SensorCalibration(np.full(loop.m, gain), np.zeros(angles), np.zeros(loop.m))
 
 
-def model_sensitivity(loop: CartesianLoop, case) -> dict:
+def model_sensitivity(loop: CartesianLoop, case, stable: bool = True) -> dict:
     """The unloaded tip's motion (m,) per 1 % mass error and per 1 % sensor-gain error, with
-    the task's axes; each the central difference of two nonlinear equilibria."""
+    the task's axes; each the central difference of two nonlinear equilibria. ``mass`` and
+    ``sensor_gain`` are None, with the ``reason``, where the loop is not stable (a drift it
+    never settles to means nothing) or an equilibrium is lost."""
+    out = {"axes": list(task_axes_of(case.document)), "mass": None, "sensor_gain": None,
+           "reason": None,
+           "per": "1 % error (plant's masses 1 % above the model's; sensor reading 1 % high)",
+           "unit": "m | rad", "assumes": "rigid base, unloaded, no environment"}
+    if not stable:
+        return {**out, "reason": "the loop is not stable"}
     ideal = replace(loop, plant_model=None, plant_path=None, calibration=None)
 
     def central(build) -> list[float]:
         up, down = unloaded_drift(build(PERCENT)), unloaded_drift(build(-PERCENT))
         return ((up - down) / 2.0).tolist()
 
-    mass = central(lambda e: replace(ideal, plant_model=scaled_plant(case, 1.0 + e)))
-    gain = central(lambda e: replace(ideal, calibration=gain_calibration(ideal, e)))
-    return {"axes": list(task_axes_of(case.document)), "mass": mass, "sensor_gain": gain,
-            "per": "1 % error (plant's masses 1 % above the model's; sensor reading 1 % high)",
-            "unit": "m | rad", "assumes": "rigid base, unloaded, no environment"}
+    try:
+        out["mass"] = central(lambda e: replace(ideal, plant_model=scaled_plant(case, 1.0 + e)))
+        out["sensor_gain"] = central(lambda e: replace(ideal,
+                                                       calibration=gain_calibration(ideal, e)))
+    except (FtsError, np.linalg.LinAlgError) as err:
+        return {**out, "mass": None, "sensor_gain": None, "reason": str(err)}
+    return out

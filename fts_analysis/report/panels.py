@@ -289,7 +289,7 @@ def model_error_panel(values: dict | None, case: Case, axes) -> dict | None:
 def robustness_panel(extra: dict) -> dict | None:
     """model_sensitivity per axis and the robustness table of [uncertainty] (text/robustness)."""
     sensitivity = extra.get("model_sensitivity")
-    if not sensitivity:
+    if not sensitivity or sensitivity["mass"] is None:
         return None
     rows = [{"axis": a, "mass": f"{sensitivity['mass'][i]:.4g}",
              "gain": f"{sensitivity['sensor_gain'][i]:.4g}"}

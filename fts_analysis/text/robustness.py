@@ -17,6 +17,8 @@ def sensitivity_line(sensitivity: dict | None) -> list[str]:
     if not sensitivity:
         return []
     axes = sensitivity["axes"]
+    if sensitivity["mass"] is None:
+        return [f"model sensitivity: not meaningful ({sensitivity['reason']})"]
 
     def per(values):
         return ", ".join(f"{a} {v:.3g}" for a, v in zip(axes, values))
