@@ -32,6 +32,8 @@ SAMPLED_GRID = ["--grid", "implementation.sample_time=0.0005:0.0015:11"]
 COMPLIANT_SENSOR = ["--set", "sensor.stiffness=[1e7, 1e7, 1e7]", "--set",
                     "sensor.damping=[100, 100, 1]", "--set", "sensor.base_mass=0.5", "--set",
                     "sensor.base_inertia=0.01"]
+ROBUST_3 = ["--set", "uncertainty.mass_scale=0.05", "--set", "uncertainty.payload=0.5",
+            "--set", "uncertainty.sensor_gain=0.01", "--set", "requirements.max_drift=0.05"]
 SIMULATE_FIELDS = ("n_rhs", "compute_seconds")
 SWEEP_FIELDS = ("points", "compute_seconds", "points_per_second")
 
@@ -44,6 +46,9 @@ COMMANDS = {
     "check paper-L": (["check", "paper-L"], None, (), (0,), "start-up"),
     "check arm6": (["check", "arm6"], None, (), (0,),
                    "about 0.8 s (environment margin, requirements)"),
+    "check paper-L robust 3 parameters --json": (
+        ["check", "paper-L", "--json", *ROBUST_3], None, (), (0, 1),
+        "issue 25: <= 5 s wall on 2 cores (8 vertices, the nominal, 2 local searches)"),
     "simulate one-dof": (["simulate", "one-dof", "--json"], None, SIMULATE_FIELDS, (0,),
                          "post-processing"),
     "simulate paper-L": (["simulate", "paper-L", "--json"], None, SIMULATE_FIELDS, (0,),
