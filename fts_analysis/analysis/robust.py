@@ -33,6 +33,7 @@ from fts_analysis.numerics.executor import ordered_map
 MAX_VERTICES = 256  # every vertex up to 8 uncertain scalars
 SEARCH_STARTS = 2  # local searches of robust_stable, from the least stable vertices
 SEARCH_EVALUATIONS = 20  # loop evaluations per local search
+LOST = 1e9  # [1/s] what the local search sees where a point's equilibrium is lost
 REQUIREMENT_CHECKS = ("response_fidelity", "decay_rate", "stiffness_error",
                       "sample_time_margin_requirement", "delay_margin_requirement")
 
@@ -130,14 +131,16 @@ def _stability_search(doc, parameters, evaluate, points, results, budget: int):
     bounds = [(p.low, p.high) for p in parameters]
     count = 0
 
+    low, high = [b[0] for b in bounds], [b[1] for b in bounds]
+
     def objective(x):
         nonlocal count, best
         count += 1
-        value = _instability(evaluate(doc, parameters, tuple(np.clip(
-            x, [b[0] for b in bounds], [b[1] for b in bounds])), False))
+        point = tuple(float(v) for v in np.clip(x, low, high))
+        value = _instability(evaluate(doc, parameters, point, False))
         if value > best[1]:
-            best = (tuple(float(v) for v in x), value)
-        return -value if math.isfinite(value) else -1e9
+            best = (point, value)
+        return -value if math.isfinite(value) else -LOST
 
     if math.isfinite(best[1]):
         for i in order[:SEARCH_STARTS]:
