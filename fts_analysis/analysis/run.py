@@ -109,7 +109,9 @@ def robust_point(doc: dict, parameters, deviations, full: bool) -> dict:
         result = analyze(case, environment_margin=False, contacts=False, views=False)
     except (FtsError, np.linalg.LinAlgError, FloatingPointError) as err:
         return {"stable": False, "max_real_eig": None, "drift": None, "error": str(err)}
-    values = next(c.values for c in result.checks if c.name == "plant_stable")
+    values = next((c.values for c in result.checks if c.name == "plant_stable"), None)
+    if values is None:  # a point without model error (e.g. pd_gain 0): the loop as designed
+        _, values = model_error(closed_loop(case))
     requirements = {c.name: {"passed": bool(c.passed), "slack": slack(c), "detail": c.detail}
                     for c in result.checks if c.name in REQUIREMENT_CHECKS}
     return {"stable": values["stable"], "max_real_eig": values["max_real_eig"],

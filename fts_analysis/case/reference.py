@@ -115,6 +115,8 @@ MEANINGS = {
     "plant.link_masses": "the true link masses",
     "plant.mass_scale": "every link's mass scaled",
     "plant.payload": "an unmodelled point mass at the tip / end effector",
+    "plant.pd_gain": "the plant's joint PD gains P and D off by (1 + pd_gain), as a servo's "
+                     "torque-constant error makes them (gravity compensation exact)",
     "sensor.stiffness": "a compliant sensor: one spring per wrench axis (3 planar, 6 spatial)",
     "sensor.damping": "one damper per wrench axis",
     "sensor.base_mass": "the moving plate (and any base link above it)",
@@ -135,6 +137,7 @@ MEANINGS = {
     "uncertainty.sensor_misalignment": "the sensor's misalignment within +-this (each "
                                        "angle), at most pi/2",
     "uncertainty.sensor_bias": "the sensor's bias within +-this on each axis, independently",
+    "uncertainty.pd_gain": "the plant's PD gains (P and D together) within +-this share",
     "nullspace.stiffness": "K_n of the posture task of a redundant arm (default M(q0))",
     "requirements.max_response_error": "response_fidelity: step response against (19)",
     "requirements.min_decay_ratio": "decay_rate: slowest mode against the desired slowest",

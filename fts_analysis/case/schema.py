@@ -373,10 +373,11 @@ IMPLEMENTATION = {
 ONE_DOF["implementation"] = IMPLEMENTATION
 PLANAR["implementation"] = IMPLEMENTATION
 # [plant]: the robot as it is, where it differs from the controller's model
+PD_GAIN = Number(required=False, minimum=-1.0, strict=True, maximum=1.0, unit="relative")
 ONE_DOF["plant"] = {"mass": positive("kg", required=False),
-                    "payload": nonnegative("kg", required=False)}
+                    "payload": nonnegative("kg", required=False), "pd_gain": PD_GAIN}
 PLANAR["plant"] = {"link_masses": Vector(required=False, positive=True, unit="kg"),
-                   "payload": nonnegative("kg", required=False)}
+                   "payload": nonnegative("kg", required=False), "pd_gain": PD_GAIN}
 # [sensor]: a compliant sensor, a spring-damper per task wrench axis carrying the base
 # (stiffness, ...), and its calibration against the one the controller assumes (gain,
 # misalignment, bias: loops/sensor.py); the calibration alone keeps the base rigid
@@ -421,7 +422,7 @@ URDF = {
     },
     "implementation": IMPLEMENTATION,
     "plant": {"mass_scale": positive(required=False),
-              "payload": nonnegative("kg", required=False)},
+              "payload": nonnegative("kg", required=False), "pd_gain": PD_GAIN},
     "sensor": SENSOR,
     "nullspace": NULLSPACE,
 }
@@ -436,8 +437,9 @@ UNCERTAINTY = {
     "sensor_gain": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
     "sensor_misalignment": NumberOrVector(unit="rad", maximum=math.pi / 2, nonnegative=True),
     "sensor_bias": NumberOrVector(unit="N, N m", nonnegative=True),
+    "pd_gain": Number(required=False, minimum=0.0, strict=False, maximum=1.0, unit=RELATIVE),
 }
-ONE_DOF["uncertainty"] = {k: UNCERTAINTY[k] for k in ("mass_scale", "payload")}
+ONE_DOF["uncertainty"] = {k: UNCERTAINTY[k] for k in ("mass_scale", "payload", "pd_gain")}
 PLANAR["uncertainty"] = UNCERTAINTY
 URDF["uncertainty"] = {k: v for k, v in UNCERTAINTY.items() if k != "link_masses"}
 

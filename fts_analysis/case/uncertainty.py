@@ -9,7 +9,9 @@ Each key is a half-width around the nominal, the plant and sensor the case state
 - ``sensor_gain``: one number is one common gain error +- h of every axis; a list gives each
   axis its own independent range;
 - ``sensor_misalignment`` [rad]: each angle (planar one, spatial three) within +- h;
-- ``sensor_bias`` [N, N m]: each axis's bias within +- h, independently.
+- ``sensor_bias`` [N, N m]: each axis's bias within +- h, independently;
+- ``pd_gain``: the plant's joint PD gains, P and D together, within (1 +- h) of nominal
+  (``plant.pd_gain``: a servo's torque-constant error).
 
 A point of the set is a deviation per ``Uncertain`` parameter; ``document_at`` writes it into
 the case's [plant] and [sensor] and validates the result, so the point is analysed as any case.
@@ -93,6 +95,8 @@ def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
     if "payload" in section:
         nominal = (doc.get("plant") or {}).get("payload", 0.0)
         add("payload", "payload", section["payload"], "kg", max(-section["payload"], -nominal))
+    if "pd_gain" in section:
+        add("pd_gain", "pd_gain", section["pd_gain"], "1")
     m = _task_dim(doc) if doc["kind"] != "one-dof" else 1
     if "sensor_gain" in section:
         value = section["sensor_gain"]
@@ -129,6 +133,8 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
         plant["mass_scale"] = plant.get("mass_scale", 1.0) * scale
     elif "mass_scale" in by_name:
         plant["mass"] = plant.get("mass", doc["robot"]["mass"]) * scale
+    if "pd_gain" in by_name:
+        plant["pd_gain"] = plant.get("pd_gain", 0.0) + by_name["pd_gain"]
     if "payload" in by_name:
         plant["payload"] = max(0.0, plant.get("payload", 0.0) + by_name["payload"])
     for key in ("gain", "misalignment", "bias"):

@@ -10,7 +10,7 @@ from fts_analysis.case.sections import Case, PlanarCase, UrdfCase
 from fts_analysis.errors import CaseError, ConfigurationError
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.one_dof import one_dof_loop
-from fts_analysis.loops.plant import plant_model, plant_path
+from fts_analysis.loops.plant import pd_scale, plant_model, plant_path
 from fts_analysis.loops.sensor import sensor_calibration
 from fts_analysis.models.planar_arm import PlanarArm, require_regular
 from fts_analysis.models.urdf_arm import load_urdf_arm
@@ -39,6 +39,7 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
         nullspace_stiffness=case.nullspace_stiffness,
         plant_path=plant_path(case),
         calibration=sensor_calibration(case.document.get("sensor"), arm.task_dim),
+        pd_scale=pd_scale(case),
     )
 
 
@@ -68,7 +69,8 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
                          nullspace_stiffness=case.nullspace_stiffness,
                          plant_path=plant_path(case),
                          calibration=sensor_calibration(case.document.get("sensor"),
-                                                        arm.task_dim))
+                                                        arm.task_dim),
+                         pd_scale=pd_scale(case))
 
 
 SINGULAR_STEPS = (0.3, -0.3, 0.6, -0.6)  # [rad, m] the moves of one joint _regular_move tries

@@ -118,6 +118,9 @@ class CartesianLoop:
         ``plant_model`` (loops/plant.PlantPath): the model-error homotopy of ``equilibrium``.
     calibration : SensorCalibration or None
         The base sensor's gain, misalignment and bias errors (loops/sensor.py).
+    pd_scale : float
+        The plant's PD gains P and D against the design's (a servo's torque-constant error):
+        the torque is pd_scale (P (q_d - q) + D (q_d' - q')) + g(q).
     """
 
     model: RobotModel
@@ -134,6 +137,7 @@ class CartesianLoop:
     nullspace_stiffness: np.ndarray | None = None  # K_n (n, n) of a redundant arm; None: M(q0)
     plant_path: object = field(default=None, repr=False, compare=False)
     calibration: SensorCalibration | None = None
+    pd_scale: float = 1.0  # the plant's joint PD gains, P and D together, times this
     fused_evaluation: bool = True  # False: always the general code below (tests compare)
     x0: np.ndarray = field(init=False, repr=False, compare=False)
     setpoint_map: NullspaceSetpoint | None = field(init=False, repr=False, compare=False)
@@ -152,11 +156,13 @@ class CartesianLoop:
         # fast/'s tested twin of rhs, setpoints, plant, admittance and measured_wrench for this
         # model kind, or None; each of those methods hands over to it in its first lines
         # (a miscalibrated sensor reads through the readable rhs: no twin applies it)
+        exact = self.calibration is None and self.pd_scale == 1.0
         object.__setattr__(self, "twin", twin_for(self) if self.fused_evaluation
-                           and self.calibration is None else None)
+                           and exact else None)
         # the twin's plant, or where no twin covers the loop a twin of the plant alone
         object.__setattr__(self, "plant_twin", self.twin if self.twin is not None or not
-                           self.fused_evaluation else plant_twin_for(self))
+                           self.fused_evaluation or self.pd_scale != 1.0
+                           else plant_twin_for(self))
 
     @property
     def n(self) -> int:
@@ -226,7 +232,8 @@ class CartesianLoop:
     @property
     def has_model_error(self) -> bool:
         """The plant or its sensor differ from what the controller assumes."""
-        return self.plant_model is not None or self.calibration is not None
+        return (self.plant_model is not None or self.calibration is not None
+                or self.pd_scale != 1.0)
 
     def at_share(self, share: float) -> "CartesianLoop":
         """This loop with ``share`` in [0, 1] of its model error: the plant (plant_path) and
@@ -234,7 +241,8 @@ class CartesianLoop:
         plant = self.plant_path(share) if self.plant_path is not None else (
             self.plant_model if share > 0 else None)
         calibration = None if self.calibration is None else self.calibration.scaled(share)
-        return replace(self, plant_model=plant, calibration=calibration)
+        return replace(self, plant_model=plant, calibration=calibration,
+                       pd_scale=1.0 + share * (self.pd_scale - 1.0))
 
     def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
         """The PD (25) with gravity compensation, from the controller's model, shape (n,)."""
@@ -249,8 +257,8 @@ class CartesianLoop:
         return self._response(plant, q, kin, dyn, tau, f_ext)
 
     def _pd_torque(self, controller_dynamics, q, dq, q_d, dq_d) -> np.ndarray:
-        return (self.p @ (q_d - q) + self.joint_damping(controller_dynamics.mass) @ (dq_d - dq)
-                + controller_dynamics.gravity)
+        return (self.pd_scale * (self.p @ (q_d - q) + self.joint_damping(
+            controller_dynamics.mass) @ (dq_d - dq)) + controller_dynamics.gravity)
 
     def _response(self, plant, q, kin, dyn, tau, f_ext):
         """(q'', F_b) of (4) and (5) for the plant's terms under the joint torque ``tau``."""

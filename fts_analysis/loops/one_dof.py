@@ -11,7 +11,7 @@ import numpy as np
 
 from fts_analysis.case.sections import Impedance, OneDofCase
 from fts_analysis.loops.cartesian import CartesianLoop
-from fts_analysis.loops.plant import plant_model
+from fts_analysis.loops.plant import pd_scale, plant_model, plant_path
 from fts_analysis.models.mass_on_sensor import MassOnSensor
 
 STATE_NAMES = ("x", "x_d", "dx", "dx_d")
@@ -36,6 +36,8 @@ def one_dof_loop(case: OneDofCase) -> CartesianLoop:
         q0=np.zeros(1),
         variant=case.variant,
         plant_model=plant_model(case),
+        plant_path=plant_path(case),
+        pd_scale=pd_scale(case),
     )
 
 

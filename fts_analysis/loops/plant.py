@@ -26,8 +26,8 @@ def plant_model(case, share: float = 1.0) -> RobotModel | None:
     equilibrium's homotopy in the model error walks along it (CartesianLoop.continuation).
     """
     section = case.document.get("plant")
-    if not section:
-        return None
+    if not section or set(section) <= {"pd_gain"}:
+        return None  # no [plant], or its PD gain error alone (CartesianLoop.pd_scale)
 
     def between(model_value, plant_value):
         return model_value + share * (plant_value - model_value)
@@ -63,7 +63,12 @@ class PlantPath:
 
 def plant_path(case) -> PlantPath | None:
     """The case's PlantPath, or None without a [plant]."""
-    return PlantPath(case) if case.document.get("plant") else None
+    return PlantPath(case) if set(case.document.get("plant") or {}) - {"pd_gain"} else None
+
+
+def pd_scale(case) -> float:
+    """The plant's PD gains against the design's: 1 + plant.pd_gain."""
+    return 1.0 + (case.document.get("plant") or {}).get("pd_gain", 0.0)
 
 
 def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0):

@@ -104,3 +104,20 @@ def test_arm6_payload_and_mass_scale():
 def test_bad_plant_sections_exit_2(preset, override, message):
     out = runner.invoke(app, ["analyze", preset, "--set", override])
     assert out.exit_code == 2 and message in out.stderr
+
+
+@pytest.mark.parametrize("pd_gain", [-0.5, 0.3])
+def test_one_dof_pd_gain_error_against_the_characteristic_polynomial(pd_gain):
+    """plant.pd_gain k: the actuator applies (1 + k)(P e + D e') and the sensor reads its
+    reaction, so with k' = 1 + k: (M s^2 + k'(D s + P))((M_d - M) s^2 + D_d s + K + k'(D s + P))
+    - k'^2 (D s + P)^2 (k = 0 is the characteristic polynomial above with M_p = M)."""
+    case = load_case("one-dof", [f"plant.pd_gain={pd_gain}"])
+    m, imp, ctl = case.mass, case.impedance, case.controller
+    k = 1.0 + pd_gain
+    pd = np.array([k * ctl.d, k * ctl.p])
+    left = np.polymul(np.polyadd([m, 0.0, 0.0], pd),
+                      np.polyadd([imp.inertia - m, imp.damping, imp.stiffness], pd))
+    roots = np.roots(np.polysub(left, np.polymul(pd, pd)))
+    values = api.analyze(case).extra["model_error"]
+    assert values["max_real_eig"] == pytest.approx(roots.real.max(), rel=1e-6)
+    np.testing.assert_allclose(values["drift"], 0.0, atol=1e-12)  # no gravity, no drift

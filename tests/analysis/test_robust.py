@@ -112,3 +112,22 @@ def test_robust_stable_worst_point_diverges_in_simulation():
     masses = [1.0 + share] * 3
     assert growth([f"plant.link_masses={masses}"], 12.0 / rate) > 1e3  # e^12 ~ 1.6e5
     assert growth([], 3.0) < 1.0
+
+
+def test_one_dof_pd_gain_worst_case_is_the_polynomials():
+    """uncertainty.pd_gain = 0.5 on the 1-DOF loop: robust_stable's worst real part is the
+    largest over k' in [0.5, 1.5] of the characteristic polynomial's roots
+    (tests/analysis/test_model_error.py), scanned on a fine grid."""
+    case = load_case("one-dof", ["uncertainty.pd_gain=0.5"])
+    checks, robust = robust_checks(case, robust_point, 1)
+    m, imp, ctl = case.mass, case.impedance, case.controller
+
+    def worst_root(k):
+        pd = np.array([k * ctl.d, k * ctl.p])
+        left = np.polymul(np.polyadd([m, 0.0, 0.0], pd),
+                          np.polyadd([imp.inertia - m, imp.damping, imp.stiffness], pd))
+        return np.roots(np.polysub(left, np.polymul(pd, pd))).real.max()
+
+    scan = max(worst_root(k) for k in np.linspace(0.5, 1.5, 201))
+    assert robust["robust_stable"]["worst"]["value"] == pytest.approx(scan, rel=1e-4)
+    assert checks[0].passed
