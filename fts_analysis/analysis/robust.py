@@ -91,7 +91,17 @@ def robust_checks(case, evaluate, m: int, executor: str = "local", jobs: int = 1
     evaluations = len(points)
     stable_point, stable_value, searched = _stability_search(
         doc, parameters, evaluate, points, results, search_evaluations)
-    checks = [_stable_check(parameters, stable_point, stable_value, evaluations + searched)]
+    # a vertex whose loop as it runs (sampled, compliant, coupled) is unstable although its
+    # continuous rigid loop is stable: that vertex is the worst case
+    runs_unstable = [i for i, r in enumerate(results)
+                     if not r["stable"] and r.get("max_real_eig") is not None]
+    as_runs = None
+    if runs_unstable and stable_value < 0.0:
+        worst = max(runs_unstable, key=lambda i: results[i]["max_real_eig"])
+        stable_point, stable_value = points[worst], float(results[worst]["max_real_eig"])
+        as_runs = results[worst].get("unstable_part")
+    checks = [_stable_check(parameters, stable_point, stable_value, evaluations + searched,
+                            as_runs)]
     robust = {"parameters": [p.to_json_dict() for p in parameters],
               "robust_stable": {"worst": {"values": _named(parameters, stable_point),
                                           "value": None if math.isinf(stable_value)
@@ -149,10 +159,15 @@ def _stability_search(doc, parameters, evaluate, points, results, budget: int):
     return best[0], best[1], count
 
 
-def _stable_check(parameters, point, value: float, evaluations: int) -> Check:
-    stable = math.isfinite(value) and value < 0.0
+def _stable_check(parameters, point, value: float, evaluations: int,
+                  as_runs: str | None = None) -> Check:
+    """robust_stable at the worst point; ``as_runs`` names the part of the loop as it runs
+    (sampled_stable, ...) that is unstable there although the rigid continuous loop is not."""
+    stable = math.isfinite(value) and value < 0.0 and as_runs is None
     where = ", ".join(f"{k} = {v:.4g}" for k, v in _named(parameters, point).items())
     shown = "no equilibrium" if math.isinf(value) else f"largest real part {value:.6g} 1/s"
+    if as_runs is not None:
+        shown += f" of the continuous loop, but {as_runs} fails there"
     return Check("robust_stable", bool(stable),
                  f"over the [uncertainty] set ({evaluations} plants analysed): least stable at "
                  f"{where or 'the nominal'}: {shown}",

@@ -85,6 +85,9 @@ def loop_not_stable(loop, case) -> str | None:
     return None
 
 
+RUNS_STABLE = ("sampled_stable", "compliant_stable", "coupled_stable")  # the loop as it runs
+
+
 def with_robust(result: AnalysisResult, case: Case, executor: str = "local", jobs: int = 1,
                 scheduler: str | None = None) -> AnalysisResult:
     """``result`` with the robust checks of the case's [uncertainty] (analysis/robust.py) and
@@ -114,5 +117,7 @@ def robust_point(doc: dict, parameters, deviations, full: bool) -> dict:
         _, values = model_error(closed_loop(case))
     requirements = {c.name: {"passed": bool(c.passed), "slack": slack(c), "detail": c.detail}
                     for c in result.checks if c.name in REQUIREMENT_CHECKS}
-    return {"stable": values["stable"], "max_real_eig": values["max_real_eig"],
-            "drift": values["drift"], "requirements": requirements}
+    failing = [c.name for c in result.checks if c.name in RUNS_STABLE and not c.passed]
+    return {"stable": bool(values["stable"]) and not failing,
+            "max_real_eig": values["max_real_eig"], "drift": values["drift"],
+            "requirements": requirements, "unstable_part": ", ".join(failing) or None}

@@ -131,3 +131,20 @@ def test_one_dof_pd_gain_worst_case_is_the_polynomials():
     scan = max(worst_root(k) for k in np.linspace(0.5, 1.5, 201))
     assert robust["robust_stable"]["worst"]["value"] == pytest.approx(scan, rel=1e-4)
     assert checks[0].passed
+
+
+def test_robust_stable_judges_the_loop_as_it_runs():
+    """At T = 2 ms the sampled loop is unstable (|z| 1.0055) while every continuous plant of
+    the set is stable: robust_stable fails and names sampled_stable, as check does at the
+    reported point analysed as a case of its own."""
+    case = load_case("paper-L", ["implementation.sample_time=0.002",
+                                 "uncertainty.mass_scale=0.1"])
+    checks, robust = robust_checks(case, robust_point, 3, search_evaluations=2)
+    stable = next(c for c in checks if c.name == "robust_stable")
+    assert not stable.passed and "sampled_stable fails there" in stable.detail
+    assert robust["robust_stable"]["worst"]["value"] < 0.0  # the continuous loop's
+    share = robust["robust_stable"]["worst"]["values"]["mass_scale"]
+    point = analyze(load_case("paper-L", ["implementation.sample_time=0.002",
+                                          f"plant.link_masses={[1.0 + share] * 3}"]),
+                    contacts=False)
+    assert not next(c for c in point.checks if c.name == "sampled_stable").passed
