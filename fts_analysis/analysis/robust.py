@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -69,6 +70,11 @@ def _named(parameters, deviations) -> dict:
     return {p.name: float(d) for p, d in zip(parameters, deviations)}
 
 
+def _point(parameters, deviations) -> str:
+    return ", ".join(f"{k} = {v:.4g}" for k, v in _named(parameters, deviations).items()) \
+        or "the nominal"
+
+
 def robust_checks(case, evaluate, m: int, executor: str = "local", jobs: int = 1,
                   scheduler: str | None = None, search_evaluations: int = SEARCH_EVALUATIONS
                   ) -> tuple[tuple[Check, ...], dict]:
@@ -107,6 +113,16 @@ def robust_checks(case, evaluate, m: int, executor: str = "local", jobs: int = 1
                                           "value": None if math.isinf(stable_value)
                                           else stable_value},
                                 "method": "search", "evaluations": evaluations + searched}}
+    sampled = [i for i, r in enumerate(results) if r.get("max_abs_z") is not None]
+    if sampled:  # [implementation]: the sampled loop's spectral radius at every full point
+        worst = max(sampled, key=lambda i: results[i]["max_abs_z"])
+        robust["robust_stable"]["sampled"] = {
+            "worst": {"values": _named(parameters, points[worst]),
+                      "value": results[worst]["max_abs_z"]},
+            "measure": "largest |z| of the sampled loop", "evaluations": len(sampled)}
+        checks[0] = replace(checks[0], detail=checks[0].detail + (
+            f"; sampled: largest |z| {results[worst]['max_abs_z']:.6g} at "
+            f"{_point(parameters, points[worst])}"))
     drift_check, robust["robust_drift"] = _drift_check(parameters, points, results, m,
                                                        requirements_of(doc).max_drift, method)
     checks.append(drift_check)

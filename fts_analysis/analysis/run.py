@@ -120,4 +120,5 @@ def robust_point(doc: dict, parameters, deviations, full: bool) -> dict:
     failing = [c.name for c in result.checks if c.name in RUNS_STABLE and not c.passed]
     return {"stable": bool(values["stable"]) and not failing,
             "max_real_eig": values["max_real_eig"], "drift": values["drift"],
-            "requirements": requirements, "unstable_part": ", ".join(failing) or None}
+            "requirements": requirements, "unstable_part": ", ".join(failing) or None,
+            "max_abs_z": (result.extra or {}).get("sampled", {}).get("max_abs_eigenvalue")}

@@ -138,6 +138,8 @@ MEANINGS = {
                                        "angle), at most pi/2",
     "uncertainty.sensor_bias": "the sensor's bias within +-this on each axis, independently",
     "uncertainty.pd_gain": "the plant's PD gains (P and D together) within +-this share",
+    "uncertainty.delay": "implementation.delay within +-this many samples (>= 0); needs "
+                         "[implementation]",
     "nullspace.stiffness": "K_n of the posture task of a redundant arm (default M(q0))",
     "requirements.max_response_error": "response_fidelity: step response against (19)",
     "requirements.min_decay_ratio": "decay_rate: slowest mode against the desired slowest",

@@ -438,8 +438,9 @@ UNCERTAINTY = {
     "sensor_misalignment": NumberOrVector(unit="rad", maximum=math.pi / 2, nonnegative=True),
     "sensor_bias": NumberOrVector(unit="N, N m", nonnegative=True),
     "pd_gain": Number(required=False, minimum=0.0, strict=False, maximum=1.0, unit=RELATIVE),
+    "delay": Integer(minimum=0, maximum=MAX_DELAY, why=" samples (needs [implementation])"),
 }
-ONE_DOF["uncertainty"] = {k: UNCERTAINTY[k] for k in ("mass_scale", "payload", "pd_gain")}
+ONE_DOF["uncertainty"] = {k: UNCERTAINTY[k] for k in ("mass_scale", "payload", "pd_gain", "delay")}
 PLANAR["uncertainty"] = UNCERTAINTY
 URDF["uncertainty"] = {k: v for k, v in UNCERTAINTY.items() if k != "link_masses"}
 

@@ -11,7 +11,9 @@ Each key is a half-width around the nominal, the plant and sensor the case state
 - ``sensor_misalignment`` [rad]: each angle (planar one, spatial three) within +- h;
 - ``sensor_bias`` [N, N m]: each axis's bias within +- h, independently;
 - ``pd_gain``: the plant's joint PD gains, P and D together, within (1 +- h) of nominal
-  (``plant.pd_gain``: a servo's torque-constant error).
+  (``plant.pd_gain``: a servo's torque-constant error);
+- ``delay`` [samples]: ``implementation.delay`` within +- h, never below 0 (needs
+  [implementation]; judged where the whole analysis runs: the vertices and the nominal).
 
 A point of the set is a deviation per ``Uncertain`` parameter; ``document_at`` writes it into
 the case's [plant] and [sensor] and validates the result, so the point is analysed as any case.
@@ -97,6 +99,15 @@ def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
         add("payload", "payload", section["payload"], "kg", max(-section["payload"], -nominal))
     if "pd_gain" in section:
         add("pd_gain", "pd_gain", section["pd_gain"], "1")
+    if "delay" in section:
+        implementation = doc.get("implementation") or {}
+        if "sample_time" not in implementation:
+            raise CaseError(f"case key 'uncertainty.delay' = {section['delay']}: an uncertain "
+                            "delay is counted in samples and needs [implementation] (set "
+                            "implementation.sample_time)", key="uncertainty.delay")
+        nominal = implementation.get("delay", 0)
+        add("delay", "delay", float(section["delay"]), "samples",
+            max(-float(section["delay"]), -float(nominal)))
     m = _task_dim(doc) if doc["kind"] != "one-dof" else 1
     if "sensor_gain" in section:
         value = section["sensor_gain"]
@@ -133,6 +144,9 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
         plant["mass_scale"] = plant.get("mass_scale", 1.0) * scale
     elif "mass_scale" in by_name:
         plant["mass"] = plant.get("mass", doc["robot"]["mass"]) * scale
+    if "delay" in by_name:
+        point["implementation"]["delay"] = int(round(
+            point["implementation"].get("delay", 0) + by_name["delay"]))
     if "pd_gain" in by_name:
         plant["pd_gain"] = plant.get("pd_gain", 0.0) + by_name["pd_gain"]
     if "payload" in by_name:

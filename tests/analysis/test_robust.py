@@ -148,3 +148,18 @@ def test_robust_stable_judges_the_loop_as_it_runs():
                                           f"plant.link_masses={[1.0 + share] * 3}"]),
                     contacts=False)
     assert not next(c for c in point.checks if c.name == "sampled_stable").passed
+
+
+def test_uncertain_delay_fails_where_the_delay_margin_ends():
+    """Delay 15 +- 3 samples at 1 ms: check's own delay_margin says 17 samples is the largest
+    stable delay, so the vertex at 18 is the sampled worst case (|z| > 1), and 12 is not."""
+    case = load_case("paper-L", ["implementation.sample_time=0.001",
+                                 "implementation.delay=15", "uncertainty.delay=3"])
+    checks, robust = robust_checks(case, robust_point, 3, search_evaluations=1)
+    assert not checks[0].passed
+    sampled = robust["robust_stable"]["sampled"]
+    assert sampled["worst"]["values"] == {"delay": 3.0} and sampled["worst"]["value"] > 1.0
+    margin = analyze(load_case("paper-L", ["implementation.sample_time=0.001",
+                                           "implementation.delay=15"]), contacts=False)
+    largest = next(c for c in margin.checks if c.name == "delay_margin").values["largest"]
+    assert 12 <= largest < 18

@@ -16,7 +16,8 @@ from fts_analysis.errors import CaseError
     ("uncertainty.sensor_misalignment=2.0", r"= 2: expected 0 to 1.5708 \(rad\)"),
     ("sensor.misalignment=-1.6", r"'sensor.misalignment' = -1.6: expected -1.5708 to 1.5708"),
     ("sensor.gain=[0.1, 0.2]", r"'sensor.gain' has 2 entries; expected one number or 3"),
-    ("uncertainty.delay=1", r"unknown key 'uncertainty.delay'"),
+    ("uncertainty.delay=1", r"'uncertainty.delay' = 1: an uncertain delay .* needs "
+                            r"\[implementation\]"),
 ])
 def test_bad_uncertainty_is_one_line_naming_the_key(override, match):
     with pytest.raises(CaseError, match=match) as err:
