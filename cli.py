@@ -215,7 +215,8 @@ def csv_columns(case) -> list[str]:
         return SIMULATION_CSV_COLUMNS["planar"]
     axes = list(case.axes)
     joints = [f"q{i + 1}" for i in range(len(case.robot.q0))]
-    return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *SPATIAL_WRENCH]
+    wrench = SPATIAL_WRENCH[:3] if case.robot.task == "position" else SPATIAL_WRENCH
+    return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *wrench]
 
 
 def _simulation_table(case, result):
@@ -574,7 +575,7 @@ def init(
     out: Annotated[Optional[Path], typer.Option(
         "-o", "--output", help="Write the case to FILE (never over a file without --force); "
                                "default: print it.")] = None,
-    task: Annotated[str, typer.Option(help="spatial or planar.")] = "spatial",
+    task: Annotated[str, typer.Option(help="spatial, planar or position.")] = "spatial",
     end_effector: Annotated[Optional[str], typer.Option(
         "--end-effector", help="The end-effector frame (default: the tip of the longest "
                                "chain, tool0-like where there is one).")] = None,

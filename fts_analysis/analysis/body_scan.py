@@ -96,10 +96,10 @@ def fast_margins(a: np.ndarray, b: np.ndarray, c_p: np.ndarray, dirs: np.ndarray
     return k
 
 
-def _embedded(dirs: np.ndarray, m: int) -> np.ndarray:
-    """Translation directions (d, t) as rows of m-wrenches."""
-    out = np.zeros((dirs.shape[0], m))
-    out[:, translation_rows(m)] = dirs
+def _embedded(dirs: np.ndarray, axes: tuple) -> np.ndarray:
+    """Translation directions (d, t) as rows of wrenches on the task ``axes``."""
+    out = np.zeros((dirs.shape[0], len(axes)))
+    out[:, translation_rows(axes)] = dirs
     return out
 
 
@@ -113,9 +113,9 @@ def body_margins(case, loop, count: int = 5, required: float | None = None) -> B
         return BodyMargins(labels, tuple(m.stiffness for m in found),
                            tuple(m.direction for m in found), MARGIN_CAP,
                            (True,) * len(contacts))
-    t = len(translation_rows(loop.m))
-    fan = directions(loop.m, FAST_DIRECTIONS[t] if t > 1 else None)
-    wrenches = _embedded(fan, loop.m)
+    t = len(translation_rows(loop.axes))
+    fan = directions(loop.axes, FAST_DIRECTIONS[t] if t > 1 else None)
+    wrenches = _embedded(fan, loop.axes)
     margins, dirs, exact = [], [], []
     for contact in contacts:
         at = replace(loop, contact=contact)

@@ -16,7 +16,7 @@ import numpy as np
 
 from fts_analysis.analysis.environment import MARGIN_CAP, environment_margin, rigid_coupling
 from fts_analysis.analysis.ports import contact_label, perceived_stiffness, port_passivity_check
-from fts_analysis.case.sections import Contact, FrameContact
+from fts_analysis.case.sections import PLANAR_TASK, Contact, FrameContact, translation_rows
 from fts_analysis.loops.environment import PointMotion, port_rows
 
 MAP_DIRECTIONS = 12  # spring directions per point (half circle; 24 on the half sphere)
@@ -107,7 +107,7 @@ def _position(loop, contact) -> list:
     model = loop.model
     if hasattr(model, "contact_placement"):
         position = model.contact_placement(loop.q0, contact)[0]
-        return (position[:2] if model.task_dim == 3 else position).tolist()
+        return (position[:2] if model.axes == PLANAR_TASK else position).tolist()
     return PointMotion(model, contact, loop.q0).rest[:2].tolist()
 
 
@@ -116,7 +116,8 @@ def point_margin(loop, contact, implementation=None):
     one-directional spring there that destabilizes the loop, scanned as the map scans it."""
     at = replace(loop, contact=contact)
     return environment_margin(rigid_coupling(at, implementation), MAP_DIRECTIONS
-                              if at.m == 3 else 2 * MAP_DIRECTIONS, MAP_RATIO)
+                              if len(translation_rows(at.axes)) == 2 else 2 * MAP_DIRECTIONS,
+                              MAP_RATIO)
 
 
 def map_point(loop, contact, implementation=None) -> ContactPoint:
@@ -174,7 +175,7 @@ def arm_polyline(loop) -> list:
     tip = model.contact_placement(loop.q0, None)[0]
     rows = [s[1] for s in segments] + [segments[-1][2], tip]
     out = np.array(rows)
-    return (out[:, :2] if model.task_dim == 3 else out).tolist()
+    return (out[:, :2] if model.axes == PLANAR_TASK else out).tolist()
 
 
 CSV_COLUMNS = ("point", "x", "y", "z", "verdict", "passive", "relative_min_eig",

@@ -52,13 +52,17 @@ class CoupledLinear:
 
     eigenvalues_with: Callable[[Environment], np.ndarray]
     sampled: bool
-    m: int
+    axes: tuple  # the loop's task axes: the wrench the springs act in
     # continuous only: direction -> (A_0, Delta) with A(k) = A_0 + k Delta for the spring
     # k n n^T (the coupled matrix is linear in a massless spring's k), or None
     spring_line: Callable[[np.ndarray], tuple | None] | None = None
     # direction -> a batched test (springs k (j,) -> stable (j,) bools) that answers as
     # stable_with does, or None; None here: every spring is tested on its own
     spring_tests: Callable[[np.ndarray], Callable | None] | None = None
+
+    @property
+    def m(self) -> int:
+        return len(self.axes)
 
     def stable_with(self, environment: Environment) -> bool:
         lam = self.eigenvalues_with(environment)
@@ -90,12 +94,13 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
         def eigenvalues(environment):
             return np.linalg.eigvals(matrix(environment))
 
-        free = matrix(Environment(np.zeros((loop.m, loop.m)), np.zeros((loop.m, loop.m)), 0.0))
+        free = matrix(_spring(np.zeros(len(translation_rows(loop.axes))), 0.0, loop.axes))
 
         def spring_line(direction):
-            return _spring_line(matrix, free, direction, loop.m)
+            return _spring_line(matrix, free, direction, loop.axes)
 
-        return CoupledLinear(eigenvalues, False, loop.m, spring_line, _line_tests(spring_line))
+        return CoupledLinear(eigenvalues, False, loop.axes, spring_line,
+                             _line_tests(spring_line))
 
     sampled_pd = implementation.pd_sample_time is not None
     pieces = pd_pieces(loop) if sampled_pd else None
@@ -110,7 +115,7 @@ def rigid_coupling(loop, implementation=None) -> CoupledLinear:
     def eigenvalues(environment):
         return np.linalg.eigvals(one_period(environment))
 
-    result = CoupledLinear(eigenvalues, True, loop.m)
+    result = CoupledLinear(eigenvalues, True, loop.axes)
     if sampled_pd:
         return result
     return replace(result, spring_tests=_sampled_tests(loop, implementation, result, one_period,
@@ -133,10 +138,10 @@ def _line_tests(spring_line):
 
 def _sampled_tests(loop, implementation, coupled: CoupledLinear, one_period, rows_of):
     """The sampled batched test (analysis/spring_scan.py) around the reference one_period."""
-    m = loop.m
-    line = SampledSpringLine(loop, implementation, lambda d: rows_of(_spring(d, 1.0, m)),
-                             lambda d, k: one_period(_spring(d, k, m)),
-                             lambda d, k: coupled.stable_with(_spring(d, k, m)))
+    axes = loop.axes
+    line = SampledSpringLine(loop, implementation, lambda d: rows_of(_spring(d, 1.0, axes)),
+                             lambda d, k: one_period(_spring(d, k, axes)),
+                             lambda d, k: coupled.stable_with(_spring(d, k, axes)))
     return line.tests
 
 
@@ -144,19 +149,20 @@ LINE_CHECK = 1e4  # [N/m]: the spring at which A(k) = A_0 + k Delta is checked
 LINE_TOLERANCE = 1e-10  # relative to the largest entry of A(LINE_CHECK)
 
 
-def _spring_line(matrix, free: np.ndarray, direction: np.ndarray, m: int):
+def _spring_line(matrix, free: np.ndarray, direction: np.ndarray, axes: tuple):
     """(A_0, Delta) of A(k) = A_0 + k Delta for the spring k n n^T: Delta = A(1) - A(0),
     checked against A(LINE_CHECK) itself; None where the check fails (not linear)."""
-    delta = matrix(_spring(direction, 1.0, m)) - free
-    check = matrix(_spring(direction, LINE_CHECK, m))
+    delta = matrix(_spring(direction, 1.0, axes)) - free
+    check = matrix(_spring(direction, LINE_CHECK, axes))
     if np.abs(free + LINE_CHECK * delta - check).max() > LINE_TOLERANCE * np.abs(check).max():
         return None
     return free, delta
 
 
-def directions(m: int, count: int | None = None) -> np.ndarray:
-    """Unit spring directions (k, t): one for 1-DOF, the half circle, the half sphere."""
-    t = len(translation_rows(m))
+def directions(axes: tuple, count: int | None = None) -> np.ndarray:
+    """Unit spring directions (k, t) on the translations of the task ``axes``: one for 1-DOF,
+    the half circle (planar), the half sphere (spatial, position)."""
+    t = len(translation_rows(axes))
     if t == 1:
         return np.ones((1, 1))
     if t == 2:
@@ -189,14 +195,15 @@ def spring_margin(coupled: CoupledLinear, direction: np.ndarray,
             return is_hurwitz(np.linalg.eigvals(free + k * delta))
     else:
         def stable(k: float) -> bool:
-            return coupled.stable_with(_spring(direction, k, coupled.m))
+            return coupled.stable_with(_spring(direction, k, coupled.axes))
 
     return first_loss(stable, MARGIN_START, MARGIN_CAP, ratio, 1e-3, many, unstable_start=0.0)
 
 
-def _spring(direction, k: float, m: int) -> Environment:
-    """The environment of a massless spring k n n^T alone."""
-    return Environment(spring_along(direction, k, m), np.zeros((m, m)), 0.0)
+def _spring(direction, k: float, axes: tuple) -> Environment:
+    """The environment of a massless spring k n n^T alone, on the task ``axes``."""
+    m = len(axes)
+    return Environment(spring_along(direction, k, axes), np.zeros((m, m)), 0.0, axes=axes)
 
 
 @dataclass(frozen=True)
@@ -217,7 +224,7 @@ class Margin:
 def environment_margin(coupled: CoupledLinear, count: int | None = None,
                        ratio: float = SCAN_RATIO, only: np.ndarray | None = None) -> Margin:
     """The environment stiffness margin over the directions (or along ``only``)."""
-    dirs = directions(coupled.m, count) if only is None else np.atleast_2d(only)
+    dirs = directions(coupled.axes, count) if only is None else np.atleast_2d(only)
     rows = [[*d, _or_inf(spring_margin(coupled, d, ratio))] for d in dirs]
     if only is None and dirs.shape[1] == 2:  # refine the worst angle on a finer fan
         worst = dirs[int(np.argmin([r[-1] for r in rows]))]
@@ -285,7 +292,7 @@ def _coupled_check(loop, environment, implementation, values: dict):
 def _margin_check(margin: Margin, environment, minimum, point: str):
     given = None
     if environment is not None:
-        rows = translation_rows(environment.m)
+        rows = environment.translations
         k = environment.stiffness[np.ix_(rows, rows)]
         given = float(np.linalg.eigvalsh((k + k.T) / 2).max())
     found = ("no spring up to the cap " f"{margin.cap:g} N/m destabilizes"

@@ -48,7 +48,7 @@ def hardware_checks(loop: CartesianLoop, case, checks: tuple,
     if report_margin or case.document.get("environment") or (
             case.document.get("requirements") or {}).get("min_environment_stiffness"):
         contact, extra["environment"] = environment_report(loop, case,
-                                                           environment_of(case, loop.m))
+                                                           environment_of(case))
         checks += contact
     return checks, extra
 

@@ -32,7 +32,7 @@ import numpy as np
 from fts_analysis.analysis.cartesian import inertia_condition, smallest_passing_inertia
 from fts_analysis.case.document import build_case
 from fts_analysis.case.schema import validate_document
-from fts_analysis.case.sections import PLANAR_TASK, SPATIAL_TASK
+from fts_analysis.case.sections import TASKS
 from fts_analysis.case.toml_text import case_toml, relative_paths
 from fts_analysis.errors import CaseError
 from fts_analysis.loops.build import cartesian_loop
@@ -40,7 +40,6 @@ from fts_analysis.models.urdf_arm import load_urdf_arm
 from fts_analysis.models.urdf_inspect import inspect_urdf
 from fts_analysis.models.urdf_source import resolve_uri
 
-TASKS = {"spatial": SPATIAL_TASK, "planar": PLANAR_TASK}
 SAMPLES = 400
 EDGE = 0.15  # share of a joint's range kept free at either end by the q0 search
 INERTIA_FACTOR = 2.0
@@ -196,7 +195,7 @@ def _design(doc: dict, arm, q0: np.ndarray, m: int) -> None:
     loop = cartesian_loop(build_case(validate_document(probe)))
     reflected = np.eye(m) - np.array(inertia_condition(loop).values["matrix"])
     diagonal = np.abs(np.diag((reflected + reflected.T) / 2))
-    rotational = _rotational(loop.model.axes if m == 6 else PLANAR_TASK)
+    rotational = _rotational(loop.model.axes)
     for group in (rotational, ~rotational):
         top = diagonal[group].max() if group.any() else 0.0
         diagonal[group] = np.maximum(diagonal[group], 0.1 * top if top > 0 else 1e-3)

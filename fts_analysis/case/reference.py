@@ -79,7 +79,8 @@ MEANINGS = {
     "robot.base_link": "x, J and gravity are in this frame",
     "robot.end_effector": "any URDF link or frame",
     "robot.sensor_frame": "F_b's axes and moment origin (default base_link)",
-    "robot.task": 'spatial (x, y, z, rx, ry, rz) or planar (x, y, phi_z)',
+    "robot.task": "spatial (x, y, z, rx, ry, rz), planar (x, y, phi_z) or position (x, y, "
+                  "z: a 3-D force at the tip, the orientation free)",
     "robot.locked_joints": "joints fixed at these values (the reduced model)",
     "robot.xacro_args": "arguments of a xacro robot.urdf (xacro's name:=value), over the "
                         "file's <xacro:arg> defaults",

@@ -370,7 +370,7 @@ URDF = {
         "end_effector": Text(required=True),
         "sensor_frame": Text(),
         "q0": Vector(unit="rad", maximum=MAX_ANGLE),
-        "task": Choice(("spatial", "planar"), default="spatial"),
+        "task": Choice(("spatial", "planar", "position"), default="spatial"),
         "gravity": Vector(required=False, default=(0.0, 0.0, -9.81), unit="m/s^2"),
         "locked_joints": NumberTable(unit="rad | m", maximum=MAX_ANGLE),
         "xacro_args": ArgumentTable(),

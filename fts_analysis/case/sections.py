@@ -211,17 +211,27 @@ class UrdfCase(CartesianCase):
 Case = OneDofCase | PlanarCase | UrdfCase
 
 SPATIAL_TASK = ("x", "y", "z", "rx", "ry", "rz")
+PLANAR_TASK = ("x", "y", "phi")
+POSITION_TASK = ("x", "y", "z")  # a 3-D position task with a 3-D force, the tip's orientation free
+ONE_DOF_TASK = ("x",)
+TASKS = {"spatial": SPATIAL_TASK, "planar": PLANAR_TASK, "position": POSITION_TASK}
+TRANSLATIONS = ("x", "y", "z")
 
 
 def task_axes_of(doc: dict) -> tuple[str, ...]:
     """Names of the task coordinates of a validated case document."""
     if doc["kind"] == "one-dof":
-        return ("x",)
-    if doc["kind"] == "urdf" and doc["robot"]["task"] == "spatial":
-        return SPATIAL_TASK
+        return ONE_DOF_TASK
+    if doc["kind"] == "urdf":
+        return TASKS[doc["robot"]["task"]]
     return PLANAR_TASK
 
-PLANAR_TASK = ("x", "y", "phi")
+
+def translation_rows(axes: tuple[str, ...]) -> list[int]:
+    """The translational components of a wrench on the task ``axes``: the 1-DOF [0], planar
+    [0, 1], spatial and position [0, 1, 2]."""
+    return [i for i, axis in enumerate(axes) if axis in TRANSLATIONS]
+
 # the unit of each task axis, and of the stiffness along it
 UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}  # K_d's unit by its axis's unit

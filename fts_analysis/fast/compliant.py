@@ -22,13 +22,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg.lapack import dgesv
 
+from fts_analysis.fast.urdf import COVERED_TASKS
 from fts_analysis.models.urdf_arm import PLANAR_ROWS, UrdfArm
 
 
 def fused_plant(compliant) -> "FusedCompliantPlant | None":
     """The fused plant of a CompliantLoop, or None where it does not cover it."""
     arm = compliant.arm
-    if not isinstance(arm, UrdfArm) or compliant.loop.contact is not None:
+    if (not isinstance(arm, UrdfArm) or arm.task not in COVERED_TASKS
+            or compliant.loop.contact is not None):
         return None
     return FusedCompliantPlant(compliant)
 

@@ -23,7 +23,8 @@ equations run on the Pinocchio data directly:
 Every product is ndarray.dot: on these 3- to 12-sized arrays NumPy's ``@`` costs twice as much
 (0.62 against 0.31 us), and the right-hand side makes about 20 of them.
 
-Covered: a UrdfArm with n = m (spatial or planar task) as the controller's model and the plant
+Covered: a UrdfArm with n = m (spatial or planar task; a position task runs the readable
+loop) as the controller's model and the plant
 (no [plant]), the load at the tip or at a contact (the contact's torques through the model),
 (24) and (28) with either solver of (27) (the exact one through CartesianLoop). Everything else
 runs the general code (``fused_urdf`` returns None). CartesianLoop takes the fused methods
@@ -49,6 +50,7 @@ from fts_analysis.models.urdf_arm import (
 )
 
 PLANAR_ROWS = [0, 1, 5]
+COVERED_TASKS = ("spatial", "planar")  # a position task runs the readable loop (not fused yet)
 TWO_PI = 2.0 * math.pi
 # The predictor's q is kept only where f(q) is this close to x_d (2-norm); after a Newton step
 # the general IK_TOLERANCE holds (2-norm, at most stricter than UrdfArm's max-norm). At 1e-12 the
@@ -63,7 +65,8 @@ def fused_urdf(loop) -> "FusedUrdf | None":
     """The fused steps of ``loop``, or None where they do not cover it (UrdfArm.fused_loop,
     which CartesianLoop asks)."""
     model = loop.model
-    if (not isinstance(model, UrdfArm) or loop.plant_model is not None
+    if (not isinstance(model, UrdfArm) or model.task not in COVERED_TASKS
+            or loop.plant_model is not None
             or loop.setpoint_map is not None or model.n_joints != model.task_dim
             or loop.variant not in ("basic", "compensated")):
         return None
@@ -74,8 +77,8 @@ def fused_urdf_plant(loop) -> "UrdfPlant | None":
     """The fused plant alone of a loop the whole twin does not cover because its arm is
     redundant (n > m: the null-space set-point map of loops/setpoint.py), or None."""
     model = loop.model
-    if (not isinstance(model, UrdfArm) or loop.plant_model is not None
-            or loop.setpoint_map is None):
+    if (not isinstance(model, UrdfArm) or model.task not in COVERED_TASKS
+            or loop.plant_model is not None or loop.setpoint_map is None):
         return None
     return UrdfPlant(loop)
 

@@ -133,6 +133,11 @@ class CartesianLoop:
     def m(self) -> int:
         return self.model.task_dim
 
+    @property
+    def axes(self) -> tuple:
+        """The task coordinates' names (the model's)."""
+        return self.model.axes
+
     def rest_state(self) -> np.ndarray:
         """The unloaded equilibrium: q = q_d = q0 at rest, x_d = x_0."""
         return np.concatenate([self.q0, np.zeros(self.n), self.x0, np.zeros(self.m)])

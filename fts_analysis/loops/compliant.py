@@ -69,6 +69,10 @@ class CompliantLoop:
         return self.loop.m
 
     @property
+    def axes(self) -> tuple:
+        return self.loop.axes
+
+    @property
     def plate_inertia(self) -> np.ndarray:
         """The sensor plate's mass and inertia (k + n, k + n), on the base's rows only."""
         return self._plate

@@ -214,7 +214,7 @@ def compose(case, loop) -> Composition:
     if case.kind != "one-dof":
         compliant = compliant_loop(case, loop)
     base = RigidBase(loop) if compliant is None else CompliantBase(compliant)
-    environment = environment_of(case, loop.m)
+    environment = environment_of(case)
     if environment is None:
         return Composition(loop, base, None, loop if compliant is None else compliant)
     if environment.mass:

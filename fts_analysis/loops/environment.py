@@ -19,12 +19,16 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from fts_analysis.case.sections import (
+    ONE_DOF_TASK,
+    PLANAR_TASK,
+    POSITION_TASK,
+    SPATIAL_TASK,
+    translation_rows,
+)
 from fts_analysis.errors import CaseError
 
-
-def translation_rows(m: int) -> list[int]:
-    """The translational components of an m-wrench: 1-DOF [0], planar [0, 1], spatial [0, 1, 2]."""
-    return {1: [0], 3: [0, 1], 6: [0, 1, 2]}[m]
+USUAL_AXES = {1: ONE_DOF_TASK, 3: PLANAR_TASK, 6: SPATIAL_TASK}  # of an m-wrench, by default
 
 
 @dataclass(frozen=True)
@@ -32,7 +36,8 @@ class Environment:
     """stiffness, damping (m, m) in base axes at the point; mass [kg] on the translations.
 
     kind "spring" (bilateral) or "wall" (normal (t,), unit; position (t,) a point on the
-    plane, None: the point's rest position, touching at rest).
+    plane, None: the point's rest position, touching at rest). ``axes``: the task axes of the
+    wrench (None: the usual ones of an m-wrench, USUAL_AXES; a position task gives its own).
     """
 
     stiffness: np.ndarray
@@ -41,29 +46,35 @@ class Environment:
     kind: str = "spring"
     normal: np.ndarray | None = None
     position: np.ndarray | None = None
+    axes: tuple | None = None
 
     @property
     def m(self) -> int:
         return self.stiffness.shape[0]
 
+    @property
+    def translations(self) -> list[int]:
+        """The translational rows of the wrench."""
+        return translation_rows(self.axes or USUAL_AXES[self.m])
+
     def mass_matrix(self) -> np.ndarray:
-        rows = translation_rows(self.m)
+        rows = self.translations
         out = np.zeros((self.m, self.m))
         out[rows, rows] = self.mass
         return out
 
 
-def spring_along(direction: np.ndarray, k: float, m: int) -> np.ndarray:
-    """k n n^T on the translational rows of an m-wrench, shape (m, m)."""
-    rows = translation_rows(m)
+def spring_along(direction: np.ndarray, k: float, axes: tuple) -> np.ndarray:
+    """k n n^T on the translational rows of a wrench on the task ``axes``, shape (m, m)."""
+    rows, m = translation_rows(axes), len(axes)
     n = np.asarray(direction, dtype=float)
     out = np.zeros((m, m))
     out[np.ix_(rows, rows)] = k * np.outer(n, n)
     return out
 
 
-def _matrix(section: dict, key: str, m: int, kind: str) -> np.ndarray:
-    value = section.get(key, 0.0)
+def _matrix(section: dict, key: str, axes: tuple, kind: str) -> np.ndarray:
+    value, m = section.get(key, 0.0), len(axes)
     if kind == "wall":
         if isinstance(value, list):
             raise CaseError(f"case key 'environment.{key}' = {value!r}: a wall takes one number "
@@ -71,7 +82,7 @@ def _matrix(section: dict, key: str, m: int, kind: str) -> np.ndarray:
         return np.asarray(value, dtype=float)
     value = np.asarray(value, dtype=float)
     if value.ndim == 0:  # a point spring: the same on every translation, none on rotations
-        value = np.diag([float(value) if i in translation_rows(m) else 0.0 for i in range(m)])
+        value = np.diag([float(value) if i in translation_rows(axes) else 0.0 for i in range(m)])
     if value.ndim == 1:
         if value.size != m:
             raise CaseError(f"case key 'environment.{key}' has {value.size} entries; expected "
@@ -82,8 +93,8 @@ def _matrix(section: dict, key: str, m: int, kind: str) -> np.ndarray:
     return value
 
 
-def environment_of(case, m: int) -> Environment | None:
-    """The case's [environment] (None without one)."""
+def environment_of(case) -> Environment | None:
+    """The case's [environment] on its task axes (None without one)."""
     section = case.document.get("environment")
     if not section:
         return None
@@ -91,13 +102,14 @@ def environment_of(case, m: int) -> Environment | None:
     if "stiffness" not in section:
         raise CaseError("case key 'environment.stiffness' is missing; it is required in "
                         "[environment] (N/m: a number, one per wrench axis, or a matrix)")
-    stiffness = _matrix(section, "stiffness", m, kind)
-    damping = _matrix(section, "damping", m, kind)
+    axes = case.axes
+    stiffness = _matrix(section, "stiffness", axes, kind)
+    damping = _matrix(section, "damping", axes, kind)
     mass = float(section.get("mass", 0.0))
     if kind == "spring":
-        return Environment(stiffness, damping, mass)
-    t = len(translation_rows(m))
-    push = np.atleast_1d(np.asarray(case.load.force, dtype=float))[translation_rows(m)]
+        return Environment(stiffness, damping, mass, axes=axes)
+    t = len(translation_rows(axes))
+    push = np.atleast_1d(np.asarray(case.load.force, dtype=float))[translation_rows(axes)]
     default = -push if np.any(push) else [1.0] + [0.0] * (t - 1)  # facing the load's push
     normal = np.asarray(section.get("normal", default), dtype=float)
     largest = np.abs(normal).max() if normal.size else 0.0
@@ -110,9 +122,9 @@ def environment_of(case, m: int) -> Environment | None:
     if position is not None and len(position) != t:
         raise CaseError(f"case key 'environment.position' has {len(position)} entries; "
                         f"expected {t} (a point on the wall [m], base axes)")
-    return Environment(spring_along(normal, float(stiffness), m),
-                       spring_along(normal, float(damping), m), mass, "wall", normal,
-                       None if position is None else np.asarray(position, dtype=float))
+    return Environment(spring_along(normal, float(stiffness), axes),
+                       spring_along(normal, float(damping), axes), mass, "wall", normal,
+                       None if position is None else np.asarray(position, dtype=float), axes)
 
 
 def feedback_rows(environment: Environment, blocks, c_p: np.ndarray, c_v: np.ndarray,
@@ -135,7 +147,8 @@ def couple_blocks(blocks, rows: np.ndarray):
 class PointMotion:
     """The load point's displacement from rest and twist, for the nonlinear loop.
 
-    Planar models: (p_x, p_y, angle) from ``contact_pose``; URDF models: (p, log(R R_0^T));
+    Planar models: (p_x, p_y, angle) from ``contact_pose``; URDF models: (p, log(R R_0^T)), a
+    position task p alone;
     the 1-DOF model: x. The twist is J_c(q) q' with J_c = (d tau_ext,m / dF)^T.
     """
 
@@ -143,7 +156,7 @@ class PointMotion:
         self.model, self.contact, self.m = model, contact, model.task_dim
         self.rest = np.zeros(self.m)
         self._rotation0 = None
-        if hasattr(model, "contact_placement") and self.m == 6:
+        if hasattr(model, "contact_placement") and model.axes == SPATIAL_TASK:
             self._rotation0 = model.contact_placement(q0, contact)[1]
         self.rest = self.pose(q0)
 
@@ -154,7 +167,9 @@ class PointMotion:
         if not hasattr(model, "contact_placement"):
             return model.kinematics(q).x  # the 1-DOF mass
         position, rotation = model.contact_placement(q, self.contact)
-        if self.m == 3:
+        if model.axes == POSITION_TASK:
+            return position
+        if model.axes == PLANAR_TASK:
             return np.array([position[0], position[1], np.arctan2(rotation[1, 0],
                                                                   rotation[0, 0])])
         import pinocchio  # Pinocchio (about 0.2 s): only URDF cases load it
@@ -178,7 +193,7 @@ def wall_depth(environment: Environment, motion: PointMotion, q, extra_p=0.0) ->
 
 def _depth(environment: Environment, motion: PointMotion, p: np.ndarray) -> float:
     """wall_depth of the point displaced by ``p`` (m,) from its rest."""
-    rows = translation_rows(environment.m)
+    rows = environment.translations
     wall = np.zeros(len(rows)) if environment.position is None else (
         environment.position - motion.rest[rows])
     return float(environment.normal @ (wall - p[rows]))
@@ -191,7 +206,7 @@ def environment_wrench(environment: Environment, motion: PointMotion, q, dq, ext
     p, v = motion.displacement(q) + extra_p, motion.twist(q, dq) + extra_v
     if environment.kind == "spring":
         return -environment.stiffness @ p - environment.damping @ v
-    rows = translation_rows(environment.m)
+    rows = environment.translations
     n = environment.normal
     depth = _depth(environment, motion, p)  # p as wall_depth computes it, once
     out = np.zeros(environment.m)

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.case.sections import PLANAR_TASK
 from fts_analysis.errors import ConfigurationError
 
 TOLERANCE = 1e-12  # [m, rad]: residual of the task and null-space equations
@@ -74,7 +75,7 @@ class NullspaceSetpoint:
     def residual(self, q: np.ndarray, x_d: np.ndarray, kin) -> np.ndarray:
         """(f(q) - x_d, Z^T (q - q0)), shape (n,); a planar phi error wrapped to (-pi, pi]."""
         error = kin.x - x_d
-        if self.model.task_dim == 3:  # phi is an angle: any turn of 2 pi reaches the target
+        if self.model.axes == PLANAR_TASK:  # phi is an angle: any turn of 2 pi reaches it
             error[2] = (error[2] + np.pi) % (2 * np.pi) - np.pi
         return np.concatenate([error, self.posture_rows @ (q - self.q0)])
 

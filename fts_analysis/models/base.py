@@ -55,6 +55,7 @@ class RobotModel(Protocol):
     kind: str  # "one-dof", "planar" or "urdf": the key of fast/'s registry of loop twins
     n_joints: int
     task_dim: int
+    axes: tuple  # names of the task coordinates (case/sections.py TASKS), task_dim of them
 
     def terms(self, q: np.ndarray, dq: np.ndarray) -> tuple[Kinematics, Dynamics]: ...
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fts_analysis.case.sections import ONE_DOF_TASK
 from fts_analysis.models.base import Dynamics, Kinematics
 
 
@@ -28,6 +29,7 @@ class MassOnSensor:
     mass: float
     n_joints = 1
     task_dim = 1
+    axes = ONE_DOF_TASK
 
     def forward_dynamics(self, force: float, f_ext: float) -> float:
         """Acceleration from (8): M x'' = F + F_ext."""

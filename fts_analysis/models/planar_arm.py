@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fts_analysis.case.sections import Contact
+from fts_analysis.case.sections import PLANAR_TASK, Contact
 from fts_analysis.errors import ConfigurationError
 from fts_analysis.generated.planar3_terms import planar3_kinematics, planar3_terms
 from fts_analysis.models.base import (
@@ -114,6 +114,7 @@ class PlanarArm:
         return self._lengths.size
 
     task_dim = 3
+    axes = PLANAR_TASK
 
     def _geometry(self, q: np.ndarray) -> _Geometry:
         theta = np.cumsum(q)

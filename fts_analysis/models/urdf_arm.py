@@ -17,6 +17,11 @@ Task coordinates x (the paper's f(q)):
   applied to the frame Jacobian (LOCAL_WORLD_ALIGNED), J_b likewise on the free-flyer columns.
 - ``task = "planar"``: x = (p_x, p_y, phi_z) and the base wrench (f_x, f_y, m_z), the paper's
   planar arm when the URDF's joints turn about z and gravity lies in the x-y plane.
+- ``task = "position"``: x = p, a 3-D force at the tip, the orientation left free (any arm of
+  3 or more joints; more go through the null-space task), and the base wrench's force rows
+  (f_x, f_y, f_z), dual to the base's translation (J_b = the tip's velocity per base
+  translation). A force anywhere on the arm reaches the sensor's force rows whole, so the force
+  estimate does not tell the tip from the body; the moment rows are not read.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fts_analysis.case.sections import Contact, FrameContact
+from fts_analysis.case.sections import TASKS, Contact, FrameContact
 from fts_analysis.errors import CaseError, ConfigurationError
 from fts_analysis.models.base import Dynamics, Kinematics, base_wrench_from_terms
 from fts_analysis.models.urdf_check import (
@@ -47,9 +52,11 @@ from fts_analysis.models.urdf_source import (
 from fts_analysis.models.xacro_source import expand_xacro, is_xacro
 from fts_analysis.numerics import small
 
-SPATIAL_AXES = ("x", "y", "z", "rx", "ry", "rz")
-PLANAR_AXES = ("x", "y", "phi")
+SPATIAL_AXES = TASKS["spatial"]
+PLANAR_AXES = TASKS["planar"]
 PLANAR_ROWS = [0, 1, 5]  # (v_x, v_y, w_z) of a twist, (f_x, f_y, m_z) of a wrench
+POSITION_ROWS = [0, 1, 2]  # (v_x, v_y, v_z) of a twist, (f_x, f_y, f_z) of a wrench
+TASK_ROWS = {"spatial": list(range(6)), "planar": PLANAR_ROWS, "position": POSITION_ROWS}
 IK_TOLERANCE = 1e-12  # [m, rad]
 IK_MAX_ITERATIONS = 60
 IK_MAX_STEP = 0.5  # [rad]: a larger Newton step means a near-singular J; damp it instead
@@ -78,7 +85,7 @@ class UrdfArm:
     Attributes
     ----------
     n_joints : int
-    task_dim : int (6 spatial, 3 planar)
+    task_dim : int (6 spatial, 3 planar or position)
     axes : tuple of task-axis names
     sensor_dual : ndarray (6, 6) or None
         X^T, wrenches of the root -> the sensor's axes and origin (None: the sensor at the root)
@@ -105,9 +112,9 @@ class UrdfArm:
 
         self._pin = pin
         self.n_joints = self.model.nv - 6
-        self.task_dim = 6 if self.task == "spatial" else 3
-        self.axes = SPATIAL_AXES if self.task == "spatial" else PLANAR_AXES
-        self._wrench_rows = slice(None) if self.task == "spatial" else PLANAR_ROWS
+        self.task_dim = len(TASK_ROWS[self.task])
+        self.axes = TASKS[self.task]
+        self._wrench_rows = slice(None) if self.task == "spatial" else TASK_ROWS[self.task]
         self.sensor_dual = (None if np.allclose(self.sensor_adjoint, np.eye(6))
                             else self.sensor_adjoint.T)
         self.workspace = UrdfWorkspace(self.model.createData(), np.concatenate(
@@ -164,6 +171,10 @@ class UrdfArm:
             x = np.array([translation[0], translation[1], phi])
             mapped = frame[PLANAR_ROWS]
             jdot_qdot = self._acceleration(dq)[PLANAR_ROWS] if moving else np.zeros(3)
+        elif self.task == "position":
+            x = translation.copy()
+            mapped = frame[POSITION_ROWS]
+            jdot_qdot = self._acceleration(dq)[POSITION_ROWS] if moving else np.zeros(3)
         else:
             relative = rotation @ self.rotation_ref_t
             r = pin.log3(relative)
@@ -177,8 +188,8 @@ class UrdfArm:
                 jdot_qdot[3:] += _inverse_left_jacobian_rate(r, frame[3:, 6:] @ dq,
                                                              task_matrix[3:, 3:])
         base = mapped[:, :6] if self.sensor_dual is None else mapped[:, :6] @ self.sensor_adjoint
-        if self.task == "planar":
-            base = base[:, PLANAR_ROWS]
+        if self.task != "spatial":
+            base = base[:, self._wrench_rows]
         return Kinematics(x, mapped[:, 6:], base, jdot_qdot)  # views of fresh arrays
 
     def _acceleration(self, dq) -> np.ndarray:
@@ -485,7 +496,7 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
                         "floating) are not supported; use revolute, continuous or prismatic "
                         "joints, or lock them with robot.locked_joints")
     joints = model.nv - 6
-    task_dim = 6 if task == "spatial" else 3
+    task_dim = len(TASK_ROWS[task])
     found = ", ".join(model.names[2:])
     if joints < task_dim:
         raise CaseError(f"case key 'robot.urdf' = '{urdf}': the chain has {joints} joints "

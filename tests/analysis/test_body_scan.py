@@ -19,11 +19,11 @@ from fts_analysis.loops.environment import port_rows
 @pytest.mark.parametrize(("preset", "count"), [("arm6", 1), ("paper-L", 2)])
 def test_fast_margins_equal_the_maps_scan_on_the_same_directions(preset, count):
     loop = closed_loop(fa.load_case(preset))
-    fan = directions(loop.m, MAP_DIRECTIONS if loop.m == 3 else 2 * MAP_DIRECTIONS)
+    fan = directions(loop.axes, MAP_DIRECTIONS if loop.m == 3 else 2 * MAP_DIRECTIONS)
     for contact in contact_points(loop, count):
         at = dataclasses.replace(loop, contact=contact)
         a, b = at.linearize_at_rest()
-        fast = fast_margins(a, b, port_rows(at)[0], _embedded(fan, loop.m))
+        fast = fast_margins(a, b, port_rows(at)[0], _embedded(fan, loop.axes))
         exact = point_margin(loop, contact)
         if exact.stiffness is None:
             assert not np.isfinite(fast).any(), contact

@@ -13,6 +13,7 @@ from fts_analysis import api
 from fts_analysis.analysis.environment import environment_margin, rigid_coupling
 from fts_analysis.analysis.margins import first_loss, scan_steps
 from fts_analysis.case.document import load_case
+from fts_analysis.case.sections import PLANAR_TASK
 
 
 def test_scan_steps_are_the_values_the_one_by_one_scan_tests():
@@ -110,7 +111,7 @@ def test_batched_one_period_maps_are_discrete_systems(overrides):
         r1 = line._rows(line._blocks_at(1.0, d_ddq, line.blocks.base_wrench_f @ rows)) - line._r0
         maps = line._maps(ks, (d_ddq, r1))
         for k, phi in zip(ks, maps):
-            spring = Environment(spring_along(direction, k, 3), np.zeros((3, 3)))
+            spring = Environment(spring_along(direction, k, PLANAR_TASK), np.zeros((3, 3)))
             lam_ref = coupled.eigenvalues_with(spring)
             assert np.abs(np.abs(np.linalg.eigvals(phi)).max()
                           - np.abs(lam_ref).max()) < 1e-7

@@ -80,7 +80,7 @@ def test_the_body_margin_is_where_the_coupled_loop_loses_stability(paper_l):
                  f"link {c.link}, {c.distance:g} m" in body["point"])
     coupled = rigid_coupling(dataclasses.replace(loop, contact=point))
     direction = np.asarray(body["direction"])
-    eigen = [coupled.eigenvalues_with(_spring(direction, k, loop.m)) for k in
+    eigen = [coupled.eigenvalues_with(_spring(direction, k, loop.axes)) for k in
              (0.97 * body["margin"], 1.03 * body["margin"])]
     assert eigen[0].real.max() < 0 < eigen[1].real.max()
 

@@ -81,7 +81,7 @@ def test_link1_growth_rate_matches_the_coupled_eigenvalue():
     f_high = wall_force(api.simulate(high), high)
     t1, t2, t3 = 2000, 2500, 3000  # ms
     rate = np.log((f_high[t3] - f_high[t2]) / (f_high[t2] - f_high[t1])) / 0.5
-    lam = coupled_eigenvalues(api.closed_loop(high), environment_of(high, 3))
+    lam = coupled_eigenvalues(api.closed_loop(high), environment_of(high))
     growing = lam.real.max()
     assert growing > 0 and abs(lam[np.argmax(lam.real)].imag) < 1e-9
     assert rate == pytest.approx(growing, rel=1e-2)
@@ -94,7 +94,7 @@ def test_sampled_growth_rate_matches_the_coupled_spectrum():
     overrides = [*SAMPLED, "load.force=[0.0, 1.0, 0.0]", "load.duration=0.4",
                  f"environment.stiffness=[1.0, {1.3 * margin}, 0.0]"]
     case = load_case("paper-L", overrides)
-    z = coupled_eigenvalues(api.closed_loop(case), environment_of(case, 3), case.implementation)
+    z = coupled_eigenvalues(api.closed_loop(case), environment_of(case), case.implementation)
     worst = z[np.argmax(np.abs(z))]
     assert worst.real < 0 and abs(worst) > 1
     result = api.simulate(case)
