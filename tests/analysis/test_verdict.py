@@ -72,6 +72,33 @@ def test_the_sample_time_limit_separates_settling_and_growing_nonlinear_runs(pap
     assert _high_frequency_growth(1.1 * seconds) > 2.0  # |z| = 1.0004: e^0.8 over 2.2 s
 
 
+def _wiggle_rate(preset: str, period: float, duration: float) -> float:
+    """The growth rate [1/s] of a sampled run's high-frequency content (the RMS of the second
+    differences of the pose) between the windows (0.15, 0.45) and (D - 0.3, D) of the run."""
+    case = fa.load_case(preset, [f"implementation.sample_time={period!r}",
+                                 f"load.duration={duration!r}"])
+    run = fa.simulate(case)
+    t, wiggle = run.t[2:], np.diff(run.pose, 2, axis=0)
+
+    def rms(low, high):
+        inside = (t > low) & (t < high)
+        return float(np.sqrt((wiggle[inside] ** 2).sum(axis=1).mean()))
+    return float(np.log(rms(duration - 0.3, duration) / rms(0.15, 0.45))
+                 / (duration - 0.45))
+
+
+def test_panda_sample_time_limit_separates_decaying_and_growing_nonlinear_runs():
+    """panda: the limit (0.45-0.50 ms) against the nonlinear sampled runs at 0.40 and 0.60 ms,
+    where the one-period map's largest |z| gives ln|z| / T = -0.70 and +1.14 1/s (the runs'
+    wiggle: -0.63 and +1.08 1/s, 1.2 s simulated each; allowed 0.35 1/s off)."""
+    data = json.loads(runner.invoke(app, ["check", "panda", "--json"]).stdout)
+    seconds = data["sample_time_limit"]["seconds"]
+    assert 0.45e-3 <= seconds <= 0.50e-3
+    assert 0.40e-3 < seconds < 0.60e-3
+    assert _wiggle_rate("panda", 0.40e-3, 1.2) == pytest.approx(-0.70, abs=0.35)  # dies out
+    assert _wiggle_rate("panda", 0.60e-3, 1.2) == pytest.approx(1.14, abs=0.35)  # grows
+
+
 def test_the_body_margin_is_where_the_coupled_loop_loses_stability(paper_l):
     body = paper_l["warnings"][1]["values"]
     case = fa.load_case("paper-L")
