@@ -13,7 +13,10 @@ WRENCH_NAMES = {1: ("F_b",), 3: ("f_x", "f_y", "m_z"),
 
 
 def rest_reading(result: SimulationResult) -> np.ndarray:
-    """F_b before the load: the first sample (the run starts from rest)."""
+    """F_b before the load: the pre-step equilibrium the run starts from (its first sample
+    where the result does not carry it; that sample is already loaded when the step is at 0)."""
+    if result.rest_base_wrench is not None:
+        return result.rest_base_wrench
     return result.base_wrench[0]
 
 
@@ -38,6 +41,8 @@ def _wrench_panels(axes_row, result: SimulationResult, rest: np.ndarray) -> None
             continue
         ax = axes_row[used]
         used += 1
+        ax.axhline(0.0, color="0.4", linewidth=0.8, linestyle=":",
+                   label="rest: pre-step equilibrium")
         for j in group:
             ax.plot(result.t, result.base_wrench[:, j] - rest[j],
                     label=f"{names[j]} (rest {rest[j]:.4g} {unit})")
@@ -54,7 +59,7 @@ def _wrench_panels(axes_row, result: SimulationResult, rest: np.ndarray) -> None
 def response_figure(result: SimulationResult, title: str = "", rest: np.ndarray | None = None):
     """Per axis the offset from x_0 of the pose (solid), the set-point x_d (dashed) and the
     desired impedance (19) (dotted); below, the error x - x_des per axis; last, the base sensor
-    reading F_b as its change from the rest reading ``rest`` (default: the first sample).
+    reading F_b as its change from the rest reading ``rest`` (default: the pre-step equilibrium).
 
     Returns
     -------

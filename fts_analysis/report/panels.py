@@ -185,10 +185,10 @@ def section_figures(case: Case, analysis) -> dict:
 
 
 def rest_wrench(case: Case, run) -> np.ndarray:
-    """F_b at rest before the load: the rigid loop's reading at its rest state, no load."""
-
-    if run.t.size and case.load.step_time > 0.0:
-        return run.base_wrench[0]
+    """F_b at rest before the load: the pre-step equilibrium the run carries, else the rigid
+    loop's reading at its rest state, no load."""
+    if run.rest_base_wrench is not None:
+        return run.rest_base_wrench
     loop = closed_loop(case)
     return np.atleast_1d(loop.measured_wrench(loop.rest_state(),
                                               np.zeros(run.base_wrench.shape[1])))

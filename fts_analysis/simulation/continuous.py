@@ -75,6 +75,8 @@ class SimulationResult:
     checks: tuple = ()
     warnings: tuple = ()
     not_evaluated: dict | None = None
+    # F_b (m,) at the pre-step equilibrium: the loop at rest, no load (simulation/run.py)
+    rest_base_wrench: np.ndarray | None = None
 
     @property
     def verdict(self) -> str:
@@ -109,6 +111,8 @@ class SimulationResult:
             "n_rhs": int(self.n_rhs),
             "compute_seconds": float(self.compute_seconds),
             "samples": int(self.t.size),
+            **({"rest_base_wrench": self.rest_base_wrench.tolist()}
+               if self.rest_base_wrench is not None else {}),
             **({"contact": self.contact} if self.contact is not None else {}),
             "verdict": self.verdict,
             "checks": [c.to_json_dict() for c in self.checks],

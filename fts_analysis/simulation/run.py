@@ -57,4 +57,12 @@ def _simulate(case: Case, rtol: float | None, atol: float | None,
     contact = contact_summary(parts, result, force)
     checks, warnings, not_evaluated = judge(result, case)
     return dataclasses.replace(result, contact=contact, checks=checks, warnings=warnings,
-                               not_evaluated=not_evaluated)
+                               not_evaluated=not_evaluated,
+                               rest_base_wrench=rest_base_wrench(parts.continuous))
+
+
+def rest_base_wrench(loop) -> np.ndarray:
+    """F_b (m,) at the pre-step equilibrium: the loop's rest state under no load (the sampled
+    controller holds the same rest, so one reading serves both)."""
+    return np.atleast_1d(np.asarray(loop.measured_wrench(loop.rest_state(), np.zeros(loop.m)),
+                                    dtype=float))

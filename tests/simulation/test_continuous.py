@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from fts_analysis.api import analyze, closed_loop, simulate
 from fts_analysis.case.document import load_case
+from fts_analysis.plotting.response import response_figure
 
 runner = CliRunner()
 COMPENSATED = ["admittance.variant=compensated"]
@@ -141,6 +142,14 @@ def test_csv_and_json_contracts(tmp_path):
     assert first[0] == 0.0 and first[4] == pytest.approx(0.5 + np.sqrt(0.5), rel=1e-15)
     assert first[11] == pytest.approx(-3 * 9.81, abs=0.5)  # the weight on the sensor, plus F
     assert len(rows) == 1 + 201
+    # the pre-step equilibrium, closed form: the 3 kg carried, its moment g * sum m_i x_i
+    # of the link centres at q0 (absolute angles pi/4, -pi/4, 0)
+    centres = np.cumsum([0.0, 0.5 * np.sqrt(0.5), 0.5 * np.sqrt(0.5)]) + 0.25 * np.array(
+        [np.sqrt(0.5), np.sqrt(0.5), 1.0])
+    f_x, f_y, m_z = data["rest_base_wrench"]
+    assert abs(f_x) < 1e-6 and f_y == pytest.approx(-3 * 9.81, abs=1e-4)
+    assert abs(m_z) == pytest.approx(9.81 * centres.sum(), abs=1e-4)
+    assert abs(m_z) == pytest.approx(16.326, abs=1e-3)
     one = tmp_path / "one.csv"
     assert runner.invoke(app, ["simulate", "one-dof", "--csv", str(one)]).exit_code == 0
     assert next(csv.reader(one.open())) == ["t", "x", "x_d", "fb"]
@@ -171,3 +180,16 @@ def test_a_load_step_between_samples_starts_the_loaded_window_at_the_step(step_t
     np.testing.assert_allclose(fine.pose[::2], coarse.pose, rtol=0, atol=2e-8)
     loaded = coarse.t >= step_time
     assert np.all(coarse.base_wrench[loaded][:1] != coarse.base_wrench[0])
+
+
+def test_the_plot_reads_f_b_from_the_pre_step_equilibrium():
+    """simulate --plot: the step is at t = 0, so the first sample is already loaded; the plot's
+    rest is the equilibrium before it (f_x = 0, f_y = -29.43 N), drawn, and every curve is the
+    change from it."""
+    run = simulate(load_case("paper-L", ["load.duration=0.3"]))
+    figure = response_figure(run)
+    force = next(ax for ax in figure.axes if ax.get_title().startswith("base sensor force"))
+    labels = [line.get_label() for line in force.get_lines()]
+    assert labels == ["rest: pre-step equilibrium", "f_x (rest 0 N)", "f_y (rest -29.43 N)"]
+    f_x = force.get_lines()[1].get_ydata()
+    np.testing.assert_allclose(f_x + run.rest_base_wrench[0], run.base_wrench[:, 0], atol=1e-9)
