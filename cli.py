@@ -127,7 +127,9 @@ def _write_junit(target, case: str, loaded, result) -> None:
 def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
             junit: JunitOpt = None) -> None:
     """Analyse a design: eigenvalues, equilibrium, effective stiffness, checks, Bode data.
-    Prints the verdict and exits 0 when it ran (`check` is the gate)."""
+
+    Prints the verdict; `check` is the gate. Exit codes: 0 it ran (whatever the verdict),
+    2 bad input."""
     target = _output("--junit", junit)
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
@@ -137,8 +139,10 @@ def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
 @app.command()
 def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
           strict: StrictOpt = False, junit: JunitOpt = None) -> None:
-    """Gate for CI: the verdict pass, warn or fail. Exit codes: 0 pass or warn (1 for warn with
-    --strict or requirements.strict = true), 1 fail, 2 bad input."""
+    """Gate for CI: the verdict pass, warn or fail.
+
+    Exit codes: 0 pass or warn (1 for warn with --strict or requirements.strict = true),
+    1 fail, 2 bad input."""
     target = _output("--junit", junit)
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
@@ -167,8 +171,10 @@ def compare(
                             "as a regression (default 0.05, i.e. 5 %).")] = 0.05,
     json_: JsonOpt = False,
 ) -> None:
-    """Compare two `analyze --json` results: checks whose verdict changed, margins and
-    requirements that got worse beyond the tolerance; exit 1 on a regression, 0 otherwise."""
+    """Compare two `analyze --json` results for regressions.
+
+    Lists checks whose verdict changed, margins and requirements that got worse beyond the
+    tolerance. Exit codes: 0 no regression, 1 a regression, 2 bad input."""
     if not 0 <= tolerance < 1e12:
         fail(f"--tolerance {tolerance:g}: expected a relative change >= 0", key="--tolerance")
     comparison = fa.compare_results(_result_json("BASE", base), _result_json("NEW", new),
@@ -185,7 +191,10 @@ def bode(
     output: Annotated[Path, typer.Option("-o", "--output", help="Figure file: .svg or .png.")],
     set_: SetOpt = None,
 ) -> None:
-    """Draw the Bode plot of the achieved admittance next to the desired one."""
+    """Draw the Bode plot of the achieved admittance next to the desired one.
+
+    Exit codes: 0 written, 1 no frequency response to draw (the loop is not defined or not
+    stable; no file written), 2 bad input."""
     figure_format = _figure_path("--output", output)
     target = _output("--output", output)
     loaded, result = _analysis(case, set_)
@@ -257,10 +266,11 @@ def simulate(
         = fa.MAX_SIMULATION_SECONDS,
     strict: StrictOpt = False,
 ) -> None:
-    """Simulate the nonlinear closed loop under the case's load step, judged against the
-    requirements that apply to a run (converged, response_fidelity, decay_rate). Exit codes:
-    0 pass or warn (1 for warn with --strict), 1 diverged, stopped (--max-seconds) or failed a
-    requirement, 2 bad input."""
+    """Simulate the nonlinear closed loop under the case's load step, judged.
+
+    The run is judged against the requirements that apply to a run (converged,
+    response_fidelity, decay_rate). Exit codes: 0 pass or warn (1 for warn with --strict),
+    1 diverged, stopped (--max-seconds) or failed a requirement, 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     for name, value in (("--rtol", rtol), ("--atol", atol)):
         if value is not None and not 0 < value < 1:
@@ -388,8 +398,10 @@ def sweep(
         "--contacts", help="Run the body-contact scan at every point (its warning enters the "
         "verdict column).")] = False,
 ) -> None:
-    """Feasibility map: stability, every check, the effective stiffness and the verdict (2
-    pass, 1 warn, 0 fail) over a grid. Exit codes: 0 it ran, 2 bad input."""
+    """Feasibility map: stability, every check and the verdict over a grid.
+
+    Per point the effective stiffness and the verdict (2 pass, 1 warn, 0 fail). Exit codes:
+    0 it ran (whatever the points' verdicts), 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     if executor not in ("local", "dask"):
         fail(f"--executor '{executor}': expected local or dask")
@@ -445,9 +457,10 @@ def report(
     set_: SetOpt = None,
     strict: StrictOpt = False,
 ) -> None:
-    """Write a self-contained HTML stability report (`paper` reproduces the paper). Exit
-    codes: 0 written, every design pass or warn (1 for warn with --strict); 1 written, a design
-    fails; 2 bad input (no file written)."""
+    """Write a self-contained HTML stability report (`paper` reproduces the paper).
+
+    Exit codes: 0 written, every design pass or warn (1 for warn with --strict); 1 written,
+    a design fails; 2 bad input (no file written)."""
     if output.suffix.lower() not in (".html", ".htm"):
         fail(f"--output '{output}': expected a file ending in .html")
     target = _output("--output", output)
@@ -497,10 +510,11 @@ def contacts(
         "--fail-under", help="Exit 1 when some point's environment margin is below this "
         "stiffness [N/m] (then not-passive points that withstand it pass).")] = None,
 ) -> None:
-    """Map the arm's body: port passivity, perceived stiffness and environment margin at
-    points along every link (or joint segment) and the tip. Exit codes: 1 if any point is
-    not passive (with --fail-under K: if any margin is below K) or the loop is not stable, 2
-    bad input, else 0."""
+    """Map the arm's body: port passivity, stiffness and environment margin along it.
+
+    Points along every link (or joint segment) and the tip. Exit codes: 0 every point
+    passive, 1 a point not passive (with --fail-under K: a margin below K) or the loop not
+    stable, 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     if not 1 <= points <= 50:
         fail(f"--points = {points}: expected a whole number from 1 to 50")
@@ -551,8 +565,10 @@ XacroArgOpt = Annotated[Optional[list[str]], typer.Option(
 @app.command()
 def inspect(urdf: Annotated[str, typer.Argument(help="URDF or xacro file, or package:// URI.")],
             xacro_arg: XacroArgOpt = None, json_: JsonOpt = False) -> None:
-    """Show what a URDF holds: joints, links, frames, end-effector and sensor candidates, the
-    total mass and the base wrench at rest at the zero pose."""
+    """Show what a URDF holds: joints, links, frames, end-effector and sensor candidates.
+
+    Also the total mass and the base wrench at rest at the zero pose. Exit codes: 0 shown,
+    2 bad input."""
     info = fa.inspect_urdf(urdf, _xacro_args(xacro_arg))
     typer.echo(json.dumps(info) if json_ else fa.inspection_text(info))
 
@@ -587,9 +603,11 @@ def init(
     xacro_arg: XacroArgOpt = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite FILE.")] = False,
 ) -> None:
-    """Write a starting case for a URDF arm that analyses: a regular q0, joint PD gains from
-    the arm's inertia, a target impedance that passes inertia_condition, [sources] for every
-    value. Says which end effector it picked and which joints it locked (on stderr)."""
+    """Write a starting case for a URDF arm that analyses.
+
+    A regular q0, joint PD gains from the arm's inertia, a target impedance that passes
+    inertia_condition, \\[sources] for every value. Says which end effector it picked and
+    which joints it locked (on stderr). Exit codes: 0 written, 2 bad input."""
     if sample_time is not None and not 0 < sample_time <= 1:
         fail(f"--sample-time = {sample_time:g}: expected a period in seconds, > 0 and <= 1",
              key="--sample-time")

@@ -141,3 +141,12 @@ def test_help_does_not_import_heavy_libraries():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "HEAVY []" in out.stdout, out.stdout
+
+
+@pytest.mark.parametrize("command", ["analyze", "check", "compare", "bode", "simulate", "sweep",
+                                     "report", "contacts", "inspect", "init"])
+def test_help_of_every_command_that_gates_states_its_exit_codes(command):
+    result = runner.invoke(app, [command, "--help"], env={"COLUMNS": "100"})
+    assert result.exit_code == 0
+    text = " ".join(result.output.split())
+    assert "Exit codes: 0" in text and "2 bad input" in text
