@@ -195,19 +195,61 @@ def csv_rows(result: ContactMap) -> list[list]:
     return rows
 
 
+def cap_text(cap: float) -> str:
+    """The margin's cap in words: 1e8 -> '1e8', 2.5e7 -> '2.5e7'."""
+    mantissa, _, exponent = f"{cap:g}".partition("e")
+    return f"{mantissa}e{int(exponent)}" if exponent else mantissa
+
+
+def margin_text(margin: float | None, cap: float) -> str:
+    """A point's margin [N/m]: its value, or 'none up to CAP' where no spring up to the cap
+    destabilizes the loop."""
+    return f"none up to {cap_text(cap)}" if margin is None else f"{margin:.4g}"
+
+
+def _label_parts(label: str) -> tuple[str | None, str]:
+    """'link 2, 0.25 m from its joint' -> ('link 2', '0.25 m from its joint'); 'frame f at
+    (0, 0, 1) m' -> ('frame f', 'at (0, 0, 1) m'); 'tip' -> (None, 'tip')."""
+    for prefix, sep, keep in (("frame ", " at ", "at "), ("link ", ", ", "")):
+        head, found, tail = label.partition(sep)
+        if found and head.startswith(prefix):
+            return head, keep + tail
+    return None, label
+
+
 def contact_text(result: ContactMap) -> str:
-    """The map as a table for people, with the worst point first."""
+    """The map as a table for people: the worst point, then every point numbered in the map's
+    order (the numbers of the figure), grouped by link; within 100 columns."""
     worst = result.worst_point
     if worst is None:
         return (f"contact map: {result.name or '(unnamed)'}: {result.not_stable}; no contact "
                 "point is mapped (an unstable loop has no margins)")
-    lines = [f"contact map: {result.name or '(unnamed)'}; {len(result.points)} points "
-             f"({'sampled' if result.sampled else 'continuous'} margins, cap {result.cap:g} N/m)",
-             f"worst: {worst.label}: {worst.verdict}",
-             f"  {'point':<44} {'verdict':<12} {'min Re G/peak':>13} {'min eig C':>11} "
-             f"{'margin [N/m]':>12}"]
-    for p in result.points:
-        margin = "none" if p.margin is None else f"{p.margin:.4g}"
-        lines.append(f"  {p.label:<44} {p.verdict:<12} {p.relative_min_eig:>13.3g} "
-                     f"{p.compliance_min_eig:>11.3g} {margin:>12}")
+    parts = [_label_parts(p.label) for p in result.points]
+    width = max([len(tail) + 2 * (head is not None) for head, tail in parts] + [5]) + 2
+    cells = [("#", "point", "verdict", "min Re G/peak", "min eig C", "margin [N/m]")]
+    lines = [f"contact map: {result.name or '(unnamed)'}",
+             f"  {len(result.points)} points, {'sampled' if result.sampled else 'continuous'} "
+             f"margins, cap {cap_text(result.cap)} N/m",
+             f"worst: #{result.worst + 1} {worst.label}: {worst.verdict}, margin "
+             f"{margin_text(worst.margin, result.cap)} N/m",
+             _row(cells[0], width)]
+    group = None
+    for k, (p, (head, tail)) in enumerate(zip(result.points, parts)):
+        if head is not None and head != group:
+            lines.append(f"  {head}")
+        group = head
+        relative = "-" if p.relative_min_eig is None else f"{p.relative_min_eig:.3g}"
+        lines.append(_row((str(k + 1), ("  " if head else "") + tail, p.verdict, relative,
+                           f"{p.compliance_min_eig:.3g}", margin_text(p.margin, result.cap)),
+                          width))
+    lines += ["min Re G/peak: the port's least Re G(jw) eigenvalue over its peak (< 0: not "
+              "passive);", "min eig C: the smallest eigenvalue of the static compliance at the "
+              "point; margin: the softest", "one-directional contact spring that destabilizes "
+              f"the loop (none up to {cap_text(result.cap)} N/m: no spring does)."]
     return "\n".join(lines)
+
+
+def _row(cells, width: int) -> str:
+    number, point, verdict, relative, compliance, margin = cells
+    return (f"  {number:>3}  {point:<{width}}{verdict:<13}{relative:>13}  {compliance:>10}  "
+            f"{margin:>16}")

@@ -135,10 +135,10 @@ def inspection_text(info: dict) -> str:
     lines = [f"robot {info['robot']} ({info['file']})", f"base link: {info['base_link']}",
              "joints:"]
     for j in info["joints"]:
-        limit = (f" limit {j['lower']:g} to {j['upper']:g}" if j["lower"] is not None else "")
+        limit = (f", limit {j['lower']:g} to {j['upper']:g}" if j["lower"] is not None else "")
         mimic = f" mimics {j['mimic']['joint']}" if j["mimic"] else ""
-        lines.append(f"  {j['name']}: {j['type']} axis {j['axis']}{limit}{mimic} "
-                     f"({j['parent']} -> {j['child']})")
+        lines += [f"  {j['name']} ({j['parent']} -> {j['child']})",
+                  f"    {j['type']}, axis {j['axis']}{limit}{mimic}"]
     lines.append("links:")
     for lk in info["links"]:
         lines.append(f"  {lk['name']}: {lk['mass']:g} kg, centre of mass {lk['com']}")

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import textwrap
+
 import numpy as np
 
+from fts_analysis.analysis.contacts import cap_text
 from fts_analysis.analysis.result import AnalysisResult
 from fts_analysis.case.sections import PLANAR_TASK, SPATIAL_TASK, STIFFNESS_UNITS
 from fts_analysis.case.sections import UNITS as LENGTH_UNITS
@@ -11,6 +14,22 @@ from fts_analysis.sweep.summary import as_summary
 
 AXES = {1: ("x",), 3: PLANAR_TASK, 6: SPATIAL_TASK}
 FORCE_UNITS = {"m": "N", "rad": "N m"}
+WIDTH = 100  # columns: every line of the text fits a 100-column terminal
+
+
+def fit(lines: list[str], width: int = WIDTH) -> str:
+    """The lines joined, each longer than ``width`` wrapped at spaces with its continuation
+    indented 4 past the line's own indent."""
+    out = []
+    for line in lines:
+        if len(line) <= width:
+            out.append(line)
+            continue
+        indent = " " * (len(line) - len(line.lstrip()))
+        out += textwrap.wrap(line, width, initial_indent="", subsequent_indent=indent + "    ",
+                             break_long_words=False, break_on_hyphens=False,
+                             drop_whitespace=True) or [line]
+    return "\n".join(out)
 
 
 def duration(seconds: float) -> str:
@@ -56,7 +75,7 @@ def _equilibrium_lines(result: AnalysisResult, force) -> list[str]:
         else:
             parts.append(f"{key} - x0 = {_with_units(value, units)}")
     loads = _with_units(force, [FORCE_UNITS[u] for u in units])
-    return [f"equilibrium under F_ext = {loads}: " + ", ".join(parts)]
+    return [f"equilibrium under F_ext = {loads}:", *[f"  {part}" for part in parts]]
 
 
 def _stiffness_lines(result: AnalysisResult) -> list[str]:
@@ -97,11 +116,11 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     """A readable report of an analysis: verdict, eigenvalues, equilibrium, stiffness, checks."""
     sampled = result.sampled_eigenvalues is not None
     lines = [f"case: {result.name or '(unnamed)'} ({result.kind}, variant {result.variant})",
-             *verdict_lines(result),
-             "eigenvalues [1/s]" + (" of the ideal continuous loop:" if sampled else ":")]
-    lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
-    if sampled:
+             *verdict_lines(result)]
+    if sampled:  # the robot as it runs first; the ideal continuous loop beside it
         lines += _sampled_lines(result)
+    lines.append("eigenvalues [1/s]" + (" of the ideal continuous loop:" if sampled else ":"))
+    lines += _eigenvalue_lines(result.eigenvalues) or ["  (none: the loop is not defined)"]
     load = _number(np.asarray(force).tolist())
     if result.not_meaningful:
         lines.append(f"equilibrium under F_ext = {load}: not meaningful ({result.not_meaningful})")
@@ -114,12 +133,13 @@ def analysis_text(result: AnalysisResult, force: float) -> str:
     lines += _environment_lines((result.extra or {}).get("environment"))
     lines.append("checks:")
     lines += [f"  [{'pass' if c.passed else 'FAIL'}] {c.name}: {c.detail}" for c in result.checks]
-    return "\n".join(lines)
+    return fit(lines)
 
 
 def verdict_lines(result) -> list[str]:
-    """The verdict banner (PASS, WARN or FAIL) and one line per warning, the cause first;
-    warnings are listed whatever the verdict."""
+    """The verdict banner (PASS, WARN or FAIL), then one line per failing check and one per
+    warning, each with its cause (the value, the limit and where); warnings are listed
+    whatever the verdict."""
     bad = [c.name for c in result.checks if not c.passed] or ["the run stopped"]
     count = len(result.checks)
     banner = {"pass": f"PASS: stable, all {count} checks passed",
@@ -127,6 +147,7 @@ def verdict_lines(result) -> list[str]:
                       f"warning{'s' if len(result.warnings) != 1 else ''}",
               "fail": f"FAIL: {', '.join(bad)}"}[result.verdict]
     return [f"verdict: {banner}",
+            *[f"  FAIL {c.name}: {c.detail}" for c in result.checks if not c.passed],
             *[f"  warning {w.name}: {w.detail}" for w in result.warnings]]
 
 
@@ -137,8 +158,9 @@ def _port_lines(port: dict | None) -> list[str]:
     lines = ([] if port["point"] == "the tip" else
              [f"  (effective stiffness: {port['effective_stiffness_compares']})"])
     desired = port["perceived"]["desired_compliance_sym_eigs"]
-    lines.append(f"perceived at {port['point']}: {port['summary']}; the desired impedance (19) "
-                 f"felt there: compliance sym eigenvalues {_number(desired)} m/N")
+    lines += [f"perceived at {port['point']}: {port['summary']}",
+              f"  the desired impedance (19) felt there: compliance sym eigenvalues "
+              f"{_number(desired)} m/N"]
     return lines
 
 
@@ -146,28 +168,33 @@ def _environment_lines(environment: dict | None) -> list[str]:
     """The environment stiffness margin at the load's point (continuous, sampled)."""
     if not environment:
         return []
-    parts = []
+    lines = [f"environment stiffness margin at {environment['point']} (the softest "
+             "one-directional spring that destabilizes):"]
     for name, margin in environment["margin"].items():
         if margin["stiffness"] is None:
-            parts.append(f"{name}: no spring up to {margin['cap']:g} N/m destabilizes")
+            lines.append(f"  {name}: none up to {cap_text(margin['cap'])} N/m (no spring up to "
+                         "the cap destabilizes)")
         else:
             direction = _number([round(v, 4) for v in margin["direction"]])
-            parts.append(f"{name}: {margin['stiffness']:.4g} N/m along {direction}")
-    return [f"environment stiffness margin at {environment['point']} (softest one-directional "
-            f"spring that destabilizes): " + "; ".join(parts)]
+            lines.append(f"  {name}: {margin['stiffness']:.4g} N/m along {direction}")
+    return lines
 
 
 def _sampled_lines(result: AnalysisResult) -> list[str]:
     """The sampled loop: discrete eigenvalues z (with |z| and ln|z|/T) and its step response."""
     period = (result.extra or {}).get("sampled", {}).get("sample_time")
-    lines = [f"eigenvalues z of the sampled loop (T = {period:g} s; |z| < 1 is stable):"]
+    lines = [f"eigenvalues z of the loop sampled at T = {period:g} s (|z| < 1 is stable; decay "
+             "-ln|z|/T [1/s]):"]
     values = result.sampled_eigenvalues
+    rows = []
     for z in sorted(values, key=lambda z: -abs(z))[:12]:
         if z.imag < 0 and np.conj(z) in values:
             continue
-        pair = f" ± {abs(z.imag):.6g}j" if z.imag != 0 else ""
+        pair = f"± {abs(z.imag):.6g}j" if z.imag != 0 else ""
         rate = -np.log(abs(z)) / period if abs(z) > 0 else np.inf
-        lines.append(f"  {z.real:.6g}{pair}  |z| = {abs(z):.6g}, decay {rate:.4g} 1/s")
+        rows.append((f"{z.real:.6g}", pair, f"|z| = {abs(z):.6g}", f"decay {rate:.4g}"))
+    widths = [max(len(r[i]) for r in rows) for i in range(4)] if rows else []
+    lines += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
     if values.size > 12:
         lines.append(f"  ... ({values.size} in all; the 12 largest |z| shown)")
     response = result.step_response
@@ -176,9 +203,10 @@ def _sampled_lines(result: AnalysisResult) -> list[str]:
         wanted = np.abs(response.desired).max(axis=0)
         axes = (result.frequency_response.axes if result.frequency_response is not None
                 else tuple(str(i) for i in range(peak.size)))
-        lines.append("discrete step response (exact at the samples): peak |x - x0| per axis "
-                     + ", ".join(f"{a} {p:.4g} (desired {w:.4g})"
-                                 for a, p, w in zip(axes, peak, wanted)))
+        lines.append(f"step response sampled at T = {period:g} s (exact at the samples), peak "
+                     "|x - x0|:")
+        lines += [f"  {a:<4} {p:.4g} {LENGTH_UNITS.get(a, 'm')} (desired {w:.4g} "
+                  f"{LENGTH_UNITS.get(a, 'm')})" for a, p, w in zip(axes, peak, wanted)]
     return lines
 
 
@@ -198,7 +226,7 @@ def simulation_text(result) -> str:
                   for c in result.checks]
         lines += [f"  [not evaluated] {name}: {why}"
                   for name, why in (result.not_evaluated or {}).items()]
-    return "\n".join(lines)
+    return fit(lines)
 
 
 def sweep_text(result) -> str:
@@ -232,4 +260,4 @@ def sweep_text(result) -> str:
                      f"{design['distance']:.3g} of the swept range)")
     lines.append(f"computed in {duration(result.compute_seconds)} "
                  f"({points / max(result.compute_seconds, 1e-12):.3g} points/s)")
-    return "\n".join(lines)
+    return fit(lines)

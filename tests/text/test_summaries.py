@@ -1,5 +1,6 @@
 """Text for people: the resolved case as compact TOML, formulas in unicode, units and times."""
 
+import re
 import tomllib
 
 import numpy as np
@@ -83,4 +84,38 @@ def test_analyze_text_gives_units_and_aligned_stiffness():
     start = next(i for i, line in enumerate(planar) if line.startswith("effective stiffness"))
     rows = planar[start + 1:start + 4]
     assert [r.split()[0] for r in rows] == ["x", "y", "phi"] and len({len(r) for r in rows}) == 1
-    assert "[1 N, 0 N, 0 N m]" in planar[start - 1]
+    assert "[1 N, 0 N, 0 N m]" in planar[start - 4]  # the equilibrium: load, q, x, x_d
+    assert planar[start - 1].startswith("  x_d - x0 = [0.01 m, ")
+
+
+BARE_NONE = re.compile(r"\bnone\b(?! up to \d)")
+
+
+@pytest.mark.parametrize("args", [
+    ["analyze", "paper-L"],
+    ["check", "paper-L", "--set", "implementation.sample_time=0.001"],
+    ["contacts", "paper-L"],
+    ["contacts", "arm6"],
+])
+def test_text_fits_100_columns_and_says_what_none_means(args):
+    """No line wraps in a 100-column terminal; a margin without a destabilizing spring reads
+    'none up to 1e8' (the cap), never a bare 'none'."""
+    out = runner.invoke(app, args)
+    assert out.exit_code in (0, 1), out.output
+    lines = out.stdout.splitlines()
+    assert max(len(line) for line in lines) <= 100, max(lines, key=len)
+    assert not [line for line in lines if BARE_NONE.search(line)]
+    if args[0] == "contacts":
+        assert "none up to 1e8" in out.stdout
+
+
+def test_a_failing_check_states_its_cause_under_the_banner():
+    """Under FAIL: one line per failing check with its value and limit, before the details."""
+    out = runner.invoke(app, ["check", "paper-L", "--set", "implementation.sample_time=0.001"])
+    assert out.exit_code == 1
+    text = out.stdout
+    banner = text.index("verdict: FAIL: response_fidelity, decay_rate")
+    cause = text.index("  FAIL response_fidelity: ", banner)
+    assert cause < text.index("eigenvalues") and "(limit 0.25)" in text[cause:cause + 300]
+    # the robot as it runs comes first, the ideal continuous loop after it
+    assert text.index("loop sampled at T = 0.001 s") < text.index("ideal continuous loop")
