@@ -502,7 +502,8 @@ def report(
 def contacts(
     case: CaseArg,
     set_: SetOpt = None,
-    points: Annotated[int, typer.Option("--points", help="Points per link or segment.")] = 5,
+    points: Annotated[int, typer.Option("--points", help="Points per link or segment.")]
+        = fa.POINTS_PER_LINK,
     json_: JsonOpt = False,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Map: .svg or .png.")] = None,
     csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the points as CSV.")] = None,

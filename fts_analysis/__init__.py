@@ -42,6 +42,7 @@ _EXPORTS = {
     "preset_description": ("fts_analysis.case.document", "preset_description"),
     "simulation_samples": ("fts_analysis.case.document", "simulation_samples"),
     "MAX_SIMULATION_SECONDS": ("fts_analysis.case.limits", "MAX_SIMULATION_SECONDS"),
+    "POINTS_PER_LINK": ("fts_analysis.case.limits", "POINTS_PER_LINK"),
     "case_toml": ("fts_analysis.case.toml_text", "case_toml"),
     # the closed loop and the controller as it runs (loops/)
     "closed_loop": ("fts_analysis.loops.build", "closed_loop"),

@@ -14,6 +14,7 @@ from fts_analysis.analysis.requirements import requirements_of
 from fts_analysis.analysis.result import AnalysisResult
 from fts_analysis.analysis.sampled import spectral_radius
 from fts_analysis.analysis.verdict import judged
+from fts_analysis.case.limits import POINTS_PER_LINK
 from fts_analysis.case.sections import Case
 from fts_analysis.errors import CaseError, finite_numerics
 from fts_analysis.loops.build import closed_loop
@@ -56,7 +57,7 @@ def runs_stable(result: AnalysisResult) -> bool:
 
 
 @single_threaded
-def contact_map(case: Case, points: int = 5) -> ContactMap:
+def contact_map(case: Case, points: int = POINTS_PER_LINK) -> ContactMap:
     """The map of the arm's body (analysis/contacts.py); planar and URDF cases."""
     if case.kind == "one-dof":
         raise CaseError("contacts: a 1-DOF case has one point only (the mass); use analyze")

@@ -15,6 +15,7 @@ MAX_PD_STEPS = 1_000  # PD updates per admittance period (sample_time / pd_sampl
 MAX_SAMPLE_TIME = 1.0  # [s] implementation.sample_time (the margin search's upper limit too)
 MAX_SIMULATION_SECONDS = 50.0  # [s] default wall clock of one run (simulate --max-seconds);
 # then it stops, reported (a 1e12 N/m wall needs far more: its contact mode is ~1e6 rad/s)
+POINTS_PER_LINK = 5  # contact-map points per link or segment: `contacts` and the report alike
 MEMORY_LIMIT = 2e9  # [bytes] estimated peak of one sweep's or simulation's results
 
 

@@ -22,13 +22,14 @@ def admittance_unit(axis: str, force: str) -> str:
 
 
 @styled
-def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | None = None):
+def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | None = None,
+                label: str = "achieved"):
     """Magnitude and phase of each diagonal entry axis_i / F_i, achieved (solid) vs desired
     (dotted); six axes as a 2 x 3 grid of magnitudes above a 2 x 3 grid of phases.
 
     ``overlays`` maps a label to another FrequencyResponse on the same axes, drawn dashed.
     Where the loop is not stable (``achieved`` None) only the desired curve is drawn, with
-    the reason in red.
+    the reason in red. ``label`` names the achieved curve (which loop it is).
 
     Returns
     -------
@@ -42,7 +43,7 @@ def bode_figure(response: FrequencyResponse, title: str = "", overlays: dict | N
     panel = (2.55, 1.7) if cols == 3 else (5.0, 2.0)
     fig, grid = grid_figure(2 * blocks, cols, panel, hgap=0.85, wgap=0.75, sharex=False)
     forces = input_names(count)
-    curves = [(response.achieved, "-", "achieved")] if response.achieved is not None else []
+    curves = [(response.achieved, "-", label)] if response.achieved is not None else []
     curves += [(r.achieved, "--", label) for label, r in (overlays or {}).items()
                if r.achieved is not None]
     curves.append((response.desired, ":", "desired (19)"))

@@ -9,7 +9,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fts_analysis.analysis.contacts import margin_text
 from fts_analysis.analysis.run import contact_map
+from fts_analysis.case.limits import POINTS_PER_LINK
 from fts_analysis.case.schema import unit_of
 from fts_analysis.case.sections import STIFFNESS_UNITS, Case
 from fts_analysis.case.sections import UNITS as AXIS_UNITS
@@ -77,6 +79,7 @@ class ReportSection:
     sampled: dict | None = None  # the sampled loop: z-plane map, frequency and step response
     warnings: list = field(default_factory=list)  # {name, detail} of analysis/verdict.py
     verdict: str = "pass"  # pass, warn (passed, with warnings) or fail
+    captions: dict = field(default_factory=dict)  # per figure (report/captions.py)
 
 
 def _format(value) -> str:
@@ -155,7 +158,8 @@ def sampled_panel(case: Case, analysis, axes) -> dict | None:
     figures = {"z_plane": figure_svg(z_plane_figure(values, desired_poles(case.impedance),
                                                     period))}
     if analysis.sampled_frequency_response is not None:
-        figures["bode"] = figure_svg(bode_figure(analysis.sampled_frequency_response))
+        figures["bode"] = figure_svg(bode_figure(analysis.sampled_frequency_response,
+                                                 label=f"achieved, sampled at T = {period:g} s"))
     if analysis.step_response is not None:
         figures["step"] = figure_svg(discrete_step_figure(analysis.step_response, axes))
     largest = float(np.abs(values).max())
@@ -176,11 +180,13 @@ def report_figure(kind: str, *args, **kwargs) -> str:
 def section_figures(case: Case, analysis) -> dict:
     """The pole map and the Bode plot of a case (the step response comes with its run)."""
     figures = {}
+    loop = "ideal continuous loop" if case.implementation is not None else "continuous loop"
     if analysis.eigenvalues.size:
         figures["poles"] = report_figure("poles", analysis.eigenvalues,
-                                         desired_poles(case.impedance))
+                                         desired_poles(case.impedance), label=loop)
     if analysis.frequency_response is not None:
-        figures["bode"] = report_figure("bode", analysis.frequency_response)
+        figures["bode"] = report_figure("bode", analysis.frequency_response,
+                                        label=f"achieved, {loop}")
     return figures
 
 
@@ -242,8 +248,9 @@ def sensor_panel(values: dict | None) -> dict | None:
             values["stable"] else ("-" if lowest is None else _format(lowest))}
 
 
-def contacts_panel(case: Case, points: int = 3) -> dict | None:
-    """The contact map (analysis/contacts.py): figure, table and its worst point."""
+def contacts_panel(case: Case, points: int = POINTS_PER_LINK) -> dict | None:
+    """The contact map (analysis/contacts.py): figure, table and its worst point; by default
+    the points `contacts` prints, in its order."""
     if case.kind == "one-dof":
         return None
 
@@ -260,7 +267,7 @@ def contacts_panel(case: Case, points: int = 3) -> dict | None:
                f"of the peak, {margin})")
     rows = [{"point": p.label, "verdict": p.verdict, "relative": f"{p.relative_min_eig:.3g}",
              "compliance": f"{p.compliance_min_eig:.3g}",
-             "margin": "none up to the cap" if p.margin is None else f"{p.margin:.4g}"}
+             "margin": margin_text(p.margin, result.cap)}
             for p in result.points]
     return {"summary": summary, "rows": rows, "cap": f"{result.cap:g}",
             "figure": figure_svg(contact_map_figure(result, title=case.name))}

@@ -36,7 +36,11 @@ ORDER = ((4, "contacts"), (3, "contacts"), (2, "contacts"), (4, "run"), (2, "run
 def overlay(index: int, runs: dict) -> dict:
     """One overlay figure: ``runs`` maps a label to a SimulationResult."""
     anchor, title, _ = OVERLAYS[index]
-    return {"anchor": anchor, "title": title, "figure": report_figure("overlay", runs, "")}
+    caption = (f"{title}: the nonlinear step responses (continuous controller) of "
+               f"{' and '.join(runs)} overlaid per axis, under the same load. Supports the "
+               "claims of Section V in the table above.")
+    return {"anchor": anchor, "title": title, "caption": caption,
+            "figure": report_figure("overlay", runs, "")}
 
 
 def overlay_of_sections(index: int, runs: dict) -> dict:

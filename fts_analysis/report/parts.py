@@ -24,6 +24,7 @@ import numpy as np
 from fts_analysis.analysis.run import analyze
 from fts_analysis.case.sections import Case
 from fts_analysis.case.toml_text import case_folder, case_toml, relative_paths
+from fts_analysis.report.captions import section_captions
 from fts_analysis.report.panels import (
     ReportSection,
     contacts_panel,
@@ -148,7 +149,8 @@ def assemble(spec: SectionSpec, parts: dict):
         warnings=[{"name": w.name, "detail": w.detail} for w in analysis.warnings],
         verdict="fail" if failures else ("warn" if analysis.warnings else "pass"))
     decay = -float(np.max(desired_poles(case.impedance).real))
-    return replace(section, summary=summary_row(section, analysis, decay))
+    return replace(section, summary=summary_row(section, analysis, decay),
+                   captions=section_captions(section))
 
 
 def serial_section(spec: SectionSpec):

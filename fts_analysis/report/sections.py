@@ -54,7 +54,26 @@ def _template():
     env = jinja2.Environment(loader=jinja2.PackageLoader("fts_analyze", "templates"),
                              autoescape=True, undefined=jinja2.StrictUndefined,
                              keep_trailing_newline=True, finalize=finalize)
+    env.filters["alt"] = lambda svg, text: jinja2.utils.markupsafe.Markup(
+        with_alternative_text(str(svg), str(jinja2.utils.markupsafe.escape(text))))
     return env.get_template("report.html.j2")
+
+
+SVG_START = re.compile(r"<svg\b")
+FIGCAPTION = re.compile(r"<figcaption>")
+
+
+def with_alternative_text(svg: str, escaped: str) -> str:
+    """The inline ``<svg>`` announced as one image with ``escaped`` (HTML-escaped text) as its
+    accessible name: role="img" and aria-label on the element itself."""
+    return SVG_START.sub(f'<svg role="img" aria-label="{escaped}"', svg, count=1)
+
+
+def numbered_figures(html: str) -> str:
+    """Every ``<figcaption>`` opened with 'Figure N.', N counting the figures in page order."""
+    count = iter(range(1, 1 << 30))
+    return FIGCAPTION.sub(lambda _: f'<figcaption><b class="figure-number">Figure {next(count)}.'
+                                    '</b> ', html)
 
 
 @functools.lru_cache(maxsize=None)
@@ -73,8 +92,8 @@ def render_report(title: str, sections: list[ReportSection], command: str, versi
     """The HTML text of a report (templates/report.html.j2, autoescaped)."""
     failed = [s for s in sections if not s.passed]
     warned = [s for s in sections if s.passed and s.warnings]
-    return _template().render(
+    return numbered_figures(_template().render(
         title=title, sections=sections, failed=failed, warned=warned, command=command,
         version=version,
         timestamp=timestamp, claims=claims, environment=list(_environment(version)),
-        contents=table_of_contents(sections, claims))
+        contents=table_of_contents(sections, claims)))

@@ -79,7 +79,7 @@ def test_paper_report_has_every_table_and_figure_filled(paper_html):
             rows = found[0].findall(".//h:tbody/h:tr", NS)
             assert rows and all(cell.text or len(cell) for row in rows
                                 for cell in row.findall("h:td", NS)), table
-        figures = [d for d in section.iter(f"{{{NS['h']}}}div") if d.get("class") == "figure"]
+        figures = list(section.iter(f"{{{NS['h']}}}figure"))
         maps = [d for d in figures if d.get("id", "").startswith("contacts-")]
         assert len(figures) - len(maps) == 3  # pole map, Bode, step response (+ contact map)
         for figure in figures:
@@ -132,10 +132,10 @@ def test_paper_report_first_screen_figures_and_print_layout_in_chromium(paper_ht
 def test_the_overlap_check_sees_labels_on_top_of_each_other(tmp_path):
     page_file = tmp_path / "overlap.html"
     page_file.write_text(
-        "<!DOCTYPE html><html><head><title>x</title></head><body><div class='figure' id='f'>"
+        "<!DOCTYPE html><html><head><title>x</title></head><body><figure class='figure' id='f'>"
         "<svg width='300' height='100'><text x='10' y='50'>frequency [rad/s]</text>"
         "<text x='40' y='55'>x / F_x: phase</text><text x='10' y='90'>apart</text></svg>"
-        "</div></body></html>")
+        "</figure></body></html>")
     with open_page(str(page_file)) as page:
         assert overlapping_texts(page) == [["f", "frequency [rad/s]", "x / F_x: phase"]]
 
@@ -304,8 +304,8 @@ def test_case_file_sweeps_appear_as_feasibility_maps(tmp_path, monkeypatch):
                   for row in table.findall(".//h:tbody/h:tr", NS)]
         assert counts and all(int(row[2]) in (500, 25) for row in counts)  # 25 x 20, 25
         assert all(0 < int(row[1]) <= int(row[2]) for row in counts)
-    figures = [d for d in tree.iter(f"{{{NS['h']}}}div")
-               if d.get("class") == "figure" and d.get("id", "").startswith("sweep-")]
+    figures = [d for d in tree.iter(f"{{{NS['h']}}}figure")
+               if d.get("id", "").startswith("sweep-")]
     assert [f.get("id") for f in figures] == ["sweep-1-1", "sweep-1-2"]
     assert all(f.find("svg:svg", NS) is not None for f in figures)
     assert "M_d = M" in text and "K_d = P" in text  # the paper's boundaries are named
