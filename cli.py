@@ -481,8 +481,9 @@ def report(
         fa.simulation_samples(loaded)  # the report simulates: refuse a run too long, first
         title = f"fts-analyze report: {loaded.name or case}"
         # its analysis, run and contact map side by side (report_parts.workers_for)
-        sections = fa.compute_sections([fa.SectionSpec(loaded, source=case)], progress=progress,
-                                    meanwhile=lambda: fa.prepare_rendering(__version__))[0]
+        spec = fa.SectionSpec(loaded, source=case, overrides=tuple(set_ or ()))
+        sections = fa.compute_sections([spec], progress=progress,
+                                       meanwhile=lambda: fa.prepare_rendering(__version__))[0]
     progress.finish()
     html = fa.render_report(
         title, sections, shlex.join(command), __version__,

@@ -218,7 +218,7 @@ def pdf_headings(pdf: bytes) -> list[dict]:
                              "page": order[int(found.group(2))], "y": float(found.group(4))})
     return sorted(headings, key=lambda h: (h["page"], -h["y"]))
 
-OVERLAPPING_TEXTS = """Array.from(document.querySelectorAll('figure.figure svg')).flatMap((svg, k) => {
+OVERLAPPING_TEXTS = """Array.from(document.querySelectorAll('figure svg')).flatMap((svg, k) => {
   const boxes = Array.from(svg.querySelectorAll('text')).map(t => [t.textContent.trim(),
     t.getBoundingClientRect()]).filter(([s, b]) => s && b.width > 0 && b.height > 0);
   const hits = [];
@@ -226,7 +226,7 @@ OVERLAPPING_TEXTS = """Array.from(document.querySelectorAll('figure.figure svg')
     const a = boxes[i][1], b = boxes[j][1];
     const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
     const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
-    if (w > %(slack)s && h > %(slack)s) hits.push([svg.closest('figure.figure').id || k,
+    if (w > %(slack)s && h > %(slack)s) hits.push([svg.closest('figure').id || k,
                                                    boxes[i][0], boxes[j][0]]);
   }
   return hits;

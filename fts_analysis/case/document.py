@@ -171,8 +171,9 @@ def parse_override(text: str) -> tuple[list[str], object]:
 OVERRIDE_SOURCE = "override (--set)"
 
 
-def apply_overrides(doc: dict, overrides: list[str]) -> dict:
-    """A copy of ``doc`` with every ``section.key=value`` override applied in order."""
+def apply_overrides(doc: dict, overrides: list[str], origin: str = OVERRIDE_SOURCE) -> dict:
+    """A copy of ``doc`` with every ``section.key=value`` override applied in order; each
+    overridden key's [sources] entry becomes ``origin``."""
     doc = copy.deepcopy(doc)
     for text in overrides:
         path, value = parse_override(text)
@@ -186,14 +187,37 @@ def apply_overrides(doc: dict, overrides: list[str]) -> dict:
         if path[0] != "sources":  # where the value now comes from, for show and the report
             sources = doc.setdefault("sources", {})
             if isinstance(sources, dict):
-                sources[".".join(path)] = OVERRIDE_SOURCE
+                sources[".".join(path)] = origin
     return doc
 
 
-def load_case(source: str, overrides: list[str] | tuple[str, ...] = ()) -> Case:
-    """Load, override and validate a case; the single entry point for every command."""
-    doc = validate_document(apply_overrides(read_document(source), list(overrides)))
+def load_case(source: str, overrides: list[str] | tuple[str, ...] = (),
+              origin: str = OVERRIDE_SOURCE) -> Case:
+    """Load, override and validate a case; the single entry point for every command.
+    ``origin`` is what the overridden keys' [sources] entries say (the --set of a user by
+    default; the paper report names its own section)."""
+    doc = validate_document(apply_overrides(read_document(source), list(overrides), origin))
     return build_case(doc)
+
+
+def value_origins(source: str, overrides: list[str] | tuple[str, ...] = (),
+                  origin: str = "--set") -> dict:
+    """Where each key of the resolved case comes from: 'preset NAME' or 'case file PATH' for
+    the keys the source states, ``origin`` for those an override sets (the last one wins),
+    and nothing for the rest (the schema's defaults). Keys are 'section.key' or 'key'."""
+    raw = read_document(source)
+    stated = f"case file {source}" if Path(source).is_file() else f"preset {source}"
+    origins = {}
+    for name, value in raw.items():
+        if name == "sources":
+            continue
+        if isinstance(value, dict):
+            origins.update({f"{name}.{key}": stated for key in value})
+        else:
+            origins[name] = stated
+    for text in overrides:
+        origins[".".join(parse_override(text)[0])] = origin
+    return origins
 
 
 def build_case(doc: dict) -> Case:

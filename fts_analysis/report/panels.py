@@ -80,6 +80,7 @@ class ReportSection:
     warnings: list = field(default_factory=list)  # {name, detail} of analysis/verdict.py
     verdict: str = "pass"  # pass, warn (passed, with warnings) or fail
     captions: dict = field(default_factory=dict)  # per figure (report/captions.py)
+    digests: list = field(default_factory=list)  # {what, sha256} of the resolved case, its file
 
 
 def _format(value) -> str:
@@ -95,10 +96,14 @@ def _format(value) -> str:
     return str(value)
 
 
-def parameter_rows(case: Case, document: dict | None = None) -> list[dict]:
-    """Key, symbol, value, unit and source of every resolved case value (of ``document``, the
-    case's own with its paths made relative, when given)."""
+def parameter_rows(case: Case, document: dict | None = None,
+                   origins: dict | None = None) -> list[dict]:
+    """Key, symbol, value, unit, origin and source of every resolved case value (of
+    ``document``, the case's own with its paths made relative, when given). ``origins``
+    (case.document.value_origins) says where a key's value came from: the preset or case
+    file, an override, else the schema's default; ``source`` is what [sources] says of it."""
     doc = case.document if document is None else document
+    origins = {} if origins is None else origins
     sources = doc.get("sources", {})
     rows = []
     for section, values in doc.items():
@@ -108,7 +113,8 @@ def parameter_rows(case: Case, document: dict | None = None) -> list[dict]:
             dotted = f"{section}.{key}"
             rows.append({"key": dotted, "symbol": SYMBOLS.get(dotted) or "-",
                          "value": _format(value), "unit": unit_of(case.kind, dotted) or "-",
-                         "source": sources.get(dotted, "case")})
+                         "origin": origins.get(dotted, "default"),
+                         "source": sources.get(dotted, "-")})
     return rows
 
 

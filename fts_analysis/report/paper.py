@@ -16,7 +16,9 @@ from fts_analysis.report.parts import SectionSpec, compute_sections
 
 def paper_specs() -> list[SectionSpec]:
     """The five sections of the paper report, as cases to compute."""
-    return [SectionSpec(load_case(preset, overrides), title, f"section-{i + 1}", preset)
+    origin = "the paper report's section {}"
+    return [SectionSpec(load_case(preset, overrides, origin.format(title)), title,
+                        f"section-{i + 1}", preset, tuple(overrides), origin.format(title))
             for i, (title, preset, overrides) in enumerate(PAPER_SECTIONS)]
 
 

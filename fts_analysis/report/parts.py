@@ -22,6 +22,7 @@ from typing import Callable
 import numpy as np
 
 from fts_analysis.analysis.run import analyze
+from fts_analysis.case.document import value_origins
 from fts_analysis.case.sections import Case
 from fts_analysis.case.toml_text import case_folder, case_toml, relative_paths
 from fts_analysis.report.captions import section_captions
@@ -43,6 +44,7 @@ from fts_analysis.report.panels import (
     simulation_panel,
     sweep_panel,
 )
+from fts_analysis.report.provenance import sha256_file, sha256_text
 from fts_analysis.report.summary import summary_row
 from fts_analysis.simulation.run import simulate
 
@@ -57,6 +59,8 @@ class SectionSpec:
     title: str | None = None
     anchor: str = "section-1"
     source: str | None = None
+    overrides: tuple = ()  # the section.key=value texts applied to the source
+    origin: str = "--set"  # what set them (the paper report names its own section)
 
 
 @dataclass(frozen=True)
@@ -136,7 +140,8 @@ def assemble(spec: SectionSpec, parts: dict):
     section = ReportSection(
         title=spec.title or case.name or case.kind, case_name=case.name, kind=case.kind,
         variant=case.variant, passed=not failures, failures=failures,
-        parameters=parameter_rows(case, shown), eigenvalues=eigenvalue_rows(analysis.eigenvalues),
+        parameters=parameter_rows(case, shown, origins_of(spec)),
+        eigenvalues=eigenvalue_rows(analysis.eigenvalues),
         checks=[{"name": c.name, "passed": c.passed, "detail": c.detail} for c in analysis.checks],
         equilibrium=equilibrium_rows(case, analysis, axes), simulation=simulation,
         figures=figures, sweeps=sweeps, implementation=implementation_panel(extra.get("sampled")),
@@ -150,7 +155,24 @@ def assemble(spec: SectionSpec, parts: dict):
         verdict="fail" if failures else ("warn" if analysis.warnings else "pass"))
     decay = -float(np.max(desired_poles(case.impedance).real))
     return replace(section, summary=summary_row(section, analysis, decay),
-                   captions=section_captions(section))
+                   captions=section_captions(section), digests=case_digests(spec, section))
+
+
+def case_digests(spec: SectionSpec, section) -> list[dict]:
+    """SHA-256 of the resolved case as the report shows it and of the case file it came from
+    (a preset ships inside the package, whose version the provenance names)."""
+    digests = [{"what": "resolved case (the TOML below)", "sha256": sha256_text(section.case_toml)}]
+    found = sha256_file(spec.source) if spec.source else None
+    if found is not None:
+        digests.append({"what": f"case file {spec.source}", "sha256": found})
+    return digests
+
+
+def origins_of(spec: SectionSpec) -> dict | None:
+    """Where each value of the section's case came from (None when its source is unknown)."""
+    if spec.source is None:
+        return None
+    return value_origins(spec.source, spec.overrides, spec.origin)
 
 
 def serial_section(spec: SectionSpec):
