@@ -4,10 +4,29 @@ from __future__ import annotations
 
 import numpy as np
 
+from fts_analysis.case.schema import unit_of
 from fts_analysis.sweep.summary import STABILITY_CHECKS, as_summary  # noqa: F401
 
 VERDICT_LABELS = ("unstable", "stable, a check fails", "all checks pass")
 VERDICT_COLOURS = ("#d9534f", "#f0ad4e", "#5cb85c")
+
+
+def axis_label(kind: str, label: str) -> str:
+    """'impedance.inertia [kg]', 'impedance.stiffness[0] [N/m]': the swept key with its unit."""
+    try:
+        unit = unit_of(kind, label.split("[")[0]) if "." in label else ""
+    except KeyError:
+        unit = ""
+    return f"{label} [{unit}]" if unit and unit != "-" else label
+
+
+def design_point(result) -> tuple | None:
+    """The case's own values on the swept axes (None where it has none on an axis)."""
+    design = tuple(getattr(result, "design", ()) or ())
+    if len(design) != len(result.axes) or any(
+            v is None or not np.isfinite(v) for v in design):
+        return None
+    return tuple(float(v) for v in design)
 
 
 def verdict_grid(result) -> np.ndarray:
@@ -51,10 +70,14 @@ def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax,
     from matplotlib.patches import Patch  # matplotlib: loaded on the first figure
 
     first, second = result.axes
+    design = design_point(result)
     x, y = second.values, first.values  # rows of the grid run along the first axis
     cmap = ListedColormap(VERDICT_COLOURS)
-    verdict_ax.pcolormesh(x, y, verdict, cmap=cmap, norm=BoundaryNorm([-0.5, 0.5, 1.5, 2.5], 3),
-                          shading="nearest")
+    verdicts = verdict_ax.pcolormesh(x, y, verdict, cmap=cmap,
+                                     norm=BoundaryNorm([-0.5, 0.5, 1.5, 2.5], 3),
+                                     shading="nearest")
+    bar = fig.colorbar(verdicts, ax=verdict_ax, ticks=[0, 1, 2], pad=0.02)
+    bar.ax.set_yticklabels(["unstable", "a check\nfails", "pass"])
     finite = margin[np.isfinite(margin)]
     limit = float(np.abs(finite).max()) if finite.size else 1.0
     mesh = margin_ax.pcolormesh(x, y, np.ma.masked_invalid(margin), cmap="RdBu_r",
@@ -70,13 +93,18 @@ def _map_panels(result, verdict, margin, boundaries, fig, verdict_ax, margin_ax,
             if values.min() < 0 < values.max() and x.size > 1 and y.size > 1:
                 ax.contour(x, y, values, levels=[0.0], colors="navy",
                            linestyles=("--", ":")[k % 2], linewidths=1.5)
-        ax.set_xlabel(second.label)
-        ax.set_ylabel(first.label)
+        ax.set_xlabel(axis_label(result.kind, second.label))
+        ax.set_ylabel(axis_label(result.kind, first.label))
         if second.log:
             ax.set_xscale("log")
         if first.log:
             ax.set_yscale("log")
+        if design is not None:
+            ax.plot([design[1]], [design[0]], "*", color="white", markeredgecolor="black",
+                    markersize=14, zorder=5, label="the case's own design")
     handles = [Patch(color=c, label=t) for c, t in zip(VERDICT_COLOURS, VERDICT_LABELS)]
+    if design is not None:
+        handles += [verdict_ax.get_lines()[-1]]
     handles += [_boundary_handle(k, label) for k, (label, values) in enumerate(boundaries.items())
                 if values.min() < 0 < values.max()]
     verdict_ax.legend(handles=handles, loc="upper left", fontsize="small", framealpha=0.9)
@@ -101,10 +129,16 @@ def _line_panels(result, verdict, margin, boundaries, verdict_ax, margin_ax, lab
             for ax in (verdict_ax, margin_ax):
                 ax.axvline(at, color="navy", linestyle=("--", ":")[k % 2], linewidth=1.5,
                            label=f"{label} (paper)" if ax is margin_ax else None)
+    design = design_point(result)
+    if design is not None:
+        for ax in (verdict_ax, margin_ax):
+            ax.axvline(design[0], color="black", linewidth=1.2, linestyle="-.",
+                       label="the case's own design" if ax is margin_ax else None)
+        drawn = True
     if drawn:
         margin_ax.legend(loc="best", fontsize="small")
     for ax in (verdict_ax, margin_ax):
-        ax.set_xlabel(axis.label)
+        ax.set_xlabel(axis_label(result.kind, axis.label))
         ax.grid(True, alpha=0.3)
         if axis.log:
             ax.set_xscale("log")

@@ -254,6 +254,9 @@ def sensor_panel(values: dict | None) -> dict | None:
             values["stable"] else ("-" if lowest is None else _format(lowest))}
 
 
+VERDICT_CLASSES = {"passive": "pass", "soft-only": "warn", "not-passive": "fail"}  # the colours
+
+
 def contacts_panel(case: Case, points: int = POINTS_PER_LINK) -> dict | None:
     """The contact map (analysis/contacts.py): figure, table and its worst point; by default
     the points `contacts` prints, in its order."""
@@ -271,10 +274,12 @@ def contacts_panel(case: Case, points: int = POINTS_PER_LINK) -> dict | None:
                f"points not passive, {counts['soft-only']} stable only for soft environments; "
                f"worst at {worst.label} ({worst.verdict}, min Re G {worst.relative_min_eig:.3g} "
                f"of the peak, {margin})")
-    rows = [{"point": p.label, "verdict": p.verdict, "relative": f"{p.relative_min_eig:.3g}",
+    rows = [{"point": f"{k}. {p.label}", "verdict": p.verdict,
+             "verdict_class": VERDICT_CLASSES[p.verdict],
+             "relative": f"{p.relative_min_eig:.3g}",
              "compliance": f"{p.compliance_min_eig:.3g}",
              "margin": margin_text(p.margin, result.cap)}
-            for p in result.points]
+            for k, p in enumerate(result.points, start=1)]
     return {"summary": summary, "rows": rows, "cap": f"{result.cap:g}",
             "figure": figure_svg(contact_map_figure(result, title=case.name))}
 

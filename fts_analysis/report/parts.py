@@ -96,7 +96,10 @@ def run_part(case: Case, speculative: bool = False) -> RunPart:
         if not speculative:
             raise
         return RunPart(None, None, failed=True)
-    return RunPart(run, report_figure("response", run, rest=rest_wrench(case, run)))
+    how = ("continuous controller" if case.implementation is None
+           else f"sampled at T = {case.implementation.sample_time:g} s")
+    return RunPart(run, report_figure("response", run, rest=rest_wrench(case, run),
+                                      title=f"step response (nonlinear simulation, {how})"))
 
 
 def contacts_part(case: Case) -> dict | None:

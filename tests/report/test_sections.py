@@ -408,3 +408,27 @@ def test_report_progress_goes_to_a_terminal_only(capsys):
     loud(2, 5, "Fig. 6: admittance (24)")
     loud.finish()
     assert "2/5 ready: Fig. 6: admittance (24)" in capsys.readouterr().err
+
+
+def test_paper_report_figures_are_numbered_captioned_and_described(paper_html):
+    """Every figure: a <figure> whose <figcaption> opens 'Figure N.' (N = 1, 2, ... in page
+    order) and whose inline <svg> carries the same text as its aria-label (role img)."""
+    tree = parse_strict(paper_html.read_text(encoding="utf-8"))
+    figures = list(tree.iter(f"{{{NS['h']}}}figure"))
+    assert len(figures) >= 10
+    for number, figure in enumerate(figures, start=1):
+        caption = figure.find("h:figcaption", NS)
+        words = "".join(caption.itertext())
+        assert words.startswith(f"Figure {number}. ") and "Supports" in words
+        svg = figure.find("svg:svg", NS)
+        assert svg.get("role") == "img"
+        assert svg.get("aria-label") == words.removeprefix(f"Figure {number}. ")
+
+
+def test_paper_report_names_the_commit_and_shows_warned_designs_in_amber(paper_html):
+    text = paper_html.read_text(encoding="utf-8")
+    revision = re.search(r"<td>fts-analyze source</td><td>([^<]*)</td>", text).group(1)
+    assert re.fullmatch(r"git commit [0-9a-f]{40}, (un)?modified.*", revision) or \
+        revision.startswith("installed package fts-analyze ")
+    assert 'class="verdict warn"' in text and '<td class="warn">WARN</td>' in text
+    assert text.count("SHA-256 of the resolved case") == 5
