@@ -9,7 +9,7 @@ import pytest
 
 from fts_analysis.case.document import load_case, value_origins
 from fts_analysis.report.panels import parameter_rows
-from fts_analysis.report.provenance import SOURCE_TREE, source_revision, sha256_file
+from fts_analysis.report.provenance import SOURCE_TREE, sha256_file, source_revision
 
 NEEDS_GIT = pytest.mark.skipif(shutil.which("git") is None, reason="git is not installed")
 
