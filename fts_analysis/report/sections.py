@@ -92,8 +92,10 @@ def render_report(title: str, sections: list[ReportSection], command: str, versi
     """The HTML text of a report (templates/report.html.j2, autoescaped)."""
     failed = [s for s in sections if not s.passed]
     warned = [s for s in sections if s.passed and s.warnings]
+    environment = list(_environment(version))
+    revision = next(r["version"] for r in environment if r["name"] == "fts-analyze source")
     return numbered_figures(_template().render(
         title=title, sections=sections, failed=failed, warned=warned, command=command,
-        version=version,
-        timestamp=timestamp, claims=claims, environment=list(_environment(version)),
+        version=version, revision=revision,
+        timestamp=timestamp, claims=claims, environment=environment,
         contents=table_of_contents(sections, claims)))

@@ -24,6 +24,7 @@ runner = CliRunner()
 GOLD = Path(__file__).parents[1] / "gold" / "one-dof-report.html"
 TIMESTAMP = re.compile(r'<p class="meta" id="generated">Generated at [^<]*</p>')
 ENVIRONMENT = re.compile(r'<table class="environment">.*?</table>', re.S)  # versions vary by host
+REVISION = re.compile(r'<span class="revision">[^<]*</span>')  # the commit the code is
 # LSODA's count of right-hand sides moves with round-off (376 on the machine that wrote the gold
 # file, 374 on an AMD EPYC under every OpenBLAS kernel; 371-378 under loads F (1 + k 1e-14)):
 # scrubbed, as the timestamp is.
@@ -211,6 +212,8 @@ def report_differences(text: str, gold: str) -> list[str]:
 def test_case_report_matches_the_gold_file(tmp_path, monkeypatch):
     text = TIMESTAMP.sub("<!-- timestamp -->", render(tmp_path, monkeypatch, "one-dof"))
     text = ENVIRONMENT.sub("<!-- environment -->", text)
+    assert REVISION.search(text)
+    text = REVISION.sub("<!-- revision -->", text)
     assert SOLVER_COUNT.search(text)
     text = SOLVER_COUNT.sub("<!-- solver count --> right-hand-side evaluations", text)
     assert TIMESTAMP.search(render(tmp_path, monkeypatch, "one-dof", name="again.html"))
