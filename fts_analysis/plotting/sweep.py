@@ -12,11 +12,17 @@ VERDICT_COLOURS = ("#d9534f", "#f0ad4e", "#5cb85c")
 
 
 def axis_label(kind: str, label: str) -> str:
-    """'impedance.inertia [kg]', 'impedance.stiffness[0] [N/m]': the swept key with its unit."""
+    """'impedance.inertia [kg]', 'impedance.stiffness[2] [N m/rad]': the swept key with its
+    unit (of the component's axis where the key mixes translation and rotation)."""
+    key, _, index = label.partition("[")
     try:
-        unit = unit_of(kind, label.split("[")[0]) if "." in label else ""
+        unit = unit_of(kind, key) if "." in key else ""
     except KeyError:
         unit = ""
+    choices = unit.split(" | ")
+    if len(choices) == 2 and index[:-1].isdigit():  # planar (x, y, phi), spatial (3 + 3)
+        component = int(index[:-1])
+        unit = choices[component >= (2 if kind == "planar" else 3)]
     return f"{label} [{unit}]" if unit and unit != "-" else label
 
 

@@ -13,6 +13,8 @@ from typer.testing import CliRunner
 from fts_analysis import api
 from fts_analysis.analysis.contacts import contact_map
 from fts_analysis.case.document import load_case
+from fts_analysis.plotting.contacts import contact_map_figure
+from fts_analysis.report.panels import contacts_panel
 
 runner = CliRunner()
 
@@ -96,3 +98,24 @@ def test_report_shows_the_contact_map_with_its_worst_point():
                                                      "passive"]
     assert "worst at link 1" in panel["summary"] and panel["figure"].startswith("<svg")
     assert contacts_panel(load_case("one-dof")) is None
+
+
+def test_the_report_map_draws_the_points_contacts_prints_in_its_order():
+    """The report's table and figure hold the points of `contacts` (same defaults), numbered
+    in its order; each drawn number sits on its point, the base is marked and named."""
+    case = load_case("paper-L")
+    printed = json.loads(runner.invoke(app, ["contacts", "paper-L", "--json"]).stdout)
+    labels = [p["label"] for p in printed["points"]]
+    panel = contacts_panel(case)
+    assert [r["point"] for r in panel["rows"]] == [f"{k}. {label}"
+                                                   for k, label in enumerate(labels, start=1)]
+    text = runner.invoke(app, ["contacts", "paper-L"]).stdout
+    assert "   16  tip " in text and "    1    0.05 m from its joint" in text
+    result = contact_map(case, api.closed_loop(case), 5)
+    ax = contact_map_figure(result).axes[0]
+    numbers = {t.get_text(): t.xy for t in ax.texts if t.get_text().isdigit()}
+    assert len(numbers) >= 10
+    for number, xy in numbers.items():
+        np.testing.assert_allclose(xy, result.points[int(number) - 1].position, atol=1e-12)
+    assert "base (force/torque sensor)" in ax.get_legend_handles_labels()[1]
+    assert ax.get_title() == "x-y plane, base axes"
