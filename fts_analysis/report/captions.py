@@ -55,7 +55,7 @@ def section_captions(section) -> dict:
     if section.contacts:
         captions["contacts"] = (
             f"Contact map of {case}: the arm at q0 (grey, base marked), every body point "
-            "numbered as `contacts` lists it, coloured and labelled by its verdict, sized by "
+            "numbered as fts-analyze contacts lists it, coloured and labelled by its verdict, sized by "
             f"its environment margin; the worst point ringed. {section.contacts['summary']}. "
             + supported(section, ()))
     for i, spec in enumerate(section.sweeps, start=1):
