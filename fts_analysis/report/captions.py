@@ -55,8 +55,8 @@ def section_captions(section) -> dict:
     if section.contacts:
         captions["contacts"] = (
             f"Contact map of {case}: the arm at q0 (grey, base marked), every body point "
-            "numbered as fts-analyze contacts lists it, coloured and labelled by its verdict, sized by "
-            f"its environment margin; the worst point ringed. {section.contacts['summary']}. "
+            "numbered as fts-analyze contacts lists it, coloured and labelled by its verdict, "
+            f"sized by its environment margin; the worst point ringed. {section.contacts['summary']}. "
             + supported(section, ()))
     for i, spec in enumerate(section.sweeps, start=1):
         captions[f"sweep-{i}"] = (f"{spec['title']} of {case} over {spec['axes']}: the verdict "
