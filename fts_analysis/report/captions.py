@@ -56,8 +56,8 @@ def section_captions(section) -> dict:
         captions["contacts"] = (
             f"Contact map of {case}: the arm at q0 (grey, base marked), every body point "
             "numbered as fts-analyze contacts lists it, coloured and labelled by its verdict, "
-            f"sized by its environment margin; the worst point ringed. {section.contacts['summary']}. "
-            + supported(section, ()))
+            "sized by its environment margin; the worst point ringed. "
+            f"{section.contacts['summary']}. " + supported(section, ()))
     for i, spec in enumerate(section.sweeps, start=1):
         captions[f"sweep-{i}"] = (f"{spec['title']} of {case} over {spec['axes']}: the verdict "
                                   "per grid point, the case's own design marked. "
