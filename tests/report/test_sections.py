@@ -24,6 +24,7 @@ runner = CliRunner()
 GOLD = Path(__file__).parents[1] / "gold" / "one-dof-report.html"
 TIMESTAMP = re.compile(r'<p class="meta" id="generated">Generated at [^<]*</p>')
 ENVIRONMENT = re.compile(r'<table class="environment">.*?</table>', re.S)  # versions vary by host
+REVISION = re.compile(r'<span class="revision">[^<]*</span>')  # the commit the code is
 # LSODA's count of right-hand sides moves with round-off (376 on the machine that wrote the gold
 # file, 374 on an AMD EPYC under every OpenBLAS kernel; 371-378 under loads F (1 + k 1e-14)):
 # scrubbed, as the timestamp is.
@@ -79,7 +80,7 @@ def test_paper_report_has_every_table_and_figure_filled(paper_html):
             rows = found[0].findall(".//h:tbody/h:tr", NS)
             assert rows and all(cell.text or len(cell) for row in rows
                                 for cell in row.findall("h:td", NS)), table
-        figures = [d for d in section.iter(f"{{{NS['h']}}}div") if d.get("class") == "figure"]
+        figures = list(section.iter(f"{{{NS['h']}}}figure"))
         maps = [d for d in figures if d.get("id", "").startswith("contacts-")]
         assert len(figures) - len(maps) == 3  # pole map, Bode, step response (+ contact map)
         for figure in figures:
@@ -132,10 +133,10 @@ def test_paper_report_first_screen_figures_and_print_layout_in_chromium(paper_ht
 def test_the_overlap_check_sees_labels_on_top_of_each_other(tmp_path):
     page_file = tmp_path / "overlap.html"
     page_file.write_text(
-        "<!DOCTYPE html><html><head><title>x</title></head><body><div class='figure' id='f'>"
+        "<!DOCTYPE html><html><head><title>x</title></head><body><figure class='figure' id='f'>"
         "<svg width='300' height='100'><text x='10' y='50'>frequency [rad/s]</text>"
         "<text x='40' y='55'>x / F_x: phase</text><text x='10' y='90'>apart</text></svg>"
-        "</div></body></html>")
+        "</figure></body></html>")
     with open_page(str(page_file)) as page:
         assert overlapping_texts(page) == [["f", "frequency [rad/s]", "x / F_x: phase"]]
 
@@ -211,6 +212,8 @@ def report_differences(text: str, gold: str) -> list[str]:
 def test_case_report_matches_the_gold_file(tmp_path, monkeypatch):
     text = TIMESTAMP.sub("<!-- timestamp -->", render(tmp_path, monkeypatch, "one-dof"))
     text = ENVIRONMENT.sub("<!-- environment -->", text)
+    assert REVISION.search(text)
+    text = REVISION.sub("<!-- revision -->", text)
     assert SOLVER_COUNT.search(text)
     text = SOLVER_COUNT.sub("<!-- solver count --> right-hand-side evaluations", text)
     assert TIMESTAMP.search(render(tmp_path, monkeypatch, "one-dof", name="again.html"))
@@ -304,8 +307,8 @@ def test_case_file_sweeps_appear_as_feasibility_maps(tmp_path, monkeypatch):
                   for row in table.findall(".//h:tbody/h:tr", NS)]
         assert counts and all(int(row[2]) in (500, 25) for row in counts)  # 25 x 20, 25
         assert all(0 < int(row[1]) <= int(row[2]) for row in counts)
-    figures = [d for d in tree.iter(f"{{{NS['h']}}}div")
-               if d.get("class") == "figure" and d.get("id", "").startswith("sweep-")]
+    figures = [d for d in tree.iter(f"{{{NS['h']}}}figure")
+               if d.get("id", "").startswith("sweep-")]
     assert [f.get("id") for f in figures] == ["sweep-1-1", "sweep-1-2"]
     assert all(f.find("svg:svg", NS) is not None for f in figures)
     assert "M_d = M" in text and "K_d = P" in text  # the paper's boundaries are named
@@ -408,3 +411,27 @@ def test_report_progress_goes_to_a_terminal_only(capsys):
     loud(2, 5, "Fig. 6: admittance (24)")
     loud.finish()
     assert "2/5 ready: Fig. 6: admittance (24)" in capsys.readouterr().err
+
+
+def test_paper_report_figures_are_numbered_captioned_and_described(paper_html):
+    """Every figure: a <figure> whose <figcaption> opens 'Figure N.' (N = 1, 2, ... in page
+    order) and whose inline <svg> carries the same text as its aria-label (role img)."""
+    tree = parse_strict(paper_html.read_text(encoding="utf-8"))
+    figures = list(tree.iter(f"{{{NS['h']}}}figure"))
+    assert len(figures) >= 10
+    for number, figure in enumerate(figures, start=1):
+        caption = figure.find("h:figcaption", NS)
+        words = "".join(caption.itertext())
+        assert words.startswith(f"Figure {number}. ") and "Supports" in words
+        svg = figure.find("svg:svg", NS)
+        assert svg.get("role") == "img"
+        assert svg.get("aria-label") == words.removeprefix(f"Figure {number}. ")
+
+
+def test_paper_report_names_the_commit_and_shows_warned_designs_in_amber(paper_html):
+    text = paper_html.read_text(encoding="utf-8")
+    revision = re.search(r"<td>fts-analyze source</td><td>([^<]*)</td>", text).group(1)
+    assert re.fullmatch(r"git commit [0-9a-f]{40}, (un)?modified.*", revision) or \
+        revision.startswith("installed package fts-analyze ")
+    assert 'class="verdict warn"' in text and '<td class="warn">WARN</td>' in text
+    assert text.count("SHA-256 of the resolved case") == 5
