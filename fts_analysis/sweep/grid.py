@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import itertools
 import math
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,19 +16,11 @@ import numpy as np
 from fts_analysis.case.document import build_case
 from fts_analysis.case.limits import MAX_SWEEP_POINTS, check_sweep, check_sweep_time, human_bytes
 from fts_analysis.case.limits import count as show_count
-from fts_analysis.case.schema import (
-    SCHEMAS,
-    Integer,
-    Matrix,
-    Number,
-    Stiffness,
-    Vector,
-    validate_document,
-)
+from fts_analysis.case.overrides import numeric_keys, parse_key, value_of, with_value
+from fts_analysis.case.schema import validate_document
 from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
 from fts_analysis.sweep.columns import sweep_columns
 
-GRID_PATTERN = re.compile(r"^(?P<key>[a-z_]+\.[a-z_0-9]+)(\[(?P<index>\d+)\])?$")
 MAX_POINTS = MAX_SWEEP_POINTS
 
 
@@ -44,15 +35,6 @@ class GridAxis:
     values: np.ndarray
     log: bool
     whole: bool = False  # an integer key (implementation.delay): values are whole numbers
-
-
-def numeric_keys(kind: str) -> dict:
-    """Swept keys of a kind: dotted key -> "scalar", "integer", "vector" or "matrix"."""
-    shapes = {Number: "scalar", Integer: "integer", Vector: "vector", Matrix: "matrix",
-              Stiffness: "scalar or matrix"}
-    return {f"{section}.{key}": shapes[type(field)]
-            for section, fields in SCHEMAS[kind].items() for key, field in fields.items()
-            if type(field) in shapes}
 
 
 def parse_grid(text: str, doc: dict, log_keys: tuple[str, ...] = ()) -> GridAxis:
@@ -73,30 +55,7 @@ def parse_grid(text: str, doc: dict, log_keys: tuple[str, ...] = ()) -> GridAxis
 
 def _grid_key(where: str, label: str, doc: dict) -> tuple[str, str, int | None]:
     """(section, key, index) of a grid label such as ``impedance.stiffness[0]``."""
-    match = GRID_PATTERN.match(label)
-    keys = numeric_keys(doc["kind"])
-    dotted = match["key"] if match else label
-    if not match or dotted not in keys:
-        raise CaseError(f"{where}: unknown numeric key '{label}' for kind '{doc['kind']}'; "
-                        f"allowed: {', '.join(sorted(keys))} (vectors and matrices as key[i])")
-    section, key = dotted.split(".")
-    index = None if match["index"] is None else int(match["index"])
-    shape = keys[dotted]
-    if shape == "scalar or matrix":  # [environment] stiffness: a number, a diagonal or rows
-        shape = "matrix" if isinstance(doc.get(section, {}).get(key), list) else "scalar"
-    if shape in ("scalar", "integer") and index is not None:
-        raise CaseError(f"{where}: '{dotted}' is a number; it takes no [index]")
-    if shape not in ("scalar", "integer"):
-        if index is None:
-            raise CaseError(f"{where}: '{dotted}' is a {shape}; address a component as "
-                            f"{dotted}[i]")
-        size = len(doc.get(section, {}).get(key) or [])
-        if size == 0:
-            raise CaseError(f"{where}: '{dotted}' is not set in this case")
-        if index >= size:
-            raise CaseError(f"{where}: index {index} out of range; '{dotted}' has {size} "
-                            f"entries (0 to {size - 1})")
-    return section, key, index
+    return parse_key(where, label, doc)
 
 
 def _grid_values(where: str, spec: str, log: bool) -> np.ndarray:
@@ -186,22 +145,9 @@ def _validate_point(doc: dict, axes: tuple, point) -> None:
 
 def document_at(doc: dict, axes: tuple, point) -> dict:
     """A copy of ``doc`` with the grid values of one point set (copies only what changes)."""
-    doc = dict(doc)
     for axis, value in zip(axes, point):
-        section = doc[axis.section] = dict(doc.get(axis.section, {}))
         value = int(round(value)) if axis.whole else float(value)
-        if axis.index is None:
-            section[axis.key] = value
-            continue
-        current = section[axis.key]
-        if current and isinstance(current[0], list):  # a matrix: its diagonal entry
-            rows = [list(r) for r in current]
-            rows[axis.index][axis.index] = value
-            section[axis.key] = rows
-        else:
-            entries = list(current)
-            entries[axis.index] = value
-            section[axis.key] = entries
+        doc = with_value(doc, axis.section, axis.key, axis.index, value)
     return doc
 
 
@@ -213,12 +159,4 @@ def grid_points(axes: tuple) -> np.ndarray:
 
 def value_at(doc: dict, axis: GridAxis) -> float:
     """The case's own value of a grid key (a matrix key's diagonal entry); NaN if unset."""
-    value = doc.get(axis.section, {}).get(axis.key)
-    if value is None:
-        return math.nan  # the case does not set it (e.g. a sweep that adds [implementation])
-    if axis.index is None:
-        return float(value)
-    entry = value[axis.index]
-    return float(entry[axis.index] if isinstance(entry, list) else entry)
-
-
+    return value_of(doc, axis.section, axis.key, axis.index)
