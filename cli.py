@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import csv as csv_module
 import json
+import math
 import shlex
 import sys
 import tempfile
@@ -416,6 +417,90 @@ def sweep(
         _write(junit_target, lambda f: f.write(fa.sweep_junit_xml(result, loaded.name or case)))
     if not json_:
         typer.echo(fa.sweep_text(result))
+
+
+class TuneProgress:
+    """Best so far, feasible count and evaluations on stderr: one line rewritten on a
+    terminal, else a line every few seconds; nothing with --quiet."""
+
+    def __init__(self, enabled: bool, label: str) -> None:
+        self.enabled, self.label = enabled, label
+        self.tty = sys.stderr.isatty()
+        self.last, self.shown = -math.inf, False
+
+    def __call__(self, evaluations: int, budget: int, feasible: int, best) -> None:
+        now = time.perf_counter()
+        if not self.enabled or now - self.last < (0.2 if self.tty else 5.0):
+            return
+        self.last, self.shown = now, True
+        value = ("none passes yet" if not best.feasible else
+                 f"best {self.label} = {best.objective:.6g}" if best.objective is not None
+                 else "best: passes")
+        line = f"tune: {evaluations}/{budget} evaluations, {feasible} pass, {value}"
+        sys.stderr.write(f"\r\033[K{line}" if self.tty else line + "\n")
+        sys.stderr.flush()
+
+    def finish(self) -> None:
+        if self.enabled and self.tty and self.shown:
+            sys.stderr.write("\r\033[K")
+            sys.stderr.flush()
+
+
+@app.command()
+def tune(
+    case: CaseArg,
+    free: Annotated[list[str], typer.Option(
+        "--free", help="A free parameter KEY=LO:HI, KEY\\[i]=LO:HI (one entry) or KEY*=LO:HI "
+                       "(one factor on a whole vector or matrix key). Repeatable.")],
+    log: Annotated[Optional[list[str]], typer.Option(
+        "--log", help="Search this free key on a log scale (the same spelling). "
+                      "Repeatable.")] = None,
+    set_: SetOpt = None,
+    minimize: Annotated[Optional[str], typer.Option(
+        "--minimize", help="Minimise this check's value (e.g. stiffness_error) instead of "
+                           "maximising the smallest slack.")] = None,
+    maximize: Annotated[Optional[str], typer.Option(
+        "--maximize", help="Maximise this check's value (e.g. sample_time_margin).")] = None,
+    strict: Annotated[bool, typer.Option(
+        "--strict", help="A design passes only without a warning (as check --strict).")]
+        = False,
+    seed: Annotated[int, typer.Option(help="Seed of the search (same seed, same result).")]
+        = 0,
+    budget: Annotated[int, typer.Option(help="At most this many designs evaluated.")] = 600,
+    output: Annotated[Optional[Path], typer.Option(
+        "-o", "--output", help="Write the tuned case to FILE (never over a file without "
+                               "--force).")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite FILE.")] = False,
+    json_: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress on stderr.")] = False,
+    executor: Annotated[str, typer.Option(help="local or dask.")] = "local",
+    scheduler: Annotated[Optional[str], typer.Option(
+        help="Dask scheduler address, with --executor dask.")] = None,
+    jobs: Annotated[int, typer.Option(help="Local worker processes (1: this one).")] = 1,
+) -> None:
+    """Search the free parameters for the design `check` passes (with --strict: without a
+    warning) with the best objective. Exit codes: 0 a passing design was found, 1 none (the
+    least violating one is shown), 2 bad input."""
+    if executor not in ("local", "dask"):
+        fail(f"--executor '{executor}': expected local or dask", key="--executor")
+    if output is not None and output.exists() and not force:
+        fail(f"-o '{output}': the file exists; expected a new path, or --force to overwrite "
+             "it", key="-o")
+    target = _output("-o", output)
+    loaded = _load(case, set_)
+    progress = TuneProgress(not quiet, minimize or maximize or "smallest slack")
+    result = fa.tune(loaded, free, log or [], minimize=minimize, maximize=maximize,
+                     strict=strict, seed=seed, budget=budget, executor=executor, jobs=jobs,
+                     scheduler=scheduler, progress=progress)
+    progress.finish()
+    if target is not None:
+        folder = Path(output).resolve().parent
+        _write(target, lambda f: f.write(result.case_toml(folder).encode("utf-8")))
+    typer.echo(json.dumps(result.to_json_dict()) if json_ else fa.tune_text(result))
+    if target is not None and not json_:
+        typer.echo(f"wrote {output}")
+    if not result.found:
+        raise typer.Exit(code=1)
 
 
 class _ReportProgress:

@@ -72,6 +72,9 @@ _EXPORTS = {
     "write_json_spooled": ("fts_analysis.sweep.output", "write_json_spooled"),
     "beside": ("fts_analysis.sweep.stream", "beside"),
     "forks_workers": ("fts_analysis.sweep.stream", "forks_workers"),
+    # tune: the design that passes, with the best margin (tuning/)
+    "tune": ("fts_analysis.tuning.search", "tune"),
+    "TuneResult": ("fts_analysis.tuning.result", "TuneResult"),
     # figures and text
     "bode_figure": ("fts_analysis.plotting.bode", "bode_figure"),
     "response_figure": ("fts_analysis.plotting.response", "response_figure"),
@@ -81,6 +84,7 @@ _EXPORTS = {
     "analysis_text": ("fts_analysis.text.summaries", "analysis_text"),
     "simulation_text": ("fts_analysis.text.summaries", "simulation_text"),
     "sweep_text": ("fts_analysis.text.summaries", "sweep_text"),
+    "tune_text": ("fts_analysis.text.tune", "tune_text"),
     # reports
     "case_section": ("fts_analysis.report.sections", "case_section"),
     "paper_sections": ("fts_analysis.report.sections", "paper_sections"),

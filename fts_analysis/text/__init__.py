@@ -1,4 +1,5 @@
-"""text/: the plain-text summaries the command line prints for people (summaries.py).
+"""text/: the plain-text summaries the command line prints for people (summaries.py; tune.py:
+the tune's before/after tables).
 
-May import: sweep and everything below it; not plotting/ (its sibling).
+May import: sweep, tuning and everything below them; not plotting/ (its sibling).
 """
