@@ -2,11 +2,11 @@
 
 The CLI benchmarks (bench_commands.py) need none of these: they run ``cli.py``. The in-process
 ones (bench_analyze, bench_simulation, bench_controller, bench_planar_model, bench_urdf_model,
-bench_urdf_loop, bench_sweep) time pieces no command exposes (a right-hand side, one controller
-step, a scan, the rows' text), so they reach into the package through this module; when
-module paths change, this file is the one to update. The public API (the package root)
-comes first, then the internals, then two helpers: the general loop (no fused twin) and the
-simulation clock read in CPU time.
+bench_urdf_loop, bench_sweep, bench_tune) time pieces no command exposes (a right-hand side, one
+controller step, a scan, the rows' text, a grid of check), so they reach into the package
+through this module; when module paths change, this file is the one to update. The public API
+(the package root) comes first, then the internals, then two helpers: the general loop (no
+fused twin) and the simulation clock read in CPU time.
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ from fts_analysis import AdmittanceController, analyze, build_case, closed_loop,
 
 # Internals
 from fts_analysis.analysis.environment import environment_margin, rigid_coupling  # noqa: F401
+from fts_analysis.case.overrides import with_scaled, with_value  # noqa: F401
+from fts_analysis.case.schema import validate_document  # noqa: F401
 from fts_analysis.case.sections import Contact  # noqa: F401
 from fts_analysis.loops.build import planar_loop  # noqa: F401
 from fts_analysis.models.base import base_wrench_from_terms, tip_torques  # noqa: F401

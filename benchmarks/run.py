@@ -42,6 +42,7 @@ BENCHMARKS = {  # name: module. Only bench_commands needs nothing but cli.py.
     "urdf_model": "bench_urdf_model",
     "urdf_loop": "bench_urdf_loop",
     "sweep": "bench_sweep",
+    "tune": "bench_tune",
 }
 
 
