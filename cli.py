@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import csv as csv_module
 import json
+import math
 import shlex
 import sys
 import tempfile
@@ -127,7 +128,9 @@ def _write_junit(target, case: str, loaded, result) -> None:
 def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
             junit: JunitOpt = None) -> None:
     """Analyse a design: eigenvalues, equilibrium, effective stiffness, checks, Bode data.
-    Prints the verdict and exits 0 when it ran (`check` is the gate)."""
+
+    Prints the verdict; `check` is the gate. Exit codes: 0 it ran (whatever the verdict),
+    2 bad input."""
     target = _output("--junit", junit)
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
@@ -137,8 +140,10 @@ def analyze(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
 @app.command()
 def check(case: CaseArg, set_: SetOpt = None, json_: JsonOpt = False,
           strict: StrictOpt = False, junit: JunitOpt = None) -> None:
-    """Gate for CI: the verdict pass, warn or fail. Exit codes: 0 pass or warn (1 for warn with
-    --strict or requirements.strict = true), 1 fail, 2 bad input."""
+    """Gate for CI: the verdict pass, warn or fail.
+
+    Exit codes: 0 pass or warn (1 for warn with --strict or requirements.strict = true),
+    1 fail, 2 bad input."""
     target = _output("--junit", junit)
     loaded, result = _analysis(case, set_)
     _print_analysis(loaded, result, json_)
@@ -167,8 +172,10 @@ def compare(
                             "as a regression (default 0.05, i.e. 5 %).")] = 0.05,
     json_: JsonOpt = False,
 ) -> None:
-    """Compare two `analyze --json` results: checks whose verdict changed, margins and
-    requirements that got worse beyond the tolerance; exit 1 on a regression, 0 otherwise."""
+    """Compare two `analyze --json` results for regressions.
+
+    Lists checks whose verdict changed, margins and requirements that got worse beyond the
+    tolerance. Exit codes: 0 no regression, 1 a regression, 2 bad input."""
     if not 0 <= tolerance < 1e12:
         fail(f"--tolerance {tolerance:g}: expected a relative change >= 0", key="--tolerance")
     comparison = fa.compare_results(_result_json("BASE", base), _result_json("NEW", new),
@@ -185,7 +192,10 @@ def bode(
     output: Annotated[Path, typer.Option("-o", "--output", help="Figure file: .svg or .png.")],
     set_: SetOpt = None,
 ) -> None:
-    """Draw the Bode plot of the achieved admittance next to the desired one."""
+    """Draw the Bode plot of the achieved admittance next to the desired one.
+
+    Exit codes: 0 written, 1 no frequency response to draw (the loop is not defined or not
+    stable; no file written), 2 bad input."""
     figure_format = _figure_path("--output", output)
     target = _output("--output", output)
     loaded, result = _analysis(case, set_)
@@ -215,7 +225,8 @@ def csv_columns(case) -> list[str]:
         return SIMULATION_CSV_COLUMNS["planar"]
     axes = list(case.axes)
     joints = [f"q{i + 1}" for i in range(len(case.robot.q0))]
-    return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *SPATIAL_WRENCH]
+    wrench = SPATIAL_WRENCH[:3] if case.robot.task == "position" else SPATIAL_WRENCH
+    return ["t", *joints, *axes, *[f"{a}_d" for a in axes], *wrench]
 
 
 def _simulation_table(case, result):
@@ -257,10 +268,11 @@ def simulate(
         = fa.MAX_SIMULATION_SECONDS,
     strict: StrictOpt = False,
 ) -> None:
-    """Simulate the nonlinear closed loop under the case's load step, judged against the
-    requirements that apply to a run (converged, response_fidelity, decay_rate). Exit codes:
-    0 pass or warn (1 for warn with --strict), 1 diverged, stopped (--max-seconds) or failed a
-    requirement, 2 bad input."""
+    """Simulate the nonlinear closed loop under the case's load step, judged.
+
+    The run is judged against the requirements that apply to a run (converged,
+    response_fidelity, decay_rate). Exit codes: 0 pass or warn (1 for warn with --strict),
+    1 diverged, stopped (--max-seconds) or failed a requirement, 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     for name, value in (("--rtol", rtol), ("--atol", atol)):
         if value is not None and not 0 < value < 1:
@@ -388,8 +400,10 @@ def sweep(
         "--contacts", help="Run the body-contact scan at every point (its warning enters the "
         "verdict column).")] = False,
 ) -> None:
-    """Feasibility map: stability, every check, the effective stiffness and the verdict (2
-    pass, 1 warn, 0 fail) over a grid. Exit codes: 0 it ran, 2 bad input."""
+    """Feasibility map: stability, every check and the verdict over a grid.
+
+    Per point the effective stiffness and the verdict (2 pass, 1 warn, 0 fail). Exit codes:
+    0 it ran (whatever the points' verdicts), 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     if executor not in ("local", "dask"):
         fail(f"--executor '{executor}': expected local or dask")
@@ -415,6 +429,90 @@ def sweep(
         _write(junit_target, lambda f: f.write(fa.sweep_junit_xml(result, loaded.name or case)))
     if not json_:
         typer.echo(fa.sweep_text(result))
+
+
+class TuneProgress:
+    """Best so far, feasible count and evaluations on stderr: one line rewritten on a
+    terminal, else a line every few seconds; nothing with --quiet."""
+
+    def __init__(self, enabled: bool, label: str) -> None:
+        self.enabled, self.label = enabled, label
+        self.tty = sys.stderr.isatty()
+        self.last, self.shown = -math.inf, False
+
+    def __call__(self, evaluations: int, budget: int, feasible: int, best) -> None:
+        now = time.perf_counter()
+        if not self.enabled or now - self.last < (0.2 if self.tty else 5.0):
+            return
+        self.last, self.shown = now, True
+        value = ("none passes yet" if not best.feasible else
+                 f"best {self.label} = {best.objective:.6g}" if best.objective is not None
+                 else "best: passes")
+        line = f"tune: {evaluations}/{budget} evaluations, {feasible} pass, {value}"
+        sys.stderr.write(f"\r\033[K{line}" if self.tty else line + "\n")
+        sys.stderr.flush()
+
+    def finish(self) -> None:
+        if self.enabled and self.tty and self.shown:
+            sys.stderr.write("\r\033[K")
+            sys.stderr.flush()
+
+
+@app.command()
+def tune(
+    case: CaseArg,
+    free: Annotated[list[str], typer.Option(
+        "--free", help="A free parameter KEY=LO:HI, KEY\\[i]=LO:HI (one entry) or KEY*=LO:HI "
+                       "(one factor on a whole vector or matrix key). Repeatable.")],
+    log: Annotated[Optional[list[str]], typer.Option(
+        "--log", help="Search this free key on a log scale (the same spelling). "
+                      "Repeatable.")] = None,
+    set_: SetOpt = None,
+    minimize: Annotated[Optional[str], typer.Option(
+        "--minimize", help="Minimise this check's value (e.g. stiffness_error) instead of "
+                           "maximising the smallest slack.")] = None,
+    maximize: Annotated[Optional[str], typer.Option(
+        "--maximize", help="Maximise this check's value (e.g. sample_time_margin).")] = None,
+    strict: Annotated[bool, typer.Option(
+        "--strict", help="A design passes only without a warning (as check --strict).")]
+        = False,
+    seed: Annotated[int, typer.Option(help="Seed of the search (same seed, same result).")]
+        = 0,
+    budget: Annotated[int, typer.Option(help="At most this many designs evaluated.")] = 600,
+    output: Annotated[Optional[Path], typer.Option(
+        "-o", "--output", help="Write the tuned case to FILE (never over a file without "
+                               "--force).")] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite FILE.")] = False,
+    json_: JsonOpt = False,
+    quiet: Annotated[bool, typer.Option("--quiet", help="No progress on stderr.")] = False,
+    executor: Annotated[str, typer.Option(help="local or dask.")] = "local",
+    scheduler: Annotated[Optional[str], typer.Option(
+        help="Dask scheduler address, with --executor dask.")] = None,
+    jobs: Annotated[int, typer.Option(help="Local worker processes (1: this one).")] = 1,
+) -> None:
+    """Search the free parameters for the design `check` passes (with --strict: without a
+    warning) with the best objective. Exit codes: 0 a passing design was found, 1 none (the
+    least violating one is shown), 2 bad input."""
+    if executor not in ("local", "dask"):
+        fail(f"--executor '{executor}': expected local or dask", key="--executor")
+    if output is not None and output.exists() and not force:
+        fail(f"-o '{output}': the file exists; expected a new path, or --force to overwrite "
+             "it", key="-o")
+    target = _output("-o", output)
+    loaded = _load(case, set_)
+    progress = TuneProgress(not quiet, minimize or maximize or "smallest slack")
+    result = fa.tune(loaded, free, log or [], minimize=minimize, maximize=maximize,
+                     strict=strict, seed=seed, budget=budget, executor=executor, jobs=jobs,
+                     scheduler=scheduler, progress=progress)
+    progress.finish()
+    if target is not None:
+        folder = Path(output).resolve().parent
+        _write(target, lambda f: f.write(result.case_toml(folder).encode("utf-8")))
+    typer.echo(json.dumps(result.to_json_dict()) if json_ else fa.tune_text(result))
+    if target is not None and not json_:
+        typer.echo(f"wrote {output}")
+    if not result.found:
+        raise typer.Exit(code=1)
 
 
 class _ReportProgress:
@@ -445,9 +543,10 @@ def report(
     set_: SetOpt = None,
     strict: StrictOpt = False,
 ) -> None:
-    """Write a self-contained HTML stability report (`paper` reproduces the paper). Exit
-    codes: 0 written, every design pass or warn (1 for warn with --strict); 1 written, a design
-    fails; 2 bad input (no file written)."""
+    """Write a self-contained HTML stability report (`paper` reproduces the paper).
+
+    Exit codes: 0 written, every design pass or warn (1 for warn with --strict); 1 written,
+    a design fails; 2 bad input (no file written)."""
     if output.suffix.lower() not in (".html", ".htm"):
         fail(f"--output '{output}': expected a file ending in .html")
     target = _output("--output", output)
@@ -468,8 +567,9 @@ def report(
         fa.simulation_samples(loaded)  # the report simulates: refuse a run too long, first
         title = f"fts-analyze report: {loaded.name or case}"
         # its analysis, run and contact map side by side (report_parts.workers_for)
-        sections = fa.compute_sections([fa.SectionSpec(loaded, source=case)], progress=progress,
-                                    meanwhile=lambda: fa.prepare_rendering(__version__))[0]
+        spec = fa.SectionSpec(loaded, source=case, overrides=tuple(set_ or ()))
+        sections = fa.compute_sections([spec], progress=progress,
+                                       meanwhile=lambda: fa.prepare_rendering(__version__))[0]
     progress.finish()
     html = fa.render_report(
         title, sections, shlex.join(command), __version__,
@@ -489,7 +589,8 @@ def report(
 def contacts(
     case: CaseArg,
     set_: SetOpt = None,
-    points: Annotated[int, typer.Option("--points", help="Points per link or segment.")] = 5,
+    points: Annotated[int, typer.Option("--points", help="Points per link or segment.")]
+        = fa.POINTS_PER_LINK,
     json_: JsonOpt = False,
     plot: Annotated[Optional[Path], typer.Option("--plot", help="Map: .svg or .png.")] = None,
     csv: Annotated[Optional[Path], typer.Option("--csv", help="Write the points as CSV.")] = None,
@@ -497,10 +598,11 @@ def contacts(
         "--fail-under", help="Exit 1 when some point's environment margin is below this "
         "stiffness [N/m] (then not-passive points that withstand it pass).")] = None,
 ) -> None:
-    """Map the arm's body: port passivity, perceived stiffness and environment margin at
-    points along every link (or joint segment) and the tip. Exit codes: 1 if any point is
-    not passive (with --fail-under K: if any margin is below K) or the loop is not stable, 2
-    bad input, else 0."""
+    """Map the arm's body: port passivity, stiffness and environment margin along it.
+
+    Points along every link (or joint segment) and the tip. Exit codes: 0 every point
+    passive, 1 a point not passive (with --fail-under K: a margin below K) or the loop not
+    stable, 2 bad input."""
     plot_format = _figure_path("--plot", plot) if plot else None
     if not 1 <= points <= 50:
         fail(f"--points = {points}: expected a whole number from 1 to 50")
@@ -551,8 +653,10 @@ XacroArgOpt = Annotated[Optional[list[str]], typer.Option(
 @app.command()
 def inspect(urdf: Annotated[str, typer.Argument(help="URDF or xacro file, or package:// URI.")],
             xacro_arg: XacroArgOpt = None, json_: JsonOpt = False) -> None:
-    """Show what a URDF holds: joints, links, frames, end-effector and sensor candidates, the
-    total mass and the base wrench at rest at the zero pose."""
+    """Show what a URDF holds: joints, links, frames, end-effector and sensor candidates.
+
+    Also the total mass and the base wrench at rest at the zero pose. Exit codes: 0 shown,
+    2 bad input."""
     info = fa.inspect_urdf(urdf, _xacro_args(xacro_arg))
     typer.echo(json.dumps(info) if json_ else fa.inspection_text(info))
 
@@ -574,7 +678,7 @@ def init(
     out: Annotated[Optional[Path], typer.Option(
         "-o", "--output", help="Write the case to FILE (never over a file without --force); "
                                "default: print it.")] = None,
-    task: Annotated[str, typer.Option(help="spatial or planar.")] = "spatial",
+    task: Annotated[str, typer.Option(help="spatial, planar or position.")] = "spatial",
     end_effector: Annotated[Optional[str], typer.Option(
         "--end-effector", help="The end-effector frame (default: the tip of the longest "
                                "chain, tool0-like where there is one).")] = None,
@@ -587,9 +691,11 @@ def init(
     xacro_arg: XacroArgOpt = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite FILE.")] = False,
 ) -> None:
-    """Write a starting case for a URDF arm that analyses: a regular q0, joint PD gains from
-    the arm's inertia, a target impedance that passes inertia_condition, [sources] for every
-    value. Says which end effector it picked and which joints it locked (on stderr)."""
+    """Write a starting case for a URDF arm that analyses.
+
+    A regular q0, joint PD gains from the arm's inertia, a target impedance that passes
+    inertia_condition, \\[sources] for every value. Says which end effector it picked and
+    which joints it locked (on stderr). Exit codes: 0 written, 2 bad input."""
     if sample_time is not None and not 0 < sample_time <= 1:
         fail(f"--sample-time = {sample_time:g}: expected a period in seconds, > 0 and <= 1",
              key="--sample-time")

@@ -19,6 +19,7 @@ from fts_analysis.analysis.robust import REQUIREMENT_CHECKS, robust_checks
 from fts_analysis.analysis.sampled import spectral_radius
 from fts_analysis.analysis.verdict import judged, slack
 from fts_analysis.case.document import build_case
+from fts_analysis.case.limits import POINTS_PER_LINK
 from fts_analysis.case.sections import Case, task_axes_of
 from fts_analysis.case.uncertainty import document_at
 from fts_analysis.errors import CaseError, FtsError, finite_numerics
@@ -64,7 +65,7 @@ def runs_stable(result: AnalysisResult) -> bool:
 
 
 @single_threaded
-def contact_map(case: Case, points: int = 5) -> ContactMap:
+def contact_map(case: Case, points: int = POINTS_PER_LINK) -> ContactMap:
     """The map of the arm's body (analysis/contacts.py); planar and URDF cases."""
     if case.kind == "one-dof":
         raise CaseError("contacts: a 1-DOF case has one point only (the mass); use analyze")

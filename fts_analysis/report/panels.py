@@ -9,7 +9,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fts_analysis.analysis.contacts import margin_text
 from fts_analysis.analysis.run import contact_map
+from fts_analysis.case.limits import POINTS_PER_LINK
 from fts_analysis.case.schema import unit_of
 from fts_analysis.case.sections import STIFFNESS_UNITS, Case
 from fts_analysis.case.sections import UNITS as AXIS_UNITS
@@ -80,6 +82,8 @@ class ReportSection:
     sampled: dict | None = None  # the sampled loop: z-plane map, frequency and step response
     warnings: list = field(default_factory=list)  # {name, detail} of analysis/verdict.py
     verdict: str = "pass"  # pass, warn (passed, with warnings) or fail
+    captions: dict = field(default_factory=dict)  # per figure (report/captions.py)
+    digests: list = field(default_factory=list)  # {what, sha256} of the resolved case, its file
 
 
 def _format(value) -> str:
@@ -95,10 +99,14 @@ def _format(value) -> str:
     return str(value)
 
 
-def parameter_rows(case: Case, document: dict | None = None) -> list[dict]:
-    """Key, symbol, value, unit and source of every resolved case value (of ``document``, the
-    case's own with its paths made relative, when given)."""
+def parameter_rows(case: Case, document: dict | None = None,
+                   origins: dict | None = None) -> list[dict]:
+    """Key, symbol, value, unit, origin and source of every resolved case value (of
+    ``document``, the case's own with its paths made relative, when given). ``origins``
+    (case.document.value_origins) says where a key's value came from: the preset or case
+    file, an override, else the schema's default; ``source`` is what [sources] says of it."""
     doc = case.document if document is None else document
+    origins = {} if origins is None else origins
     sources = doc.get("sources", {})
     rows = []
     for section, values in doc.items():
@@ -108,7 +116,8 @@ def parameter_rows(case: Case, document: dict | None = None) -> list[dict]:
             dotted = f"{section}.{key}"
             rows.append({"key": dotted, "symbol": SYMBOLS.get(dotted) or "-",
                          "value": _format(value), "unit": unit_of(case.kind, dotted) or "-",
-                         "source": sources.get(dotted, "case")})
+                         "origin": origins.get(dotted, "default"),
+                         "source": sources.get(dotted, "-")})
     return rows
 
 
@@ -158,7 +167,8 @@ def sampled_panel(case: Case, analysis, axes) -> dict | None:
     figures = {"z_plane": figure_svg(z_plane_figure(values, desired_poles(case.impedance),
                                                     period))}
     if analysis.sampled_frequency_response is not None:
-        figures["bode"] = figure_svg(bode_figure(analysis.sampled_frequency_response))
+        figures["bode"] = figure_svg(bode_figure(analysis.sampled_frequency_response,
+                                                 label=f"achieved, sampled at T = {period:g} s"))
     if analysis.step_response is not None:
         figures["step"] = figure_svg(discrete_step_figure(analysis.step_response, axes))
     largest = float(np.abs(values).max())
@@ -179,19 +189,21 @@ def report_figure(kind: str, *args, **kwargs) -> str:
 def section_figures(case: Case, analysis) -> dict:
     """The pole map and the Bode plot of a case (the step response comes with its run)."""
     figures = {}
+    loop = "ideal continuous loop" if case.implementation is not None else "continuous loop"
     if analysis.eigenvalues.size:
         figures["poles"] = report_figure("poles", analysis.eigenvalues,
-                                         desired_poles(case.impedance))
+                                         desired_poles(case.impedance), label=loop)
     if analysis.frequency_response is not None:
-        figures["bode"] = report_figure("bode", analysis.frequency_response)
+        figures["bode"] = report_figure("bode", analysis.frequency_response,
+                                        label=f"achieved, {loop}")
     return figures
 
 
 def rest_wrench(case: Case, run) -> np.ndarray:
-    """F_b at rest before the load: the rigid loop's reading at its rest state, no load."""
-
-    if run.t.size and case.load.step_time > 0.0:
-        return run.base_wrench[0]
+    """F_b at rest before the load: the pre-step equilibrium the run carries, else the rigid
+    loop's reading at its rest state, no load."""
+    if run.rest_base_wrench is not None:
+        return run.rest_base_wrench
     loop = closed_loop(case)
     return np.atleast_1d(loop.measured_wrench(loop.rest_state(),
                                               np.zeros(run.base_wrench.shape[1])))
@@ -245,8 +257,12 @@ def sensor_panel(values: dict | None) -> dict | None:
             values["stable"] else ("-" if lowest is None else _format(lowest))}
 
 
-def contacts_panel(case: Case, points: int = 3) -> dict | None:
-    """The contact map (analysis/contacts.py): figure, table and its worst point."""
+VERDICT_CLASSES = {"passive": "pass", "soft-only": "warn", "not-passive": "fail"}  # the colours
+
+
+def contacts_panel(case: Case, points: int = POINTS_PER_LINK) -> dict | None:
+    """The contact map (analysis/contacts.py): figure, table and its worst point; by default
+    the points `contacts` prints, in its order."""
     if case.kind == "one-dof":
         return None
 
@@ -261,10 +277,12 @@ def contacts_panel(case: Case, points: int = 3) -> dict | None:
                f"points not passive, {counts['soft-only']} stable only for soft environments; "
                f"worst at {worst.label} ({worst.verdict}, min Re G {worst.relative_min_eig:.3g} "
                f"of the peak, {margin})")
-    rows = [{"point": p.label, "verdict": p.verdict, "relative": f"{p.relative_min_eig:.3g}",
+    rows = [{"point": f"{k}. {p.label}", "verdict": p.verdict,
+             "verdict_class": VERDICT_CLASSES[p.verdict],
+             "relative": f"{p.relative_min_eig:.3g}",
              "compliance": f"{p.compliance_min_eig:.3g}",
-             "margin": "none up to the cap" if p.margin is None else f"{p.margin:.4g}"}
-            for p in result.points]
+             "margin": margin_text(p.margin, result.cap)}
+            for k, p in enumerate(result.points, start=1)]
     return {"summary": summary, "rows": rows, "cap": f"{result.cap:g}",
             "figure": figure_svg(contact_map_figure(result, title=case.name))}
 
