@@ -10,7 +10,9 @@ and sensors (case/uncertainty.py), each with its worst case.
   force is), and a linear function's largest magnitude over a box is at a vertex: with every
   vertex analysed, method "bound" (exact to first order; the values are the nonlinear
   equilibria at the vertices). With more vertices than MAX_VERTICES, the vertices the
-  first-order drift names worst per axis, method "search".
+  first-order drift names worst per axis, method "search". Its ``curve``: the drift at
+  CURVE_FRACTIONS of the worst point's deviations (0: the nominal, 1: the worst point), the
+  drift against the error's size that the report draws (straight where first order holds).
 - ``robust_requirements``: each requirement's check (response fidelity, decay, ...) at its
   worst vertex; method "search".
 
@@ -35,6 +37,7 @@ MAX_VERTICES = 256  # every vertex up to 8 uncertain scalars
 SEARCH_STARTS = 2  # local searches of robust_stable, from the least stable vertices
 SEARCH_EVALUATIONS = 20  # loop evaluations per local search
 LOST = 1e9  # [1/s] what the local search sees where a point's equilibrium is lost
+CURVE_FRACTIONS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the worst drift's deviations
 REQUIREMENT_CHECKS = ("response_fidelity", "decay_rate", "stiffness_error",
                       "sample_time_margin_requirement", "delay_margin_requirement")
 
@@ -123,8 +126,11 @@ def robust_checks(case, evaluate, m: int, executor: str = "local", jobs: int = 1
         checks[0] = replace(checks[0], detail=checks[0].detail + (
             f"; sampled: largest |z| {results[worst]['max_abs_z']:.6g} at "
             f"{_point(parameters, points[worst])}"))
-    drift_check, robust["robust_drift"] = _drift_check(parameters, points, results, m,
-                                                       requirements_of(doc).max_drift, method)
+    drift_check, robust["robust_drift"], worst = _drift_check(
+        parameters, points, results, m, requirements_of(doc).max_drift, method)
+    robust["robust_drift"]["curve"] = _drift_curve(doc, parameters, evaluate, points[worst],
+                                                   (results[0], results[worst]),
+                                                   (executor, jobs, scheduler))
     checks.append(drift_check)
     requirements_check, robust["robust_requirements"] = _requirements_check(
         parameters, points, results)
@@ -213,7 +219,20 @@ def _drift_check(parameters, points, results, m, limit, method):
               f"{', '.join(f'{k} = {v:.4g}' for k, v in robust['worst']['values'].items())}); "
               f"{limit_text}")
     return Check("robust_drift", bool(passed), detail,
-                 {"drift": value, "limit": limit, "method": method}), robust
+                 {"drift": value, "limit": limit, "method": method}), robust, worst
+
+
+def _drift_curve(doc, parameters, evaluate, worst, ends: tuple, where: tuple) -> dict:
+    """The unloaded drift at CURVE_FRACTIONS of the ``worst`` deviations: the ``ends`` are
+    the nominal's and the worst point's own results, the inner fractions new equilibria
+    (evaluated ``where`` = (executor, jobs, scheduler))."""
+    inner = CURVE_FRACTIONS[1:-1]
+    found = list(ordered_map(evaluate, [(doc, parameters, tuple(f * d for d in worst), False)
+                                        for f in inner], *where))
+    drifts = [ends[0].get("drift"), *(r.get("drift") for r in found), ends[1].get("drift")]
+    return {"fractions": list(CURVE_FRACTIONS), "at": _named(parameters, worst),
+            "drift": [None if d is None else [float(v) for v in d] for d in drifts],
+            "evaluations": len(inner)}
 
 
 def _requirements_check(parameters, points, results):

@@ -12,6 +12,7 @@ SUPPORTS = {
     "z_plane": ("sampled_stable", "decay_rate"),
     "sampled_bode": ("sampled_stable",),
     "discrete_step": ("response_fidelity",),
+    "drift": ("robust_drift",),
 }
 
 
@@ -51,6 +52,11 @@ def section_captions(section) -> dict:
         "discrete_step": f"Step response of the loop sampled at T = {period} s, exact at the "
                          f"samples, against the desired impedance, {case}.",
     }
+    if section.robustness and section.robustness.get("figure"):
+        texts["drift"] = (f"Unloaded drift of the tip per axis against the size of the model "
+                          "error, along the [uncertainty] set's worst corner for the drift "
+                          "(0: the nominal plant, 1: that corner): nonlinear equilibria "
+                          f"(markers), the first-order line (dashed), max_drift (dotted), {case}.")
     captions = {k: f"{text} {supported(section, SUPPORTS[k])}" for k, text in texts.items()}
     if section.contacts:
         captions["contacts"] = (

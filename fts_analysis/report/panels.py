@@ -23,6 +23,7 @@ from fts_analysis.plotting.bode import bode_figure
 from fts_analysis.plotting.contacts import contact_map_figure
 from fts_analysis.plotting.poles import pole_map_figure
 from fts_analysis.plotting.response import overlay_figure, response_figure
+from fts_analysis.plotting.robustness import drift_figure
 from fts_analysis.plotting.sampled import discrete_step_figure, z_plane_figure
 from fts_analysis.plotting.svg import figure_svg
 from fts_analysis.plotting.sweep import sweep_figure
@@ -177,7 +178,8 @@ def sampled_panel(case: Case, analysis, axes) -> dict | None:
             "nyquist": f"{np.pi / period:.6g}"}
 
 
-FIGURES = {"poles": pole_map_figure, "bode": bode_figure, "overlay": overlay_figure}
+FIGURES = {"poles": pole_map_figure, "bode": bode_figure, "overlay": overlay_figure,
+           "drift": drift_figure}
 
 
 def report_figure(kind: str, *args, **kwargs) -> str:
@@ -312,8 +314,12 @@ def robustness_panel(extra: dict) -> dict | None:
     rows = [{"axis": a, "mass": f"{sensitivity['mass'][i]:.4g}",
              "gain": f"{sensitivity['sensor_gain'][i]:.4g}"}
             for i, a in enumerate(sensitivity["axes"])]
+    robust = extra.get("robust") or {}
+    drift = robust.get("robust_drift") or {}
+    figure = (report_figure("drift", drift["curve"], tuple(sensitivity["axes"]),
+                            drift.get("limit")) if drift.get("curve") else None)
     return {"sensitivity": rows, "assumes": sensitivity["assumes"],
-            "robust": robustness_rows(extra.get("robust"))}
+            "robust": robustness_rows(extra.get("robust")), "figure": figure}
 
 
 def implementation_panel(sampled: dict | None) -> dict | None:

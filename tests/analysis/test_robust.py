@@ -77,6 +77,23 @@ def test_link_mass_uncertainty_fails_robust_drift_with_3_cm_in_y():
             assert entry["evaluations"] >= 9 and entry["method"] in ("bound", "search")
 
 
+def test_drift_curve_follows_the_model_sensitivity_to_first_order():
+    """robust_drift's curve along the worst corner (every link 10 % light): its ends are the
+    nominal (no drift) and the worst point; at 1/4 of the way (every link 2.5 % light) the
+    drift is -2.5 times model_sensitivity's per +1 % (a second route: central differences of
+    the nominal's equilibria at +-1 %), to 1 % on y and phi where the drift is large."""
+    _, data = _check_json("uncertainty.link_masses=0.1", "requirements.max_drift=0.01")
+    curve, worst = (data["robust"]["robust_drift"][k] for k in ("curve", "worst"))
+    assert curve["fractions"] == [0.0, 0.25, 0.5, 0.75, 1.0] and curve["evaluations"] == 3
+    drift = np.asarray(curve["drift"])
+    np.testing.assert_allclose(drift[0], 0.0, atol=1e-12)
+    np.testing.assert_allclose(drift[-1], worst["drift"], rtol=1e-12)
+    per_percent = np.asarray(data["model_sensitivity"]["mass"])
+    np.testing.assert_allclose(drift[1, 1:], -2.5 * per_percent[1:], rtol=0.01)
+    # phi bends away from its first-order line by 2 % at the corner (nonlinear equilibria)
+    assert abs(drift[-1, 2] / (4 * drift[1, 2]) - 1) < 0.05
+
+
 def test_no_uncertainty_no_robust_checks():
     result = analyze(load_case("paper-L"))
     assert not any(c.name.startswith("robust") for c in result.checks)
