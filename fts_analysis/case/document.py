@@ -34,7 +34,11 @@ from fts_analysis.case.sections import (
     implementation_of,
     task_axes_of,
 )
-from fts_analysis.case.uncertainty import check_sensor_calibration, uncertain_parameters
+from fts_analysis.case.uncertainty import (
+    check_plant,
+    check_sensor_calibration,
+    uncertain_parameters,
+)
 from fts_analysis.errors import CaseError, clip, shown
 from fts_analysis.numerics.small import double_diagonalization_damping
 
@@ -226,6 +230,7 @@ def build_case(doc: dict) -> Case:
     _check_load_window(doc)
     uncertain_parameters(doc)  # [uncertainty]'s list sizes against the robot, checked once
     check_sensor_calibration(doc)
+    check_plant(doc)
     if doc["kind"] == "planar":
         case = _planar_case(doc)
     elif doc["kind"] == "urdf":

@@ -116,6 +116,9 @@ MEANINGS = {
     "plant.link_masses": "the true link masses",
     "plant.mass_scale": "every link's mass scaled",
     "plant.payload": "an unmodelled point mass at the tip / end effector",
+    "plant.payload_com": "the payload's mass off the end effector frame's origin, in that "
+                         "frame's axes (planar: x along the last link, y across it; urdf: x, "
+                         "y, z); default at the origin",
     "plant.pd_gain": "the plant's joint PD gains P and D off by (1 + pd_gain), as a servo's "
                      "torque-constant error makes them (gravity compensation exact)",
     "sensor.stiffness": "a compliant sensor: one spring per wrench axis (3 planar, 6 spatial)",
@@ -131,8 +134,13 @@ MEANINGS = {
     "sensor.bias": "a constant offset of the reading; a number (every axis) or one per axis",
     "uncertainty.link_masses": "each link's mass within +-this share of the plant's, "
                                "independently (a number for all, or one per link)",
+    "uncertainty.masses": "each link's mass within +-this of the plant's, independently (a "
+                          "number for all, or one per link); planar only; no mass may reach "
+                          "0 in the set",
     "uncertainty.mass_scale": "every mass by one common factor within +-this share",
     "uncertainty.payload": "the payload at the tip within +-this of the plant's (>= 0)",
+    "uncertainty.payload_com": "plant.payload_com within +-this per axis (a number for all, "
+                               "or one per axis: planar 2, urdf 3); needs a payload",
     "uncertainty.sensor_gain": "the sensor's gain error within +-this: a number (one common "
                                "error) or one per axis (independent)",
     "uncertainty.sensor_misalignment": "the sensor's misalignment within +-this (each "

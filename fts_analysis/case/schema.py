@@ -376,8 +376,12 @@ PLANAR["implementation"] = IMPLEMENTATION
 PD_GAIN = Number(required=False, minimum=-1.0, strict=True, maximum=1.0, unit="relative")
 ONE_DOF["plant"] = {"mass": positive("kg", required=False),
                     "payload": nonnegative("kg", required=False), "pd_gain": PD_GAIN}
+# payload_com: the payload's mass off the end-effector frame's origin, in that frame's axes
+# (planar: x along the last link, y across it; spatial: x, y, z)
+PAYLOAD_COM = Vector(required=False, unit="m")
 PLANAR["plant"] = {"link_masses": Vector(required=False, positive=True, unit="kg"),
-                   "payload": nonnegative("kg", required=False), "pd_gain": PD_GAIN}
+                   "payload": nonnegative("kg", required=False), "payload_com": PAYLOAD_COM,
+                   "pd_gain": PD_GAIN}
 # [sensor]: a compliant sensor, a spring-damper per task wrench axis carrying the base
 # (stiffness, ...), and its calibration against the one the controller assumes (gain,
 # misalignment, bias: loops/sensor.py); the calibration alone keeps the base rigid
@@ -422,7 +426,8 @@ URDF = {
     },
     "implementation": IMPLEMENTATION,
     "plant": {"mass_scale": positive(required=False),
-              "payload": nonnegative("kg", required=False), "pd_gain": PD_GAIN},
+              "payload": nonnegative("kg", required=False), "payload_com": PAYLOAD_COM,
+              "pd_gain": PD_GAIN},
     "sensor": SENSOR,
     "nullspace": NULLSPACE,
 }
@@ -432,8 +437,10 @@ URDF = {
 RELATIVE = "relative to nominal, 1 = 100 %"
 UNCERTAINTY = {
     "link_masses": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
+    "masses": NumberOrVector(unit="kg", nonnegative=True),
     "mass_scale": Number(required=False, minimum=0.0, strict=False, maximum=1.0, unit=RELATIVE),
     "payload": nonnegative("kg", required=False),
+    "payload_com": NumberOrVector(unit="m", nonnegative=True),
     "sensor_gain": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
     "sensor_misalignment": NumberOrVector(unit="rad", maximum=math.pi / 2, nonnegative=True),
     "sensor_bias": NumberOrVector(unit="N, N m", nonnegative=True),
@@ -442,6 +449,7 @@ UNCERTAINTY = {
 }
 ONE_DOF["uncertainty"] = {k: UNCERTAINTY[k] for k in ("mass_scale", "payload", "pd_gain", "delay")}
 PLANAR["uncertainty"] = UNCERTAINTY
+# masses stays in URDF's table so that case/uncertainty.py can say it is planar-only
 URDF["uncertainty"] = {k: v for k, v in UNCERTAINTY.items() if k != "link_masses"}
 
 # [requirements]: what PASS means (analysis/requirements.py); every kind, with defaults

@@ -4,8 +4,12 @@ Each key is a half-width around the nominal, the plant and sensor the case state
 [sensor]; the controller's model where they are absent):
 
 - ``link_masses`` (planar): each link's mass within (1 +- h_i) of nominal, independently;
+- ``masses`` [kg] (planar): each link's mass within +- h_i of nominal, independently (added
+  after ``link_masses`` and ``mass_scale``; no link's mass may reach 0 anywhere in the set);
 - ``mass_scale``: every mass by one common factor (1 +- h);
 - ``payload`` [kg]: the payload at the tip within +- h of nominal, never below 0;
+- ``payload_com`` [m]: the payload's centre of mass (``plant.payload_com``, in the end
+  effector's frame: planar x, y; URDF x, y, z) within +- h_i per axis (needs a payload);
 - ``sensor_gain``: one number is one common gain error +- h of every axis; a list gives each
   axis its own independent range;
 - ``sensor_misalignment`` [rad]: each angle (planar one, spatial three) within +- h;
@@ -46,6 +50,11 @@ class Uncertain:
                 "unit": self.unit}
 
 
+def payload_axes(doc: dict) -> int:
+    """The entries of plant.payload_com: planar x, y in the tip's frame; URDF x, y, z."""
+    return 2 if doc["kind"] == "planar" else 3
+
+
 def _task_dim(doc: dict) -> int:
     if doc["kind"] == "planar" or doc["robot"].get("task") == "planar":
         return 3
@@ -78,6 +87,38 @@ def check_sensor_calibration(doc: dict) -> None:
                             f"number or {size}", key=f"sensor.{key}")
 
 
+def check_plant(doc: dict) -> None:
+    """plant.payload_com: one entry per axis of the end effector's frame (payload_axes)."""
+    com = (doc.get("plant") or {}).get("payload_com")
+    if com is not None and len(com) != payload_axes(doc):
+        axes = "x, y" if payload_axes(doc) == 2 else "x, y, z"
+        raise CaseError(f"case key 'plant.payload_com' has {len(com)} entries; expected "
+                        f"{payload_axes(doc)} ({axes} in the end effector's frame)",
+                        key="plant.payload_com")
+
+
+def _mass_widths(doc: dict, section: dict) -> list[float]:
+    """uncertainty.masses as one half-width per link [kg]; CaseError where the set would take
+    a link's mass to 0 or below (after link_masses and mass_scale at their low ends)."""
+    if doc["kind"] != "planar":
+        raise CaseError(f"case key 'uncertainty.masses' = {section['masses']}: per-link masses "
+                        "are planar-only; for a URDF arm use uncertainty.mass_scale",
+                        key="uncertainty.masses")
+    nominal = (doc.get("plant") or {}).get("link_masses", doc["robot"]["link_masses"])
+    widths = _widths(section, "masses", len(nominal), "one per link")
+    relative = (_widths(section, "link_masses", len(nominal), "one per link")
+                if "link_masses" in section else [0.0] * len(nominal))
+    scale = 1.0 - section.get("mass_scale", 0.0)
+    for i, (mass, h, r) in enumerate(zip(nominal, widths, relative)):
+        lowest = mass * scale * (1.0 - r)
+        if h >= lowest:
+            name = "masses" if not isinstance(section["masses"], list) else f"masses[{i}]"
+            raise CaseError(f"case key 'uncertainty.{name}' = {h:g}: takes link {i + 1}'s mass "
+                            f"({lowest:g} kg at the set's low end) to {lowest - h:g} kg; "
+                            f"expected below {lowest:g} kg", key="uncertainty.masses")
+    return widths
+
+
 def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
     """The uncertain scalars of a validated document's [uncertainty] (empty without one);
     CaseError where a range does not fit the robot (list sizes)."""
@@ -92,11 +133,23 @@ def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
         links = len(doc["robot"]["link_masses"])
         for i, h in enumerate(_widths(section, "link_masses", links, "one per link")):
             add(f"link_masses[{i}]", "link_masses", h, "1")
+    if "masses" in section:
+        for i, h in enumerate(_mass_widths(doc, section)):
+            add(f"masses[{i}]", "masses", h, "kg")
     if "mass_scale" in section:
         add("mass_scale", "mass_scale", section["mass_scale"], "1")
     if "payload" in section:
         nominal = (doc.get("plant") or {}).get("payload", 0.0)
         add("payload", "payload", section["payload"], "kg", max(-section["payload"], -nominal))
+    if "payload_com" in section:
+        if (doc.get("plant") or {}).get("payload", 0.0) <= 0 and not section.get("payload"):
+            raise CaseError(f"case key 'uncertainty.payload_com' = {section['payload_com']}: "
+                            "there is no payload to move; set plant.payload > 0 or "
+                            "uncertainty.payload", key="uncertainty.payload_com")
+        widths = _widths(section, "payload_com", payload_axes(doc), "one per axis of the end "
+                         "effector's frame")
+        for i, h in enumerate(widths):
+            add(f"payload_com[{i}]", "payload_com", h, "m")
     if "pd_gain" in section:
         add("pd_gain", "pd_gain", section["pd_gain"], "1")
     if "delay" in section:
@@ -139,6 +192,7 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
     if doc["kind"] == "planar":
         masses = plant.get("link_masses", doc["robot"]["link_masses"])
         plant["link_masses"] = [mass * scale * (1.0 + by_name.get(f"link_masses[{i}]", 0.0))
+                                + by_name.get(f"masses[{i}]", 0.0)
                                 for i, mass in enumerate(masses)]
     elif doc["kind"] == "urdf" and "mass_scale" in by_name:
         plant["mass_scale"] = plant.get("mass_scale", 1.0) * scale
@@ -151,6 +205,10 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
         plant["pd_gain"] = plant.get("pd_gain", 0.0) + by_name["pd_gain"]
     if "payload" in by_name:
         plant["payload"] = max(0.0, plant.get("payload", 0.0) + by_name["payload"])
+    com = [by_name.get(f"payload_com[{i}]") for i in range(payload_axes(doc))]
+    if any(c is not None for c in com):
+        nominal = plant.get("payload_com", [0.0] * len(com))
+        plant["payload_com"] = [n + (c or 0.0) for n, c in zip(nominal, com)]
     for key in ("gain", "misalignment", "bias"):
         entries = sorted((name, value) for name, value in by_name.items()
                          if name.startswith(f"sensor_{key}"))

@@ -1,10 +1,12 @@
 """The plant as it is, where a case's [plant] section makes it differ from the controller's model.
 
 - 1-DOF: ``mass`` replaces M, ``payload`` adds to it.
-- planar: ``link_masses`` replace the masses, ``payload`` is a point mass at the tip; the plant
+- planar: ``link_masses`` replace the masses, ``payload`` is a point mass at the tip
+  (``payload_com`` off it, in the tip's frame); the plant
   is then the arm written as a URDF (models/planar_urdf.py) and run by Pinocchio, which
   reproduces PlanarArm term by term (tests/models/test_urdf_arm.py).
-- urdf: ``mass_scale`` scales every body, ``payload`` is a point mass at the end effector.
+- urdf: ``mass_scale`` scales every body, ``payload`` is a point mass at the end effector
+  (``payload_com`` off its origin, in its frame).
 """
 
 from __future__ import annotations
@@ -22,7 +24,8 @@ def plant_model(case, share: float = 1.0) -> RobotModel | None:
     """The plant's robot model, or None where it is the controller's own.
 
     ``share`` in [0, 1] takes that share of the way from the controller's model (0) to the
-    case's [plant] (1): every mass, scale and payload interpolated linearly. The
+    case's [plant] (1): every mass, scale and payload interpolated linearly (the payload's
+    centre of mass stays where [plant] puts it, so its moment grows with its mass). The
     equilibrium's homotopy in the model error walks along it (CartesianLoop.continuation).
     """
     section = case.document.get("plant")
@@ -42,12 +45,13 @@ def plant_model(case, share: float = 1.0) -> RobotModel | None:
             raise CaseError(f"case key 'plant.link_masses' has {len(masses)} entries; expected "
                             f"{len(r.link_lengths)}, one per link", key="plant.link_masses")
         return planar_pinocchio_arm(r, [between(a, b) for a, b in zip(r.link_masses, masses)],
-                                    payload)
+                                    payload, section.get("payload_com", (0.0, 0.0)))
 
     r = case.robot
     return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
                          r.sensor_frame, payload, between(1.0, section.get("mass_scale", 1.0)),
-                         r.locked_joints, r.xacro_args)
+                         r.locked_joints, r.xacro_args,
+                         section.get("payload_com", (0.0, 0.0, 0.0)))
 
 
 @dataclass(frozen=True)
@@ -71,11 +75,12 @@ def pd_scale(case) -> float:
     return 1.0 + (case.document.get("plant") or {}).get("pd_gain", 0.0)
 
 
-def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0):
+def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0, payload_com=(0.0, 0.0)):
     """A case's planar arm (PlanarRobot) through its URDF in Pinocchio, a UrdfArm with the
-    planar task: optionally other link masses and a point-mass payload at the tip."""
+    planar task: optionally other link masses and a point-mass payload at the tip
+    (``payload_com`` [m] off it, in the tip's frame)."""
     xml = planar_urdf(robot.link_lengths, robot.link_masses if masses is None else masses,
-                      robot.link_inertias, payload)
+                      robot.link_inertias, payload, payload_com)
     return planar_arm_from_xml(xml, robot.q0, robot.gravity)
 
 

@@ -8,8 +8,11 @@ tip) and to check the URDF path against PlanarArm.
 from __future__ import annotations
 
 
-def planar_urdf(lengths, masses, inertias=None, payload: float = 0.0) -> str:
-    """URDF text of the arm; ``payload`` [kg] is a point mass at the tip (omitted when 0)."""
+def planar_urdf(lengths, masses, inertias=None, payload: float = 0.0,
+                payload_com=(0.0, 0.0)) -> str:
+    """URDF text of the arm; ``payload`` [kg] is a point mass at the tip (omitted when 0),
+    ``payload_com`` [m] off the tip's origin in the tip's frame (x along the last link, y
+    across it)."""
     inertias = inertias if inertias is not None else [0.0] * len(lengths)
     links, joints, parent, offset = ['<link name="base_link"/>'], [], "base_link", 0.0
     for i, (length, mass, izz) in enumerate(zip(lengths, masses, inertias), start=1):
@@ -22,7 +25,8 @@ def planar_urdf(lengths, masses, inertias=None, payload: float = 0.0) -> str:
                       '<limit lower="-100" upper="100" effort="1000" velocity="100"/></joint>')
         parent, offset = f"link{i}", length
     tip = ('<link name="tip"/>' if payload <= 0 else
-           f'<link name="tip"><inertial><mass value="{payload!r}"/><inertia ixx="0" iyy="0" '
+           f'<link name="tip"><inertial><origin xyz="{float(payload_com[0])!r} '
+           f'{float(payload_com[1])!r} 0"/><mass value="{payload!r}"/><inertia ixx="0" iyy="0" '
            'izz="0" ixy="0" ixz="0" iyz="0"/></inertial></link>')
     links.append(tip)
     joints.append(f'<joint name="tip_joint" type="fixed"><parent link="{parent}"/>'

@@ -434,13 +434,14 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
                   task: str = "spatial", sensor_frame: str | None = None,
                   payload: float = 0.0, mass_scale: float = 1.0,
                   locked_joints: dict | None = None,
-                  xacro_args: dict | None = None) -> UrdfArm:
+                  xacro_args: dict | None = None, payload_com=(0.0, 0.0, 0.0)) -> UrdfArm:
     """Build the model; CaseError for a missing file, unknown frames or too few joints.
 
     ``urdf`` is a path or a ``package://`` URI (models/urdf_source.py) of a URDF or a xacro
     file (expanded with ``xacro_args``, models/xacro_source.py); ``locked_joints``
     {name: value} are fixed (the reduced model). ``payload`` [kg] adds a point mass at the
-    end-effector frame's origin and ``mass_scale`` scales every body's mass and inertia (a
+    end-effector frame's origin (``payload_com`` [m] off it, in that frame's axes) and
+    ``mass_scale`` scales every body's mass and inertia (a
     plant that differs from the controller's model).
     """
     import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
@@ -454,7 +455,7 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
     key = (str(path.resolve()), path.stat().st_mtime, urdf)
     model = pin.Model(_cached_model(*key, locked, arguments))
     arm = arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
-                         payload, mass_scale)
+                         payload, mass_scale, payload_com)
 
     mass = arm.dynamics(arm.q_ref, np.zeros(arm.n_joints)).mass
     check_mass_matrix(mass, f"case key 'robot.urdf' = '{urdf}'",
@@ -473,8 +474,10 @@ def planar_arm_from_xml(xml: str, q0, gravity: float) -> UrdfArm:
 
 def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, gravity,
                    task: str, sensor_frame: str | None, payload: float,
-                   mass_scale: float) -> UrdfArm:
-    """Check frames and joint count of a free-flyer Pinocchio model, then wrap it."""
+                   mass_scale: float, payload_com=(0.0, 0.0, 0.0)) -> UrdfArm:
+    """Check frames and joint count of a free-flyer Pinocchio model, then wrap it; a
+    ``payload`` [kg] point mass sits ``payload_com`` [m] off the end-effector frame's origin,
+    in that frame's axes."""
     import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
 
@@ -515,8 +518,9 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
                                             body.inertia * mass_scale)
     if payload > 0.0:
         tip = model.frames[frame_id(model, end_effector)]
-        model.appendBodyToJoint(tip.parentJoint, pin.Inertia(payload, tip.placement.translation,
-                                                              np.zeros((3, 3))), pin.SE3.Identity())
+        lever = tip.placement.act(np.asarray(payload_com, dtype=float))  # in the joint's frame
+        model.appendBodyToJoint(tip.parentJoint, pin.Inertia(payload, lever, np.zeros((3, 3))),
+                                pin.SE3.Identity())
     root = base.placement.inverse()  # the root's placement that puts base_link at the origin
     root_placement = pin.SE3ToXYZQUAT(root)
     sensor_in_root = sensor.placement

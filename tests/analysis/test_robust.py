@@ -13,6 +13,7 @@ from fts_analysis.analysis.run import analyze, robust_point
 from fts_analysis.case.document import load_case
 from fts_analysis.case.uncertainty import uncertain_parameters
 from fts_analysis.loops.build import closed_loop, planar_loop
+from fts_analysis.loops.plant import plant_model
 
 runner = CliRunner()
 
@@ -39,6 +40,50 @@ def phantom_drift(gain: float) -> np.ndarray:
         x = loop.x0 - gain * np.linalg.solve(k, np.linalg.solve(kin.base_jacobian.T,
                                                                   dyn.base_gravity))
     return x - loop.x0
+
+
+def rest_drift(plant_sets) -> np.ndarray:
+    """The unloaded drift of paper-L on a plant that differs from the model, from the rest
+    equations alone (no loop, no Newton): the PD (25), whose gravity compensation is the
+    model's, holds P (q_d - q) = g_plant(q) - g_model(q); the sensor reads
+    F_b = -g_b,plant(q); (24) at rest settles where
+    K_d (x_d - x_0) = J_b^-T(q_d) (g_b,model(q_d) - g_b,plant(q)). Solved by iteration."""
+    case = load_case("paper-L", plant_sets)
+    loop, plant = planar_loop(case), plant_model(case)
+    model, k, zero = loop.model, loop.impedance.stiffness, np.zeros(3)
+    x_d = loop.x0.copy()
+    for _ in range(200):
+        q_d = model.inverse_kinematics(x_d, elbow="up")
+        q = q_d.copy()
+        for _ in range(30):
+            q = q_d - np.linalg.solve(loop.p, plant.dynamics(q, zero).gravity
+                                      - model.dynamics(q, zero).gravity)
+        kin, dyn = model.terms(q_d, zero)
+        x_d = loop.x0 + np.linalg.solve(k, np.linalg.solve(
+            kin.base_jacobian.T, dyn.base_gravity - plant.dynamics(q, zero).base_gravity))
+    return model.kinematics(q).x - loop.x0
+
+
+@pytest.mark.parametrize("sets, plant", [
+    # link 3 (1 kg) within +-0.2 kg [uncertainty.masses, absolute]
+    (["uncertainty.masses=[0.0, 0.0, 0.2]"],
+     lambda v: [f"plant.link_masses=[1.0, 1.0, {1.0 + v['masses[2]']!r}]"]),
+    # 0.5 kg at the tip, its centre of mass within +-0.1 m along the last link, +-0.05 across
+    (["plant.payload=0.5", "uncertainty.payload_com=[0.1, 0.05]"],
+     lambda v: ["plant.payload=0.5",
+                f"plant.payload_com=[{v['payload_com[0]']!r}, {v['payload_com[1]']!r}]"]),
+])
+def test_mass_and_payload_offset_worst_drift_is_the_rest_equations(sets, plant):
+    """robust_drift per axis, at the vertex it names, against rest_drift of that plant
+    (to 1e-6 relative: both are exact equilibria); a bound (every vertex analysed)."""
+    code, data = _check_json(*sets)
+    assert code in (0, 1)
+    robust = data["robust"]["robust_drift"]
+    assert robust["method"] == "bound"
+    for axis, entry in enumerate(robust["per_axis"]):
+        expected = abs(rest_drift(plant(entry["values"]))[axis])
+        assert entry["value"] == pytest.approx(expected, rel=1e-6, abs=1e-9)
+    assert robust["worst"]["value"] > 1e-3  # the error moves the tip: the test can fail
 
 
 def test_sensor_gain_worst_drift_is_the_phantom_force():

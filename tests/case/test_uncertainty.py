@@ -18,6 +18,14 @@ from fts_analysis.errors import CaseError
     ("sensor.gain=[0.1, 0.2]", r"'sensor.gain' has 2 entries; expected one number or 3"),
     ("uncertainty.delay=1", r"'uncertainty.delay' = 1: an uncertain delay .* needs "
                             r"\[implementation\]"),
+    ("uncertainty.masses=-0.1", r"'uncertainty.masses' = -0.1: expected 0 to "),
+    ("uncertainty.masses=[0.1, 0.1]", r"'uncertainty.masses' has 2 entries; expected one "
+                                      r"number or 3"),
+    ("uncertainty.masses=1.0", r"'uncertainty.masses' = 1: takes link 1's mass \(1 kg at the "
+                               r"set's low end\) to 0 kg; expected below 1 kg"),
+    ("uncertainty.payload_com=0.1", r"'uncertainty.payload_com' = 0.1: there is no payload"),
+    ("plant.payload_com=[0.1, 0.0, 0.0]", r"'plant.payload_com' has 3 entries; expected 2 "
+                                          r"\(x, y in the end effector's frame\)"),
 ])
 def test_bad_uncertainty_is_one_line_naming_the_key(override, match):
     with pytest.raises(CaseError, match=match) as err:
@@ -40,3 +48,38 @@ def test_a_point_of_the_set_is_a_plant_and_a_sensor():
     assert point["plant"]["payload"] == pytest.approx(0.0)
     assert point["sensor"]["gain"] == pytest.approx(0.02)
     assert "uncertainty" not in point
+
+
+def test_absolute_masses_stay_positive_after_the_relative_ranges():
+    """link 3 of paper-L is 1 kg: 20 % light and 10 % light in common leaves 0.72 kg, so
+    0.75 kg off it is refused (naming the entry) and 0.7 kg is not."""
+    base = ["uncertainty.link_masses=[0.0, 0.0, 0.2]", "uncertainty.mass_scale=0.1"]
+    with pytest.raises(CaseError, match=r"'uncertainty.masses\[2\]' = 0.75: takes link 3's "
+                                        r"mass \(0.72 kg .*\) to -0.03 kg") as err:
+        load_case("paper-L", base + ["uncertainty.masses=[0.1, 0.1, 0.75]"])
+    assert err.value.key == "uncertainty.masses"
+    load_case("paper-L", base + ["uncertainty.masses=[0.1, 0.1, 0.7]"])
+
+
+def test_urdf_masses_are_refused_as_planar_only():
+    with pytest.raises(CaseError, match=r"'uncertainty.masses' = 0.1: per-link masses are "
+                                        r"planar-only; for a URDF arm use "
+                                        r"uncertainty.mass_scale") as err:
+        load_case("arm6", ["uncertainty.masses=0.1"])
+    assert "\n" not in str(err.value)
+
+
+def test_masses_and_payload_com_points_are_written_into_the_plant():
+    """Absolute masses [kg] add to the relatively moved ones; the payload's centre of mass
+    moves by its deviations from plant.payload_com."""
+    doc = load_case("paper-L", ["uncertainty.link_masses=0.1", "uncertainty.masses=[0.0, 0.2, "
+                                "0.3]", "plant.payload=0.5", "plant.payload_com=[0.1, 0.0]",
+                                "uncertainty.payload_com=[0.02, 0.05]"]).document
+    parameters = uncertain_parameters(doc)
+    names = [p.name for p in parameters]
+    assert names == ["link_masses[0]", "link_masses[1]", "link_masses[2]", "masses[1]",
+                     "masses[2]", "payload_com[0]", "payload_com[1]"]
+    assert [p.unit for p in parameters[3:]] == ["kg", "kg", "m", "m"]
+    point = document_at(doc, parameters, (0.1, -0.1, 0.0, 0.2, -0.3, -0.02, 0.05))
+    np.testing.assert_allclose(point["plant"]["link_masses"], [1.1, 0.9 + 0.2, 1.0 - 0.3])
+    np.testing.assert_allclose(point["plant"]["payload_com"], [0.08, 0.05])
