@@ -31,6 +31,7 @@ from fts_analysis.case.schema import (
     Number,
     NumberOrVector,
     NumberTable,
+    Points,
     Stiffness,
     Text,
     Vector,
@@ -116,6 +117,9 @@ MEANINGS = {
     "plant.link_masses": "the true link masses",
     "plant.mass_scale": "every link's mass scaled",
     "plant.payload": "an unmodelled point mass at the tip / end effector",
+    "plant.com": "each moving link's centre of mass off where the model puts it, in the "
+                 "link's frame: one [x, y] per link (planar, x along the link) or one "
+                 "[x, y, z] per joint's body (urdf, in the joint's frame)",
     "plant.payload_com": "the payload's mass off the end effector frame's origin, in that "
                          "frame's axes (planar: x along the last link, y across it; urdf: x, "
                          "y, z); default at the origin",
@@ -137,6 +141,8 @@ MEANINGS = {
     "uncertainty.masses": "each link's mass within +-this of the plant's, independently (a "
                           "number for all, or one per link); planar only; no mass may reach "
                           "0 in the set",
+    "uncertainty.com": "plant.com within +-this on every axis of every link, independently "
+                       "(a number for all, or one per link)",
     "uncertainty.mass_scale": "every mass by one common factor within +-this share",
     "uncertainty.payload": "the payload at the tip within +-this of the plant's (>= 0)",
     "uncertainty.payload_com": "plant.payload_com within +-this per axis (a number for all, "
@@ -257,6 +263,8 @@ def describe(field) -> tuple[str, str]:
     if isinstance(field, NumberOrVector):
         low = "0" if field.nonnegative else f"-{_g(field.maximum)}"
         return "number or list of numbers", f"each {low} to {_g(field.maximum)}"
+    if isinstance(field, Points):
+        return "list of points (lists of numbers)", "finite numbers"
     if isinstance(field, NumberTable):
         return "table of names to numbers", "finite numbers"
     if isinstance(field, ArgumentTable):

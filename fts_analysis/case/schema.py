@@ -192,6 +192,22 @@ class NumberOrVector:
 
 
 @dataclass(frozen=True)
+class Points:
+    """A list of points, each a list of finite numbers: plant.com = [[x, y], ...] (the sizes
+    are checked where the robot is known)."""
+
+    required: bool = False
+    default: tuple | None = None
+    unit: str = ""
+
+    def validate(self, key: str, value: Any) -> list[list[float]]:
+        if not isinstance(value, list) or not value or not all(isinstance(p, list) for p in value):
+            raise CaseError(f"case key '{key}' = {shown(value)}: expected a list of points, "
+                            "one [x, y] (planar) or [x, y, z] (urdf) per link")
+        return [Vector(unit=self.unit).validate(f"{key}[{i}]", p) for i, p in enumerate(value)]
+
+
+@dataclass(frozen=True)
 class Matrix:
     """A symmetric positive definite matrix, given as its diagonal or as a list of rows.
 
@@ -379,9 +395,11 @@ ONE_DOF["plant"] = {"mass": positive("kg", required=False),
 # payload_com: the payload's mass off the end-effector frame's origin, in that frame's axes
 # (planar: x along the last link, y across it; spatial: x, y, z)
 PAYLOAD_COM = Vector(required=False, unit="m")
+# com: each moving link's centre of mass off where the model puts it, in the link's frame
+COM = Points(unit="m")
 PLANAR["plant"] = {"link_masses": Vector(required=False, positive=True, unit="kg"),
-                   "payload": nonnegative("kg", required=False), "payload_com": PAYLOAD_COM,
-                   "pd_gain": PD_GAIN}
+                   "com": COM, "payload": nonnegative("kg", required=False),
+                   "payload_com": PAYLOAD_COM, "pd_gain": PD_GAIN}
 # [sensor]: a compliant sensor, a spring-damper per task wrench axis carrying the base
 # (stiffness, ...), and its calibration against the one the controller assumes (gain,
 # misalignment, bias: loops/sensor.py); the calibration alone keeps the base rigid
@@ -425,7 +443,7 @@ URDF = {
         "duration": positive("s", default=3.0),
     },
     "implementation": IMPLEMENTATION,
-    "plant": {"mass_scale": positive(required=False),
+    "plant": {"mass_scale": positive(required=False), "com": COM,
               "payload": nonnegative("kg", required=False), "payload_com": PAYLOAD_COM,
               "pd_gain": PD_GAIN},
     "sensor": SENSOR,
@@ -438,6 +456,7 @@ RELATIVE = "relative to nominal, 1 = 100 %"
 UNCERTAINTY = {
     "link_masses": NumberOrVector(unit=RELATIVE, maximum=1.0, nonnegative=True),
     "masses": NumberOrVector(unit="kg", nonnegative=True),
+    "com": NumberOrVector(unit="m", nonnegative=True),
     "mass_scale": Number(required=False, minimum=0.0, strict=False, maximum=1.0, unit=RELATIVE),
     "payload": nonnegative("kg", required=False),
     "payload_com": NumberOrVector(unit="m", nonnegative=True),

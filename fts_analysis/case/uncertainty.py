@@ -7,6 +7,8 @@ Each key is a half-width around the nominal, the plant and sensor the case state
 - ``masses`` [kg] (planar): each link's mass within +- h_i of nominal, independently (added
   after ``link_masses`` and ``mass_scale``; no link's mass may reach 0 anywhere in the set);
 - ``mass_scale``: every mass by one common factor (1 +- h);
+- ``com`` [m]: each moving link's centre of mass (``plant.com``, in the link's frame: planar
+  x, y per link; URDF x, y, z per joint's body) within +- h_i on every axis, independently;
 - ``payload`` [kg]: the payload at the tip within +- h of nominal, never below 0;
 - ``payload_com`` [m]: the payload's centre of mass (``plant.payload_com``, in the end
   effector's frame: planar x, y; URDF x, y, z) within +- h_i per axis (needs a payload);
@@ -55,6 +57,13 @@ def payload_axes(doc: dict) -> int:
     return 2 if doc["kind"] == "planar" else 3
 
 
+def com_shape(doc: dict) -> tuple[int, int]:
+    """(links, axes) of plant.com: planar one [x, y] per link, URDF one [x, y, z] per joint."""
+    if doc["kind"] == "planar":
+        return len(doc["robot"]["link_lengths"]), 2
+    return len(doc["robot"]["q0"]), 3
+
+
 def _task_dim(doc: dict) -> int:
     if doc["kind"] == "planar" or doc["robot"].get("task") == "planar":
         return 3
@@ -88,7 +97,20 @@ def check_sensor_calibration(doc: dict) -> None:
 
 
 def check_plant(doc: dict) -> None:
-    """plant.payload_com: one entry per axis of the end effector's frame (payload_axes)."""
+    """plant.payload_com: one entry per axis of the end effector's frame (payload_axes);
+    plant.com: one point per link (com_shape)."""
+    links = (doc.get("plant") or {}).get("com")
+    if links is not None:
+        count, axes = com_shape(doc)
+        what = "link" if doc["kind"] == "planar" else "joint (robot.q0)"
+        if len(links) != count:
+            raise CaseError(f"case key 'plant.com' has {len(links)} points; expected {count}, "
+                            f"one per {what}", key="plant.com")
+        for i, point in enumerate(links):
+            if len(point) != axes:
+                raise CaseError(f"case key 'plant.com[{i}]' has {len(point)} entries; "
+                                f"expected {axes} ({'x, y' if axes == 2 else 'x, y, z'} in the "
+                                "link's frame)", key="plant.com")
     com = (doc.get("plant") or {}).get("payload_com")
     if com is not None and len(com) != payload_axes(doc):
         axes = "x, y" if payload_axes(doc) == 2 else "x, y, z"
@@ -136,6 +158,11 @@ def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
     if "masses" in section:
         for i, h in enumerate(_mass_widths(doc, section)):
             add(f"masses[{i}]", "masses", h, "kg")
+    if "com" in section:
+        count, axes = com_shape(doc)
+        for i, h in enumerate(_widths(section, "com", count, "one per link")):
+            for j in range(axes):
+                add(f"com[{i}][{j}]", "com", h, "m")
     if "mass_scale" in section:
         add("mass_scale", "mass_scale", section["mass_scale"], "1")
     if "payload" in section:
@@ -205,6 +232,11 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
         plant["pd_gain"] = plant.get("pd_gain", 0.0) + by_name["pd_gain"]
     if "payload" in by_name:
         plant["payload"] = max(0.0, plant.get("payload", 0.0) + by_name["payload"])
+    if any(name.startswith("com[") for name in by_name):
+        count, axes = com_shape(doc)
+        nominal = plant.get("com", [[0.0] * axes for _ in range(count)])
+        plant["com"] = [[value + by_name.get(f"com[{i}][{j}]", 0.0)
+                         for j, value in enumerate(point)] for i, point in enumerate(nominal)]
     com = [by_name.get(f"payload_com[{i}]") for i in range(payload_axes(doc))]
     if any(c is not None for c in com):
         nominal = plant.get("payload_com", [0.0] * len(com))

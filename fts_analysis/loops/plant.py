@@ -1,11 +1,13 @@
 """The plant as it is, where a case's [plant] section makes it differ from the controller's model.
 
 - 1-DOF: ``mass`` replaces M, ``payload`` adds to it.
-- planar: ``link_masses`` replace the masses, ``payload`` is a point mass at the tip
+- planar: ``link_masses`` replace the masses, ``com`` moves each link's centre of mass
+  (in its frame), ``payload`` is a point mass at the tip
   (``payload_com`` off it, in the tip's frame); the plant
   is then the arm written as a URDF (models/planar_urdf.py) and run by Pinocchio, which
   reproduces PlanarArm term by term (tests/models/test_urdf_arm.py).
-- urdf: ``mass_scale`` scales every body, ``payload`` is a point mass at the end effector
+- urdf: ``mass_scale`` scales every body, ``com`` moves each moving joint's body's centre
+  of mass (in the joint's frame), ``payload`` is a point mass at the end effector
   (``payload_com`` off its origin, in its frame).
 """
 
@@ -36,6 +38,8 @@ def plant_model(case, share: float = 1.0) -> RobotModel | None:
         return model_value + share * (plant_value - model_value)
 
     payload = between(0.0, section.get("payload", 0.0))
+    com = None if "com" not in section else [[share * v for v in point]
+                                             for point in section["com"]]
     if case.kind == "one-dof":
         return MassOnSensor(between(case.mass, section.get("mass", case.mass)) + payload)
     if case.kind == "planar":
@@ -45,13 +49,13 @@ def plant_model(case, share: float = 1.0) -> RobotModel | None:
             raise CaseError(f"case key 'plant.link_masses' has {len(masses)} entries; expected "
                             f"{len(r.link_lengths)}, one per link", key="plant.link_masses")
         return planar_pinocchio_arm(r, [between(a, b) for a, b in zip(r.link_masses, masses)],
-                                    payload, section.get("payload_com", (0.0, 0.0)))
+                                    payload, section.get("payload_com", (0.0, 0.0)), com)
 
     r = case.robot
     return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
                          r.sensor_frame, payload, between(1.0, section.get("mass_scale", 1.0)),
                          r.locked_joints, r.xacro_args,
-                         section.get("payload_com", (0.0, 0.0, 0.0)))
+                         section.get("payload_com", (0.0, 0.0, 0.0)), com)
 
 
 @dataclass(frozen=True)
@@ -75,12 +79,14 @@ def pd_scale(case) -> float:
     return 1.0 + (case.document.get("plant") or {}).get("pd_gain", 0.0)
 
 
-def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0, payload_com=(0.0, 0.0)):
+def planar_pinocchio_arm(robot, masses=None, payload: float = 0.0, payload_com=(0.0, 0.0),
+                         com=None):
     """A case's planar arm (PlanarRobot) through its URDF in Pinocchio, a UrdfArm with the
     planar task: optionally other link masses and a point-mass payload at the tip
-    (``payload_com`` [m] off it, in the tip's frame)."""
+    (``payload_com`` [m] off it, in the tip's frame) and each link's centre of mass moved by
+    ``com`` [m] (one (x, y) per link, in its frame)."""
     xml = planar_urdf(robot.link_lengths, robot.link_masses if masses is None else masses,
-                      robot.link_inertias, payload, payload_com)
+                      robot.link_inertias, payload, payload_com, com)
     return planar_arm_from_xml(xml, robot.q0, robot.gravity)
 
 

@@ -9,14 +9,17 @@ from __future__ import annotations
 
 
 def planar_urdf(lengths, masses, inertias=None, payload: float = 0.0,
-                payload_com=(0.0, 0.0)) -> str:
+                payload_com=(0.0, 0.0), com=None) -> str:
     """URDF text of the arm; ``payload`` [kg] is a point mass at the tip (omitted when 0),
     ``payload_com`` [m] off the tip's origin in the tip's frame (x along the last link, y
-    across it)."""
+    across it); ``com`` [m]: one (x, y) per link, its mass off the link's centre in its frame."""
     inertias = inertias if inertias is not None else [0.0] * len(lengths)
+    com = com if com is not None else [(0.0, 0.0)] * len(lengths)
     links, joints, parent, offset = ['<link name="base_link"/>'], [], "base_link", 0.0
-    for i, (length, mass, izz) in enumerate(zip(lengths, masses, inertias), start=1):
-        links.append(f'<link name="link{i}"><inertial><origin xyz="{length / 2!r} 0 0"/>'
+    for i, (length, mass, izz, (dx, dy)) in enumerate(zip(lengths, masses, inertias, com),
+                                                      start=1):
+        links.append(f'<link name="link{i}"><inertial><origin xyz="{length / 2 + dx!r} '
+                     f'{float(dy)!r} 0"/>'
                      f'<mass value="{mass!r}"/><inertia ixx="1e-9" iyy="{max(izz, 1e-9)!r}" '
                      f'izz="{izz!r}" '
                      'ixy="0" ixz="0" iyz="0"/></inertial></link>')

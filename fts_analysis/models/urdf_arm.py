@@ -434,15 +434,17 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
                   task: str = "spatial", sensor_frame: str | None = None,
                   payload: float = 0.0, mass_scale: float = 1.0,
                   locked_joints: dict | None = None,
-                  xacro_args: dict | None = None, payload_com=(0.0, 0.0, 0.0)) -> UrdfArm:
+                  xacro_args: dict | None = None, payload_com=(0.0, 0.0, 0.0),
+                  com=None) -> UrdfArm:
     """Build the model; CaseError for a missing file, unknown frames or too few joints.
 
     ``urdf`` is a path or a ``package://`` URI (models/urdf_source.py) of a URDF or a xacro
     file (expanded with ``xacro_args``, models/xacro_source.py); ``locked_joints``
     {name: value} are fixed (the reduced model). ``payload`` [kg] adds a point mass at the
     end-effector frame's origin (``payload_com`` [m] off it, in that frame's axes) and
-    ``mass_scale`` scales every body's mass and inertia (a
-    plant that differs from the controller's model).
+    ``mass_scale`` scales every body's mass and inertia; ``com`` [m] moves each moving
+    joint's body's centre of mass by (x, y, z) in the joint's frame (a plant that differs
+    from the controller's model).
     """
     import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
@@ -455,7 +457,7 @@ def load_urdf_arm(urdf: str, base_link: str, end_effector: str, q0, gravity,
     key = (str(path.resolve()), path.stat().st_mtime, urdf)
     model = pin.Model(_cached_model(*key, locked, arguments))
     arm = arm_from_model(model, urdf, base_link, end_effector, q0, gravity, task, sensor_frame,
-                         payload, mass_scale, payload_com)
+                         payload, mass_scale, payload_com, com)
 
     mass = arm.dynamics(arm.q_ref, np.zeros(arm.n_joints)).mass
     check_mass_matrix(mass, f"case key 'robot.urdf' = '{urdf}'",
@@ -474,10 +476,11 @@ def planar_arm_from_xml(xml: str, q0, gravity: float) -> UrdfArm:
 
 def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, gravity,
                    task: str, sensor_frame: str | None, payload: float,
-                   mass_scale: float, payload_com=(0.0, 0.0, 0.0)) -> UrdfArm:
+                   mass_scale: float, payload_com=(0.0, 0.0, 0.0), com=None) -> UrdfArm:
     """Check frames and joint count of a free-flyer Pinocchio model, then wrap it; a
     ``payload`` [kg] point mass sits ``payload_com`` [m] off the end-effector frame's origin,
-    in that frame's axes."""
+    in that frame's axes; ``com`` moves each moving joint's body's centre of mass (one
+    (x, y, z) per joint, in its frame)."""
     import pinocchio as pin  # Pinocchio (about 0.2 s): only URDF cases load it
 
 
@@ -516,6 +519,10 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
             body = model.inertias[i]
             model.inertias[i] = pin.Inertia(body.mass * mass_scale, body.lever,
                                             body.inertia * mass_scale)
+    for i, offset in enumerate(com if com is not None else ()):
+        body = model.inertias[2 + i]  # joint 1 is the root's free flyer
+        model.inertias[2 + i] = pin.Inertia(body.mass, body.lever + np.asarray(offset, float),
+                                            body.inertia)
     if payload > 0.0:
         tip = model.frames[frame_id(model, end_effector)]
         lever = tip.placement.act(np.asarray(payload_com, dtype=float))  # in the joint's frame

@@ -72,6 +72,9 @@ def rest_drift(plant_sets) -> np.ndarray:
     (["plant.payload=0.5", "uncertainty.payload_com=[0.1, 0.05]"],
      lambda v: ["plant.payload=0.5",
                 f"plant.payload_com=[{v['payload_com[0]']!r}, {v['payload_com[1]']!r}]"]),
+    # link 3's centre of mass within +-5 cm along and across it [uncertainty.com]
+    (["uncertainty.com=[0.0, 0.0, 0.05]"],
+     lambda v: [f"plant.com=[[0.0, 0.0], [0.0, 0.0], [{v['com[2][0]']!r}, {v['com[2][1]']!r}]]"]),
 ])
 def test_mass_and_payload_offset_worst_drift_is_the_rest_equations(sets, plant):
     """robust_drift per axis, at the vertex it names, against rest_drift of that plant

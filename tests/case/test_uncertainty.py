@@ -24,6 +24,13 @@ from fts_analysis.errors import CaseError
     ("uncertainty.masses=1.0", r"'uncertainty.masses' = 1: takes link 1's mass \(1 kg at the "
                                r"set's low end\) to 0 kg; expected below 1 kg"),
     ("uncertainty.payload_com=0.1", r"'uncertainty.payload_com' = 0.1: there is no payload"),
+    ("plant.com=[[0.1, 0.0], [0.0, 0.0]]", r"'plant.com' has 2 points; expected 3, one per "
+                                           r"link"),
+    ("plant.com=[[0.1, 0.0], [0.0], [0.0, 0.0]]", r"'plant.com\[1\]' has 1 entries; "
+                                                  r"expected 2 \(x, y in the link's frame\)"),
+    ("plant.com=[0.1, 0.0]", r"'plant.com' = \[0.1, 0.0\]: expected a list of points"),
+    ("uncertainty.com=[0.1, 0.1]", r"'uncertainty.com' has 2 entries; expected one number "
+                                   r"or 3"),
     ("plant.payload_com=[0.1, 0.0, 0.0]", r"'plant.payload_com' has 3 entries; expected 2 "
                                           r"\(x, y in the end effector's frame\)"),
 ])
@@ -83,3 +90,16 @@ def test_masses_and_payload_com_points_are_written_into_the_plant():
     point = document_at(doc, parameters, (0.1, -0.1, 0.0, 0.2, -0.3, -0.02, 0.05))
     np.testing.assert_allclose(point["plant"]["link_masses"], [1.1, 0.9 + 0.2, 1.0 - 0.3])
     np.testing.assert_allclose(point["plant"]["payload_com"], [0.08, 0.05])
+
+
+def test_com_points_move_each_link_on_both_axes():
+    """uncertainty.com = [0, 0.01, 0.02]: link 2 within +-1 cm and link 3 within +-2 cm on x
+    and y (4 scalars, m), added to plant.com."""
+    doc = load_case("paper-L", ["uncertainty.com=[0.0, 0.01, 0.02]",
+                                "plant.com=[[0.0, 0.0], [0.1, 0.0], [0.0, 0.0]]"]).document
+    parameters = uncertain_parameters(doc)
+    assert [(p.name, p.high, p.unit) for p in parameters] == [
+        ("com[1][0]", 0.01, "m"), ("com[1][1]", 0.01, "m"), ("com[2][0]", 0.02, "m"),
+        ("com[2][1]", 0.02, "m")]
+    point = document_at(doc, parameters, (0.01, -0.01, -0.02, 0.02))
+    np.testing.assert_allclose(point["plant"]["com"], [[0.0, 0.0], [0.11, -0.01], [-0.02, 0.02]])
