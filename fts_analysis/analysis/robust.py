@@ -94,7 +94,8 @@ def robust_checks(case, evaluate, m: int, executor: str = "local", jobs: int = 1
     if len(corners) > MAX_VERTICES:
         method = "search"
         corners = first_order_vertices(parameters, _slopes(doc, parameters, evaluate, m))
-    points = [tuple(0.0 for _ in parameters)] + corners
+    # the nominal first; a corner that is the nominal (every low end 0, or no scalar) once
+    points = list(dict.fromkeys([tuple(0.0 for _ in parameters)] + corners))
     results = list(ordered_map(evaluate, [(doc, parameters, p, True) for p in points],
                                executor, jobs, scheduler))
     evaluations = len(points)
@@ -174,7 +175,7 @@ def _stability_search(doc, parameters, evaluate, points, results, budget: int):
             best = (point, value)
         return -value if math.isfinite(value) else -LOST
 
-    if math.isfinite(best[1]):
+    if math.isfinite(best[1]) and parameters:  # every half-width 0: the nominal alone
         for i in order[:SEARCH_STARTS]:
             minimize(objective, np.array(points[i], dtype=float), method="Powell",
                      bounds=bounds, options={"maxfev": budget, "xtol": 1e-3})

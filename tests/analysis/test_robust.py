@@ -142,6 +142,15 @@ def test_drift_curve_follows_the_model_sensitivity_to_first_order():
     assert abs(drift[-1, 2] / (4 * drift[1, 2]) - 1) < 0.05
 
 
+def test_zero_half_widths_are_the_nominal_alone():
+    """uncertainty.com = 0 (a sweep's first point): no uncertain scalar, so the robust checks
+    judge the nominal alone (it crashed Powell's search with no bounds before)."""
+    code, data = _check_json("uncertainty.com=0.0", "uncertainty.sensor_gain=0.0")
+    assert code == 0 and data["robust"]["parameters"] == []
+    assert data["robust"]["robust_stable"]["evaluations"] == 1
+    assert data["robust"]["robust_drift"]["worst"]["value"] == pytest.approx(0.0, abs=1e-12)
+
+
 def test_no_uncertainty_no_robust_checks():
     result = analyze(load_case("paper-L"))
     assert not any(c.name.startswith("robust") for c in result.checks)
