@@ -192,6 +192,15 @@ class UrdfArm:
             base = base[:, self._wrench_rows]
         return Kinematics(x, mapped[:, 6:], base, jdot_qdot)  # views of fresh arrays
 
+    def frame_jacobian(self, q: np.ndarray) -> np.ndarray:
+        """The end effector's frame Jacobian (6, n) over the joints, base axes (linear rows,
+        then angular), whatever the task."""
+        pin, model, data = self._pin, self.model, self.workspace.data
+        pin.computeJointJacobians(model, data, self._configuration(q))
+        pin.updateFramePlacement(model, data, self.end_effector)
+        return pin.getFrameJacobian(model, data, self.end_effector,
+                                    pin.LOCAL_WORLD_ALIGNED)[:, 6:].copy()
+
     def _acceleration(self, dq) -> np.ndarray:
         """The end effector's classical acceleration (6,) at q'' = 0, base axes.
 
@@ -538,8 +547,12 @@ def arm_from_model(model, urdf: str, base_link: str, end_effector: str, q0, grav
 
 
 def _require_moving_joints(arm: UrdfArm, end_effector: str) -> None:
-    """CaseError naming the joints that do not move the end effector (fingers, grippers)."""
+    """CaseError naming the joints that do not move the end effector (fingers, grippers). A
+    position task leaves the tip's orientation free, so a wrist joint that only turns the tip
+    moves it too (its posture is the null-space task's): there the whole frame Jacobian counts."""
     jac = arm.kinematics(arm.q_ref).jacobian
+    if arm.task == "position":
+        jac = arm.frame_jacobian(arm.q_ref)
     idle = [arm.model.names[2 + i] for i in range(arm.n_joints)
             if np.abs(jac[:, i]).max() < 1e-12]
     if idle:

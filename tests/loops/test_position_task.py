@@ -114,3 +114,27 @@ def test_init_position_task_on_a_five_joint_arm_writes_a_case_that_analyses(tmp_
     offset = np.asarray(result.equilibrium["x"])  # x - x_0
     linear = np.linalg.solve(np.asarray(result.effective_stiffness), force)
     np.testing.assert_allclose(offset, linear, atol=0.002 * np.abs(linear).max())
+
+
+def test_a_wrist_joint_that_only_turns_the_tip_is_a_null_space_joint(tmp_path):
+    """arm6 whole (6 joints) on a position task: wrist_3_joint turns tool0 about its own origin,
+    so its column of the position Jacobian is zero; it is not a finger to lock but a joint the
+    null-space task holds (the tip's orientation is free): init writes a case check judges."""
+    from importlib import resources
+
+    from fts_analyze.cli import app
+    from typer.testing import CliRunner
+
+    arm6 = str(resources.files("fts_analysis.case.presets").joinpath("arm6.urdf"))
+    case_file = tmp_path / "case.toml"
+    runner = CliRunner()
+    made = runner.invoke(app, ["init", arm6, "--task", "position", "-o", str(case_file)])
+    assert made.exit_code == 0, made.output
+    case = load_case(str(case_file))
+    loop = api.closed_loop(case)
+    kin = loop.model.kinematics(loop.q0)
+    assert np.abs(kin.jacobian[:, -1]).max() < 1e-9  # wrist_3 does not move the tip's position
+    assert np.abs(loop.model.frame_jacobian(loop.q0)[3:, -1]).max() > 0.5  # but turns it
+    checked = runner.invoke(app, ["check", str(case_file)])
+    assert checked.exit_code in (0, 1), checked.output
+    assert "nullspace_stable" in checked.output
