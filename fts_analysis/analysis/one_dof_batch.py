@@ -16,7 +16,8 @@ import numpy as np
 
 from fts_analysis.analysis.linear import STABILITY_TOLERANCE
 from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
-from fts_analysis.numerics.quartic import rightmost_root, routh_hurwitz
+from fts_analysis.analysis.response import STEP_SAMPLES
+from fts_analysis.numerics.quartic import quartic_roots, rightmost_root, routh_hurwitz
 
 PARAMETERS = ("M", "M_d", "D_d", "K_d", "P", "D")
 
@@ -113,3 +114,201 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
     checks["passive"] = passive
     checks = {name: np.broadcast_to(value, shape) for name, value in checks.items()}
     return BatchVerdict(stable, max_real, checks, np.where(defined, 1.0 / compliance, np.nan))
+
+
+STRIDES = (80, 40, 20, 10, 5, 2, 1)  # fine samples of check's step response per coarse one
+RESOLVED = 1.0  # coarse spacing times the fastest root's modulus, at most
+PEAK_SHARE = 0.75  # coarse peaks this close to the highest are refined
+BLOCK = 1 << 19  # complex entries of the (points, 4, samples) array of one block (8 MB)
+NEWTON_STEPS = 3  # on the error's slope, from the parabola through a coarse peak
+
+
+@dataclass(frozen=True)
+class RequirementValues:
+    """The default requirements' numbers at N points (NaN where the loop is not stable or not
+    defined): the slowest decay ratio and the response error, as ``check`` computes them."""
+
+    decay_ratio: np.ndarray
+    response_error: np.ndarray
+    horizon: np.ndarray
+
+
+def desired_decay(m_d, d_d, k_d) -> np.ndarray:
+    """Slowest decay rate [1/s] of M_d s^2 + D_d s + K_d (its roots, in closed form)."""
+    sigma = d_d / (2.0 * m_d)
+    square = sigma * sigma - k_d / m_d
+    with np.errstate(invalid="ignore", divide="ignore"):
+        slow = k_d / m_d / (sigma + np.sqrt(np.maximum(square, 0.0)))  # the slower real root
+    return np.where(square > 0, slow, sigma)
+
+
+def requirement_values(values: dict, variant: str, max_real_eig, stable, duration,
+                       limit=None) -> RequirementValues:
+    """``decay_rate``'s ratio and ``response_fidelity``'s error at N points (as
+    analysis/requirements.py: decay_check, and fidelity_of over max(duration, 10 / the desired
+    decay) with STEP_SAMPLES + 1 samples). ``values`` as in one_dof_verdicts, ``max_real_eig``
+    and ``stable`` its results; every array broadcasts to the points' shape. With ``limit``
+    (max_response_error), a point whose error exceeds it already on every STRIDES[0]-th
+    sample gets that smaller value (enough to fail the check) instead of its exact one."""
+    m, m_d, d_d, k_d, p, d, max_real_eig, stable, duration = np.broadcast_arrays(
+        *(np.asarray(values[k], dtype=float) for k in PARAMETERS), max_real_eig, stable,
+        duration)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        desired = desired_decay(m_d, d_d, k_d)
+        ratio = np.where(np.isnan(max_real_eig), np.nan, -max_real_eig / desired)
+        horizon = np.maximum(duration, 10.0 / desired)
+    error = np.full(m.shape, np.nan)
+    where = np.flatnonzero(stable)
+    if where.size:
+        modes = ErrorModes(*(np.ravel(x)[where] for x in (m, m_d, d_d, k_d, p, d)), variant)
+        horizon_of = np.ravel(horizon)[where]
+        exact = np.arange(where.size)
+        if limit is not None:  # check's own samples: at least this error, so it fails
+            sparse = _sparse_errors(modes, horizon_of)
+            above = sparse > np.ravel(np.broadcast_to(limit, m.shape))[where]
+            error.reshape(-1)[where[above]] = sparse[above]
+            exact = np.flatnonzero(~above)
+        error.reshape(-1)[where[exact]] = response_errors(modes.subset(exact),
+                                                          horizon_of[exact])
+    return RequirementValues(ratio, error, horizon)
+
+
+def _sparse_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
+    """max |g| on every STRIDES[0]-th of check's samples (a lower bound of its error)."""
+    count = STEP_SAMPLES // STRIDES[0] + 1
+    size = max(1, BLOCK // (4 * count))
+    best = np.empty(horizon.shape)
+    for start in range(0, horizon.size, size):
+        part = slice(start, start + size)
+        spacing = STRIDES[0] * horizon[part] / STEP_SAMPLES
+        best[part] = np.abs(modes.subset(part).coarse(spacing, count)).max(axis=1)
+    return best
+
+
+def response_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
+    """max_k |g(t_k)| on t_k = k horizon / STEP_SAMPLES (check's samples), per point: g on a
+    coarse subset of them, every stride-th (the largest of STRIDES whose spacing resolves the
+    fastest mode: RESOLVED), then every coarse peak within PEAK_SHARE of the highest refined
+    (the parabola through its samples, NEWTON_STEPS on g's slope, the two samples either side
+    of the continuous peak)."""
+    fastest = np.maximum(np.abs(modes.roots).max(axis=1), np.sqrt(modes.square + modes.sigma**2))
+    fits = RESOLVED / (fastest * horizon / STEP_SAMPLES)
+    stride = np.full(horizon.shape, STRIDES[-1])
+    for option in STRIDES[-2::-1]:
+        stride = np.where(fits >= option, option, stride)
+    best = np.empty(horizon.shape)
+    for option in STRIDES:
+        chosen = np.flatnonzero(stride == option)
+        count = STEP_SAMPLES // option + 1
+        size = max(1, BLOCK // (4 * count))
+        for start in range(0, chosen.size, size):
+            which = chosen[start:start + size]
+            best[which] = _coarse_then_fine(modes.subset(which), horizon[which], option)
+    return best
+
+
+def _coarse_then_fine(modes: "ErrorModes", horizon, stride: int) -> np.ndarray:
+    fine = horizon / STEP_SAMPLES
+    spacing = stride * fine
+    last = STEP_SAMPLES // stride
+    gap = np.abs(modes.coarse(spacing, last + 1))
+    best = gap.max(axis=1)
+    padded = np.pad(gap, ((0, 0), (1, 1)), constant_values=-1.0)
+    peak = (gap >= padded[:, :-2]) & (gap >= padded[:, 2:]) & (
+        gap >= PEAK_SHARE * best[:, None])
+    rows, j = np.nonzero(peak)
+    sub = modes.subset(rows)
+    left, middle, right = padded[rows, j], padded[rows, j + 1], padded[rows, j + 2]
+    curve = left - 2.0 * middle + right
+    shift = np.where((left >= 0) & (right >= 0) & (curve < 0),
+                     0.5 * (left - right) / np.where(curve < 0, curve, -1.0), 0.0)
+    t = (j + shift) * spacing[rows]
+    low, high = np.maximum(j - 1, 0) * spacing[rows], np.minimum(j + 1, last) * spacing[rows]
+    for _ in range(NEWTON_STEPS):
+        slope, bend = sub.derivatives(t)
+        t = np.clip(t - np.where(bend != 0, slope / np.where(bend != 0, bend, 1.0), 0.0),
+                    low, high)
+    k = np.floor(t / fine[rows])
+    for near in (k, k + 1):
+        near = np.clip(near, 0, STEP_SAMPLES)
+        np.maximum.at(best, rows, np.abs(sub.at(near * fine[rows])))
+    return best
+
+
+class ErrorModes:
+    """g(t) = (x(t) - x_des(t)) / x_des(inf) of the 1-DOF loop's and the desired impedance's
+    unit step responses: the loop's x/F_ext = N(s) / Delta(s) (the Section III closed forms)
+    as K_d N(0) / Delta(0) plus the sum of K_d N(l) / (l Delta'(l)) e^(l t) over Delta's
+    roots l; the desired 1 - A(t) - sigma B(t), A = e^(-sigma t) cos w t and B = e^(-sigma t)
+    sin(w t) / w with w^2 = K_d / M_d - sigma^2 of either sign (real functions for any
+    damping: through sinc where |w t| < 1, near critical damping, else through the two
+    exponentials)."""
+
+    def __init__(self, m, m_d, d_d, k_d, p, d, variant: str, parts=None) -> None:
+        if parts is not None:
+            self.roots, self.residues, self.offset, self.sigma, self.square = parts
+            return
+        functions = _functions(variant)
+        args = (m, m_d, d_d, k_d, p, d)
+        a = [c * np.ones_like(m) for c in functions["characteristic"](*args)]
+        n = [c * np.ones_like(m) for c in functions["numerator"](*args)]
+        roots = quartic_roots(*a)
+        value = (n[0][:, None] * roots + n[1][:, None]) * roots + n[2][:, None]
+        slope = ((4.0 * a[0][:, None] * roots + 3.0 * a[1][:, None]) * roots
+                 + 2.0 * a[2][:, None]) * roots + a[3][:, None]
+        self.roots = roots
+        self.residues = k_d[:, None] * value / (roots * slope)
+        self.offset = k_d * n[2] / a[4] - 1.0  # g(inf): K_d x(inf) / F - 1
+        self.sigma = d_d / (2.0 * m_d)
+        self.square = k_d / m_d - self.sigma**2  # w^2
+
+    def subset(self, which) -> "ErrorModes":
+        return ErrorModes(*[None] * 6, "", parts=(
+            self.roots[which], self.residues[which], self.offset[which], self.sigma[which],
+            self.square[which]))
+
+    def _desired(self, t):
+        """(A, B) at one time per point."""
+        omega = np.sqrt(self.square.astype(complex))
+        wt = omega * t
+        near = np.abs(wt) < 1.0
+        decay = np.exp(-self.sigma * t)
+        cosine = decay * np.cos(np.where(near, wt, 0.0)).real
+        sine = decay * t * np.sinc(np.where(near, wt, 0.0) / np.pi).real
+        if not near.all():
+            up = np.exp(np.where(near, 0.0, (-self.sigma + 1j * omega) * t))
+            down = np.exp(np.where(near, 0.0, (-self.sigma - 1j * omega) * t))
+            cosine = np.where(near, cosine, ((up + down) / 2.0).real)
+            sine = np.where(near, sine, ((up - down) / np.where(near, 1.0, 2j * omega)).real)
+        return cosine, sine
+
+    def at(self, t) -> np.ndarray:
+        """g at one time per point, t (points,)."""
+        loop = (self.residues * np.exp(self.roots * t[:, None])).real.sum(axis=1)
+        cosine, sine = self._desired(t)
+        return self.offset + loop + cosine + self.sigma * sine
+
+    def derivatives(self, t):
+        """(g', g'') at one time per point."""
+        terms = self.residues * self.roots * np.exp(self.roots * t[:, None])
+        cosine, sine = self._desired(t)
+        rate = self.square + self.sigma**2  # K_d / M_d
+        # x_des' / x_des(inf) = (K_d / M_d) B; its slope (K_d / M_d) (A - sigma B)
+        return (terms.real.sum(axis=1) - rate * sine,
+                (terms * self.roots).real.sum(axis=1) - rate * (cosine - self.sigma * sine))
+
+    def coarse(self, spacing, count: int) -> np.ndarray:
+        """g at t_j = j spacing, j = 0..count - 1, shape (points, count): the loop's modes as
+        running products of e^(l spacing), the desired (A, B) by the addition theorems
+        A(t + h) = A(t) A(h) - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t) B(h)."""
+        steps = np.empty(self.roots.shape + (count,), complex)
+        steps[..., 0] = self.residues
+        steps[..., 1:] = np.exp(self.roots * spacing[:, None])[..., None]
+        gap = np.cumprod(steps, axis=-1).real.sum(axis=1)
+        gap += self.offset[:, None]
+        step_a, step_b = self._desired(spacing)
+        a, b = np.ones_like(spacing), np.zeros_like(spacing)
+        for j in range(count):
+            gap[:, j] += a + self.sigma * b
+            a, b = a * step_a - self.square * b * step_b, b * step_a + a * step_b
+        return gap

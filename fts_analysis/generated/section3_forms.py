@@ -55,6 +55,15 @@ def compliance_basic(M, M_d, D_d, K_d, P, D):
     return (K_d + P)/(K_d*P)
 
 
+def numerator_basic(M, M_d, D_d, K_d, P, D):
+    """Coefficients of N(s), x/F_ext = N(s) / Delta(s), s^2 down to s^0."""
+    return [
+        M - M_d,
+        -D - D_d,
+        -K_d - P,
+    ]
+
+
 def lyapunov_mass_form_basic(M, M_d, D_d, K_d, P, D):
     """[a, b, c] of the symmetric 2x2 mass_form [[a, b], [b, c]]."""
     return [
@@ -116,6 +125,15 @@ def compliance_compensated(M, M_d, D_d, K_d, P, D):
     return 1/K_d
 
 
+def numerator_compensated(M, M_d, D_d, K_d, P, D):
+    """Coefficients of N(s), x/F_ext = N(s) / Delta(s), s^2 down to s^0."""
+    return [
+        K_d*M - K_d*M_d - M*P + M_d*P,
+        -D*K_d + D*P - D_d*K_d + D_d*P,
+        P**2,
+    ]
+
+
 def lyapunov_mass_form_compensated(M, M_d, D_d, K_d, P, D):
     """[a, b, c] of the symmetric 2x2 mass_form [[a, b], [b, c]]."""
     return [
@@ -157,6 +175,7 @@ FUNCTIONS = {
         "characteristic": characteristic_basic,
         "dissipation": dissipation_basic,
         "compliance": compliance_basic,
+        "numerator": numerator_basic,
         "lyapunov_mass_form": lyapunov_mass_form_basic,
         "lyapunov_stiffness_form": lyapunov_stiffness_form_basic,
         "storage_mass_form": storage_mass_form_basic,
@@ -166,6 +185,7 @@ FUNCTIONS = {
         "characteristic": characteristic_compensated,
         "dissipation": dissipation_compensated,
         "compliance": compliance_compensated,
+        "numerator": numerator_compensated,
         "lyapunov_mass_form": lyapunov_mass_form_compensated,
         "lyapunov_stiffness_form": lyapunov_stiffness_form_compensated,
         "storage_mass_form": storage_mass_form_compensated,

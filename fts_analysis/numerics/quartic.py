@@ -87,6 +87,36 @@ def quartic_root_parts(a4, a3, a2, a1, a0) -> tuple[np.ndarray, np.ndarray]:
     return np.stack(real, axis=-1), np.stack(modulus, axis=-1)
 
 
+def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
+    """The four complex roots of each quartic, shape (N, 4): Ferrari's split, each root
+    polished by Newton steps on the undepressed polynomial; quartics whose roots keep a
+    residual above 1e-10 of the terms' size go to LAPACK's companion-matrix eigenvalues."""
+    k4, k3, k2, k1, k0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
+    shift, quadratics = _ferrari_split(k4, k3, k2, k1, k0)
+    roots = []
+    for beta, gamma in quadratics:
+        re1, re2, imag = _quadratic_roots(beta, gamma)
+        roots += [re1 - shift + 1j * imag, re2 - shift - 1j * imag]
+    z = np.stack(np.broadcast_arrays(*roots), axis=-1)
+    c4, c3, c2, c1, c0 = (k[..., None] for k in np.broadcast_arrays(k4, k3, k2, k1, k0))
+    for _ in range(steps):
+        value = (((c4 * z + c3) * z + c2) * z + c1) * z + c0
+        slope = ((4.0 * c4 * z + 3.0 * c3) * z + 2.0 * c2) * z + c1
+        usable = slope != 0
+        z = z - np.where(usable, value / np.where(usable, slope, 1.0), 0.0)
+    size_z = np.abs(z)
+    size = (((np.abs(c4) * size_z + np.abs(c3)) * size_z + np.abs(c2)) * size_z
+            + np.abs(c1)) * size_z + np.abs(c0)
+    residual = np.abs((((c4 * z + c3) * z + c2) * z + c1) * z + c0)
+    bad = ~np.all(residual <= 1e-10 * size, axis=-1)
+    if bad.any():
+        companions = np.zeros((int(bad.sum()), 4, 4))
+        companions[:, 0, :] = -np.concatenate([c3, c2, c1, c0], axis=-1)[bad] / c4[bad]
+        companions[:, 1, 0] = companions[:, 2, 1] = companions[:, 3, 2] = 1.0
+        z[bad] = np.linalg.eigvals(companions)
+    return z
+
+
 def _rightmost_parts(a4, a3, a2, a1, a0):
     """(real part, modulus) of the root of largest real part (quartic_root_parts' first on
     ties, NaN first, as np.argmax picks), and the largest modulus; per entry, without the

@@ -2,9 +2,11 @@
 ``analyze`` reports (those of its [implementation], [plant], [sensor] and [environment] too,
 and its [requirements]), the effective stiffness, sampled the largest |z|, and the verdict.
 
-``verdict`` (VERDICT_CODES): 2 pass, 1 warn, 0 fail, as ``check`` gives it at the point; NaN
-where the map does not evaluate the requirements (a 1-DOF grid without [implementation],
-[plant], [sensor] or [environment]: its closed forms cover the checks of Section III only)."""
+``verdict`` (VERDICT_CODES): 2 pass, 1 warn, 0 fail, as ``check`` gives it at the point. A
+1-DOF grid without [implementation], [plant], [sensor], [environment] or [uncertainty] is
+evaluated vectorised (analysis/one_dof_batch.py): the checks of Section III and the
+requirements from the closed forms, as ``check`` computes them; only a sample-time, delay or
+environment-stiffness requirement sends its points through ``analyze`` one by one."""
 
 from __future__ import annotations
 
@@ -32,11 +34,18 @@ ROBUST_CHECKS = ("robust_stable", "robust_drift", "robust_requirements")  # with
 CALIBRATION = ("gain", "misalignment", "bias")  # [sensor] keys that make the plant_stable check
 
 
+# the optional requirements the 1-DOF closed forms evaluate (sweep/points._one_dof_rows)
+VECTORISED_REQUIREMENTS = ("max_stiffness_error", "max_drift")
+
+
 def judged_points(doc: dict, axes: tuple) -> bool:
-    """Whether the points go through ``analyze`` and get the whole verdict (every kind but a
-    1-DOF grid without hardware sections or [uncertainty], which the closed forms evaluate)."""
-    return doc["kind"] != "one-dof" or bool(hardware_sections(doc, axes)) or _has(
-        doc, axes, "uncertainty")
+    """Whether the points go through ``analyze`` one by one (every kind but a 1-DOF grid
+    without hardware sections, [uncertainty] or a requirement the closed forms do not
+    evaluate; those the closed forms evaluate, with the same checks and verdict)."""
+    pointwise = [key for _, key in REQUIREMENT_CHECKS
+                 if key is not None and key not in VECTORISED_REQUIREMENTS]
+    return (doc["kind"] != "one-dof" or bool(hardware_sections(doc, axes))
+            or _has(doc, axes, "uncertainty") or _has(doc, axes, "requirements", pointwise))
 
 
 def _has(doc: dict, axes: tuple, section: str, keys=None) -> bool:
@@ -52,10 +61,8 @@ def model_error_names(doc: dict, axes: tuple) -> tuple[str, ...]:
 
 
 def requirement_names(doc: dict, axes: tuple) -> tuple[str, ...]:
-    """The [requirements] checks a judged point reports (an optional one where the case or
+    """The [requirements] checks every point reports (an optional one where the case or
     an axis sets its key), then contact_stiffness_margin where body contacts are required."""
-    if not judged_points(doc, axes):
-        return ()
     given = set((doc.get("requirements") or {})) | {a.key for a in axes
                                                      if a.section == "requirements"}
     names = tuple(name for name, key in REQUIREMENT_CHECKS if key is None or key in given)

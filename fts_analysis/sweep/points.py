@@ -8,7 +8,8 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.analysis.cartesian import stiffness_at_rest, stiffness_bound
-from fts_analysis.analysis.one_dof_batch import one_dof_verdicts
+from fts_analysis.analysis.one_dof_batch import one_dof_verdicts, requirement_values
+from fts_analysis.analysis.requirements import DEFAULTS
 from fts_analysis.analysis.run import analyze
 from fts_analysis.case.document import build_case, impedance_damping
 from fts_analysis.case.schema import validate_document
@@ -102,21 +103,47 @@ def _one_dof_rows(doc: dict, axes: tuple, points: np.ndarray) -> np.ndarray:
         "d" in doc["position_controller"] or "position_controller.d" in swept)
     d = raw["position_controller.d"] if given_d else (
         2.0 * raw["position_controller.damping_ratio"] * np.sqrt(p * mass))
-    verdict = one_dof_verdicts({"M": mass, "M_d": raw["impedance.inertia"],
-                                "D_d": _one_dof_impedance_damping(doc, raw, swept),
-                                "K_d": raw["impedance.stiffness"],
-                                "P": p, "D": d}, doc["admittance"]["variant"])
+    values = {"M": mass, "M_d": raw["impedance.inertia"],
+              "D_d": _one_dof_impedance_damping(doc, raw, swept),
+              "K_d": raw["impedance.stiffness"], "P": p, "D": d}
+    verdict = one_dof_verdicts(values, doc["admittance"]["variant"])
     columns, _ = sweep_columns(doc, axes)
     table = np.empty((points.shape[0], len(columns)), order="F")  # columns written, then read
     table[:, :len(axes)] = points
     names = columns[len(axes) + 2:columns.index("effective_stiffness")]
-    results = [verdict.stable, verdict.max_real_eig, *(verdict.checks[name] for name in names),
-               verdict.effective_stiffness, np.nan]  # verdict: the requirements are not run
+    checks = {**verdict.checks, **_one_dof_requirements(doc, raw, values, verdict, names)}
+    passed = verdict.stable
+    for name in names:
+        passed = passed & checks[name]
+    # continuous: check warns (sampling) wherever every check passes
+    code = np.where(passed, VERDICT_CODES["warn"], VERDICT_CODES["fail"])
+    results = [verdict.stable, verdict.max_real_eig, *(checks[name] for name in names),
+               verdict.effective_stiffness, code]
     for j, values in enumerate(results, start=len(axes)):
         # an axis outside the verdict (load.*, requirements.*) leaves it a smaller shape
         table[:, j] = np.broadcast_to(values, np.broadcast_shapes(
             verdict.stable.shape, *(v.shape for v in block))).ravel()
     return table
+
+
+def _one_dof_requirements(doc: dict, raw: dict, values: dict, verdict, names: tuple) -> dict:
+    """The requirement checks among ``names`` at the points, as analysis/requirements.py
+    decides them (one_dof_batch.requirement_values): False where the loop is not defined."""
+    limit = {k: raw.get(f"requirements.{k}", v) for k, v in DEFAULTS.items()}
+    required = requirement_values(values, doc["admittance"]["variant"], verdict.max_real_eig,
+                                  verdict.stable, raw["load.duration"],
+                                  limit["max_response_error"])
+    checks = {}
+    with np.errstate(invalid="ignore"):
+        checks["response_fidelity"] = required.response_error <= limit["max_response_error"]
+        checks["decay_rate"] = required.decay_ratio >= limit["min_decay_ratio"]
+        if "stiffness_error" in names:  # no effective stiffness where the loop is not stable
+            error = np.abs(verdict.effective_stiffness - values["K_d"]) / np.abs(values["K_d"])
+            checks["stiffness_error"] = verdict.stable & (
+                error <= raw["requirements.max_stiffness_error"])
+    if "drift" in names:  # no [plant]: no drift, within any limit (drift_check)
+        checks["drift"] = np.ones_like(verdict.stable)
+    return checks
 
 
 def _one_dof_impedance_damping(doc: dict, raw: dict, swept: set):

@@ -105,9 +105,9 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
 def verdict_scope(doc: dict, axes: tuple, contacts: bool) -> str:
     """What the map's verdict column covers, in one sentence."""
     if not judged_points(doc, axes):
-        return ("the verdict column is not evaluated (NaN): this 1-DOF map comes from the "
-                "closed forms of Section III and leaves out the [requirements]; the checks' "
-                "columns are those closed forms")
+        return ("the verdict of check at each point, from the closed forms of Section III "
+                "(the checks, the effective stiffness, the requirements' step response and "
+                "decay; continuous, so a passing point warns: sampling)")
     required = (doc.get("requirements") or {}).get("contacts")
     if doc["kind"] == "one-dof" or required == "off":
         return "the verdict of check at each point"

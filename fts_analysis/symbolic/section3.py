@@ -119,7 +119,8 @@ s, omega = sp.symbols("s omega", real=True)
 class VelocityAdmittance:
     """x'/F_ext = s N(s) / Delta(s) of the loop derived in ``closed_loop`` (zero initial state).
 
-    ``characteristic`` lists Delta's coefficients from s^4 down to s^0. ``dissipation`` holds
+    ``characteristic`` lists Delta's coefficients from s^4 down to s^0, ``numerator`` N's
+    (x/F_ext = N(s) / Delta(s)) from s^2 down to s^0. ``dissipation`` holds
     (c2, c1, c0) with Re G(jw) |Delta(jw)|^2 = w^2 (c2 w^4 + c1 w^2 + c0); ``compliance`` is
     the static x/F_ext = N(0)/Delta(0). All are expressions in M, M_d, D_d, K_d, P, D.
     """
@@ -127,6 +128,7 @@ class VelocityAdmittance:
     characteristic: tuple
     dissipation: tuple
     compliance: sp.Expr
+    numerator: tuple
 
 
 @lru_cache(maxsize=None)
@@ -148,7 +150,11 @@ def velocity_admittance(variant: str) -> VelocityAdmittance:
             sp.Poly(real_part, omega).all_coeffs()) > 7:
         raise AssertionError(f"Re G(jw) numerator is not w^2 times a quadratic in w^2: {real_part}")
     compliance = sp.simplify(numerator.subs(s, 0) / denominator.subs(s, 0))
-    return VelocityAdmittance(characteristic, (by_power[6], by_power[4], by_power[2]), compliance)
+    top = sp.Poly(sp.expand(numerator), s).all_coeffs()
+    if len(top) > 3:
+        raise AssertionError(f"expected x/F_ext's numerator of degree <= 2, got {numerator}")
+    return VelocityAdmittance(characteristic, (by_power[6], by_power[4], by_power[2]), compliance,
+                              tuple([0] * (3 - len(top)) + top))
 
 
 def numeric_functions(variant: str) -> dict:

@@ -3,8 +3,8 @@
 The Section III results that ``analyze`` and the 1-DOF sweep read are constants of the code:
 whether each proof holds and the derivative it found (as text), and the closed forms in
 (M, M_d, D_d, K_d, P, D): the characteristic quartic, the dissipation polynomial, the static
-compliance and the 2x2 forms of the Lyapunov and storage functions. Deriving them takes about
-a second of sympy; so they are written out once as plain arithmetic. Run
+compliance, the numerator of x/F_ext and the 2x2 forms of the Lyapunov and storage
+functions. Deriving them takes about a second of sympy; so they are written out once as plain arithmetic. Run
 ``python -m fts_analysis.symbolic.section3_codegen`` after changing section3.py; a test checks
 that the committed file is what this generator writes.
 """
@@ -41,9 +41,12 @@ def _variant(variant: str) -> tuple[list[str], list[str]]:
                        "(c2, c1, c0): Re G(jw) |Delta(jw)|^2 = w^2 (c2 w^4 + c1 w^2 + c0).")
     lines += _function(f"compliance_{variant}", admittance.compliance,
                        "Static x/F_ext.")
+    lines += _function(f"numerator_{variant}", list(admittance.numerator),
+                       "Coefficients of N(s), x/F_ext = N(s) / Delta(s), s^2 down to s^0.")
     entries = [f'    "characteristic": characteristic_{variant},',
                f'    "dissipation": dissipation_{variant},',
-               f'    "compliance": compliance_{variant},']
+               f'    "compliance": compliance_{variant},',
+               f'    "numerator": numerator_{variant},']
     for proof in (section3.lyapunov_proof(variant), section3.storage_proof(variant)):
         for label, form in (("mass_form", proof.mass_form),
                             ("stiffness_form", proof.stiffness_form)):
