@@ -15,8 +15,8 @@ from functools import lru_cache
 import numpy as np
 
 from fts_analysis.analysis.linear import STABILITY_TOLERANCE
-from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 from fts_analysis.analysis.response import STEP_SAMPLES
+from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 from fts_analysis.numerics.quartic import quartic_roots, rightmost_root, routh_hurwitz
 
 PARAMETERS = ("M", "M_d", "D_d", "K_d", "P", "D")
@@ -116,10 +116,13 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
     return BatchVerdict(stable, max_real, checks, np.where(defined, 1.0 / compliance, np.nan))
 
 
-STRIDES = (80, 40, 20, 10, 5, 2, 1)  # fine samples of check's step response per coarse one
-RESOLVED = 1.0  # coarse spacing times the fastest root's modulus, at most
+STRIDES = (50, 40, 20, 10, 5, 2, 1)  # fine samples of check's step response per coarse one
+SPARSE = 160  # the stride of the first pass, which only finds errors above the limit
+EARLY = 1000  # fine samples of the first window, resolving every pair; the rest resolves those
+NEGLIGIBLE = 1e-10  # a pair whose bound |c| + |q| t e^(-slowest decay t) stays below it then
+RESOLVED = 1.0  # coarse spacing times the fastest (non-negligible) root's modulus, at most
 PEAK_SHARE = 0.75  # coarse peaks this close to the highest are refined
-BLOCK = 1 << 19  # complex entries of the (points, 4, samples) array of one block (8 MB)
+BLOCK = 1 << 19  # entries of the (points, samples) array of one block (4 MB)
 NEWTON_STEPS = 3  # on the error's slope, from the parabola through a coarse peak
 
 
@@ -150,9 +153,9 @@ def requirement_values(values: dict, variant: str, max_real_eig, stable, duratio
     and ``stable`` its results; every array broadcasts to the points' shape. With ``limit``
     (max_response_error), a point whose error exceeds it already on every STRIDES[0]-th
     sample gets that smaller value (enough to fail the check) instead of its exact one."""
-    m, m_d, d_d, k_d, p, d, max_real_eig, stable, duration = np.broadcast_arrays(
+    m, m_d, d_d, k_d, p, d, max_real_eig, stable, duration, bar = np.broadcast_arrays(
         *(np.asarray(values[k], dtype=float) for k in PARAMETERS), max_real_eig, stable,
-        duration)
+        duration, np.inf if limit is None else limit)
     with np.errstate(invalid="ignore", divide="ignore"):
         desired = desired_decay(m_d, d_d, k_d)
         ratio = np.where(np.isnan(max_real_eig), np.nan, -max_real_eig / desired)
@@ -165,7 +168,7 @@ def requirement_values(values: dict, variant: str, max_real_eig, stable, duratio
         exact = np.arange(where.size)
         if limit is not None:  # check's own samples: at least this error, so it fails
             sparse = _sparse_errors(modes, horizon_of)
-            above = sparse > np.ravel(np.broadcast_to(limit, m.shape))[where]
+            above = sparse > np.ravel(bar)[where]
             error.reshape(-1)[where[above]] = sparse[above]
             exact = np.flatnonzero(~above)
         error.reshape(-1)[where[exact]] = response_errors(modes.subset(exact),
@@ -174,45 +177,60 @@ def requirement_values(values: dict, variant: str, max_real_eig, stable, duratio
 
 
 def _sparse_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
-    """max |g| on every STRIDES[0]-th of check's samples (a lower bound of its error)."""
-    count = STEP_SAMPLES // STRIDES[0] + 1
-    size = max(1, BLOCK // (4 * count))
-    best = np.empty(horizon.shape)
-    for start in range(0, horizon.size, size):
-        part = slice(start, start + size)
-        spacing = STRIDES[0] * horizon[part] / STEP_SAMPLES
-        best[part] = np.abs(modes.subset(part).coarse(spacing, count)).max(axis=1)
-    return best
+    """max |g| on every SPARSE-th of check's samples (a lower bound of its error)."""
+    return _by_blocks(modes, horizon, np.arange(horizon.size), 0, SPARSE,
+                      STEP_SAMPLES // SPARSE + 1, refine=False)
 
 
 def response_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
-    """max_k |g(t_k)| on t_k = k horizon / STEP_SAMPLES (check's samples), per point: g on a
-    coarse subset of them, every stride-th (the largest of STRIDES whose spacing resolves the
-    fastest mode: RESOLVED), then every coarse peak within PEAK_SHARE of the highest refined
-    (the parabola through its samples, NEWTON_STEPS on g's slope, the two samples either side
-    of the continuous peak)."""
-    fastest = np.maximum(np.abs(modes.roots).max(axis=1), np.sqrt(modes.square + modes.sigma**2))
-    fits = RESOLVED / (fastest * horizon / STEP_SAMPLES)
-    stride = np.full(horizon.shape, STRIDES[-1])
-    for option in STRIDES[-2::-1]:
-        stride = np.where(fits >= option, option, stride)
-    best = np.empty(horizon.shape)
-    for option in STRIDES:
-        chosen = np.flatnonzero(stride == option)
-        count = STEP_SAMPLES // option + 1
-        size = max(1, BLOCK // (4 * count))
-        for start in range(0, chosen.size, size):
-            which = chosen[start:start + size]
-            best[which] = _coarse_then_fine(modes.subset(which), horizon[which], option)
+    """max_k |g(t_k)| on t_k = k horizon / STEP_SAMPLES (check's samples), per point: g on
+    a coarse subset of them, every stride-th (on the first EARLY samples the largest of
+    STRIDES whose spacing resolves every pair, RESOLVED; after them the one that resolves
+    the pairs not yet NEGLIGIBLE), then every coarse peak within PEAK_SHARE of the highest
+    refined (the parabola through its samples, NEWTON_STEPS on g's slope, the two samples
+    either side of the continuous peak)."""
+    fine = horizon / STEP_SAMPLES
+    rates = modes.rates
+    slowest = modes.sigma - np.sqrt(np.maximum(-modes.square, 0.0))
+    bound = (np.abs(modes.c) + np.abs(modes.q) * horizon[:, None]) * np.exp(
+        -slowest * EARLY * fine[:, None])
+    late = np.where(bound > NEGLIGIBLE, rates, 0.0).max(axis=1)
+    best = np.zeros(horizon.shape)
+    for first, stop, fastest in ((0, EARLY, rates.max(axis=1)), (EARLY, STEP_SAMPLES, late)):
+        fits = RESOLVED / np.maximum(fastest * fine, 1e-300)
+        stride = np.full(horizon.shape, STRIDES[-1])
+        for option in STRIDES[-2::-1]:
+            stride = np.where(fits >= option, option, stride)
+        for option in STRIDES:
+            chosen = np.flatnonzero(stride == option)
+            if chosen.size:
+                best[chosen] = np.maximum(best[chosen], _by_blocks(
+                    modes, horizon, chosen, first, option, (stop - first) // option + 1))
     return best
 
 
-def _coarse_then_fine(modes: "ErrorModes", horizon, stride: int) -> np.ndarray:
+def _by_blocks(modes, horizon, chosen, first: int, stride: int, count: int,
+               refine: bool = True) -> np.ndarray:
+    """_coarse_then_fine over the points ``chosen``, in blocks of BLOCK entries."""
+    best = np.empty(chosen.size)
+    size = max(1, BLOCK // count)
+    for start in range(0, chosen.size, size):
+        which = chosen[start:start + size]
+        best[start:start + size] = _coarse_then_fine(modes.subset(which), horizon[which],
+                                                     first, stride, count, refine)
+    return best
+
+
+def _coarse_then_fine(modes: "ErrorModes", horizon, first: int, stride: int, count: int,
+                      refine: bool) -> np.ndarray:
+    """max |g| on check's samples first, first + stride, ... (``count`` of them), then with
+    ``refine`` near every coarse peak within PEAK_SHARE of the highest (response_errors)."""
     fine = horizon / STEP_SAMPLES
     spacing = stride * fine
-    last = STEP_SAMPLES // stride
-    gap = np.abs(modes.coarse(spacing, last + 1))
+    gap = np.abs(modes.coarse(first * fine, spacing, count))
     best = gap.max(axis=1)
+    if not refine:
+        return best
     padded = np.pad(gap, ((0, 0), (1, 1)), constant_values=-1.0)
     peak = (gap >= padded[:, :-2]) & (gap >= padded[:, 2:]) & (
         gap >= PEAK_SHARE * best[:, None])
@@ -222,8 +240,10 @@ def _coarse_then_fine(modes: "ErrorModes", horizon, stride: int) -> np.ndarray:
     curve = left - 2.0 * middle + right
     shift = np.where((left >= 0) & (right >= 0) & (curve < 0),
                      0.5 * (left - right) / np.where(curve < 0, curve, -1.0), 0.0)
-    t = (j + shift) * spacing[rows]
-    low, high = np.maximum(j - 1, 0) * spacing[rows], np.minimum(j + 1, last) * spacing[rows]
+    start, step = first * fine[rows], spacing[rows]
+    t = start + (j + shift) * step
+    low = start + np.maximum(j - 1, 0) * step
+    high = start + np.minimum(j + 1, count - 1) * step
     for _ in range(NEWTON_STEPS):
         slope, bend = sub.derivatives(t)
         t = np.clip(t - np.where(bend != 0, slope / np.where(bend != 0, bend, 1.0), 0.0),
@@ -235,80 +255,91 @@ def _coarse_then_fine(modes: "ErrorModes", horizon, stride: int) -> np.ndarray:
     return best
 
 
+def _cos_sin(sigma, square, t):
+    """(A, B) = (e^(-sigma t) cos w t, e^(-sigma t) sin(w t) / w), w^2 = ``square`` of either
+    sign (real for any damping): through sinc where |w t| < 1 (near a double root), else
+    through the two exponentials e^((-sigma +- i w) t); elementwise."""
+    omega = np.sqrt(square.astype(complex))
+    wt = omega * t
+    near = np.abs(wt) < 1.0
+    decay = np.exp(-sigma * t)
+    cosine = decay * np.cos(np.where(near, wt, 0.0)).real
+    sine = decay * t * np.sinc(np.where(near, wt, 0.0) / np.pi).real
+    if not near.all():
+        up = np.exp(np.where(near, 0.0, (-sigma + 1j * omega) * t))
+        down = np.exp(np.where(near, 0.0, (-sigma - 1j * omega) * t))
+        cosine = np.where(near, cosine, ((up + down) / 2.0).real)
+        sine = np.where(near, sine, ((up - down) / np.where(near, 1.0, 2j * omega)).real)
+    return cosine, sine
+
+
 class ErrorModes:
     """g(t) = (x(t) - x_des(t)) / x_des(inf) of the 1-DOF loop's and the desired impedance's
-    unit step responses: the loop's x/F_ext = N(s) / Delta(s) (the Section III closed forms)
-    as K_d N(0) / Delta(0) plus the sum of K_d N(l) / (l Delta'(l)) e^(l t) over Delta's
-    roots l; the desired 1 - A(t) - sigma B(t), A = e^(-sigma t) cos w t and B = e^(-sigma t)
-    sin(w t) / w with w^2 = K_d / M_d - sigma^2 of either sign (real functions for any
-    damping: through sinc where |w t| < 1, near critical damping, else through the two
-    exponentials)."""
+    unit step responses, as ``offset`` plus three damped pairs c A(t) + q B(t), A and B as
+    _cos_sin gives them for (sigma, w^2): the loop's x/F_ext = N(s) / Delta(s) (the Section III
+    closed forms) as K_d N(0) / Delta(0) plus, for each real quadratic factor of Delta (roots
+    l_a, l_b = -sigma +- i w), c = r_a + r_b and q = i w (r_a - r_b) with the residues
+    r = K_d N(l) / (l Delta'(l)); the desired impedance's 1 - A - sigma B. Real arithmetic
+    throughout; the loop's pairs follow from the residues, so an exactly repeated root of
+    Delta gives NaN (the impedance's own double root, critical damping, does not)."""
 
     def __init__(self, m, m_d, d_d, k_d, p, d, variant: str, parts=None) -> None:
         if parts is not None:
-            self.roots, self.residues, self.offset, self.sigma, self.square = parts
+            self.offset, self.sigma, self.square, self.c, self.q = parts
             return
         functions = _functions(variant)
         args = (m, m_d, d_d, k_d, p, d)
         a = [c * np.ones_like(m) for c in functions["characteristic"](*args)]
         n = [c * np.ones_like(m) for c in functions["numerator"](*args)]
-        roots = quartic_roots(*a)
+        roots = quartic_roots(*a)  # pairs (0, 1) and (2, 3): each a real quadratic's roots
         value = (n[0][:, None] * roots + n[1][:, None]) * roots + n[2][:, None]
         slope = ((4.0 * a[0][:, None] * roots + 3.0 * a[1][:, None]) * roots
                  + 2.0 * a[2][:, None]) * roots + a[3][:, None]
-        self.roots = roots
-        self.residues = k_d[:, None] * value / (roots * slope)
+        residues = k_d[:, None] * value / (roots * slope)
+        sigma_d = d_d / (2.0 * m_d)
+        half = (roots[:, ::2] - roots[:, 1::2]) / 2.0  # i w of each pair
         self.offset = k_d * n[2] / a[4] - 1.0  # g(inf): K_d x(inf) / F - 1
-        self.sigma = d_d / (2.0 * m_d)
-        self.square = k_d / m_d - self.sigma**2  # w^2
+        self.sigma = np.column_stack([-(roots[:, ::2] + roots[:, 1::2]).real / 2.0, sigma_d])
+        self.square = np.column_stack([-(half * half).real, k_d / m_d - sigma_d**2])
+        self.c = np.column_stack([(residues[:, ::2] + residues[:, 1::2]).real,
+                                  np.ones_like(m)])
+        self.q = np.column_stack([(half * (residues[:, ::2] - residues[:, 1::2])).real,
+                                  sigma_d])
+
+    @property
+    def rates(self) -> np.ndarray:
+        """|l| of every pair's roots, (points, 3)."""
+        return np.sqrt(np.abs(self.square + self.sigma**2))
 
     def subset(self, which) -> "ErrorModes":
         return ErrorModes(*[None] * 6, "", parts=(
-            self.roots[which], self.residues[which], self.offset[which], self.sigma[which],
-            self.square[which]))
-
-    def _desired(self, t):
-        """(A, B) at one time per point."""
-        omega = np.sqrt(self.square.astype(complex))
-        wt = omega * t
-        near = np.abs(wt) < 1.0
-        decay = np.exp(-self.sigma * t)
-        cosine = decay * np.cos(np.where(near, wt, 0.0)).real
-        sine = decay * t * np.sinc(np.where(near, wt, 0.0) / np.pi).real
-        if not near.all():
-            up = np.exp(np.where(near, 0.0, (-self.sigma + 1j * omega) * t))
-            down = np.exp(np.where(near, 0.0, (-self.sigma - 1j * omega) * t))
-            cosine = np.where(near, cosine, ((up + down) / 2.0).real)
-            sine = np.where(near, sine, ((up - down) / np.where(near, 1.0, 2j * omega)).real)
-        return cosine, sine
+            self.offset[which], self.sigma[which], self.square[which], self.c[which],
+            self.q[which]))
 
     def at(self, t) -> np.ndarray:
         """g at one time per point, t (points,)."""
-        loop = (self.residues * np.exp(self.roots * t[:, None])).real.sum(axis=1)
-        cosine, sine = self._desired(t)
-        return self.offset + loop + cosine + self.sigma * sine
+        cosine, sine = _cos_sin(self.sigma, self.square, t[:, None])
+        return self.offset + (self.c * cosine + self.q * sine).sum(axis=1)
 
     def derivatives(self, t):
-        """(g', g'') at one time per point."""
-        terms = self.residues * self.roots * np.exp(self.roots * t[:, None])
-        cosine, sine = self._desired(t)
-        rate = self.square + self.sigma**2  # K_d / M_d
-        # x_des' / x_des(inf) = (K_d / M_d) B; its slope (K_d / M_d) (A - sigma B)
-        return (terms.real.sum(axis=1) - rate * sine,
-                (terms * self.roots).real.sum(axis=1) - rate * (cosine - self.sigma * sine))
+        """(g', g''): A' = -sigma A - w^2 B, B' = A - sigma B."""
+        a, b = _cos_sin(self.sigma, self.square, t[:, None])
+        sigma, square = self.sigma, self.square
+        da, db = -sigma * a - square * b, a - sigma * b
+        dda, ddb = -sigma * da - square * db, da - sigma * db
+        return ((self.c * da + self.q * db).sum(axis=1),
+                (self.c * dda + self.q * ddb).sum(axis=1))
 
-    def coarse(self, spacing, count: int) -> np.ndarray:
-        """g at t_j = j spacing, j = 0..count - 1, shape (points, count): the loop's modes as
-        running products of e^(l spacing), the desired (A, B) by the addition theorems
-        A(t + h) = A(t) A(h) - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t) B(h)."""
-        steps = np.empty(self.roots.shape + (count,), complex)
-        steps[..., 0] = self.residues
-        steps[..., 1:] = np.exp(self.roots * spacing[:, None])[..., None]
-        gap = np.cumprod(steps, axis=-1).real.sum(axis=1)
-        gap += self.offset[:, None]
-        step_a, step_b = self._desired(spacing)
-        a, b = np.ones_like(spacing), np.zeros_like(spacing)
+    def coarse(self, start, spacing, count: int) -> np.ndarray:
+        """g at t_j = start + j spacing, j = 0..count - 1, shape (points, count), by the
+        addition theorems A(t + h) = A(t) A(h) - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t)
+        B(h)."""
+        step_a, step_b = _cos_sin(self.sigma, self.square, spacing[:, None])
+        back = -self.square * step_b
+        a, b = _cos_sin(self.sigma, self.square, start[:, None])
+        gap = np.empty((len(spacing), count))
         for j in range(count):
-            gap[:, j] += a + self.sigma * b
-            a, b = a * step_a - self.square * b * step_b, b * step_a + a * step_b
+            gap[:, j] = (self.c * a + self.q * b).sum(axis=1)
+            a, b = a * step_a + back * b, b * step_a + a * step_b
+        gap += self.offset[:, None]
         return gap

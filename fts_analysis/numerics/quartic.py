@@ -88,7 +88,8 @@ def quartic_root_parts(a4, a3, a2, a1, a0) -> tuple[np.ndarray, np.ndarray]:
 
 
 def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
-    """The four complex roots of each quartic, shape (N, 4): Ferrari's split, each root
+    """The four complex roots of each quartic, shape (N, 4), roots 0, 1 and 2, 3 those of a
+    real quadratic factor (a conjugate pair or two real roots): Ferrari's split, each root
     polished by Newton steps on the undepressed polynomial; quartics whose roots keep a
     residual above 1e-10 of the terms' size go to LAPACK's companion-matrix eigenvalues."""
     k4, k3, k2, k1, k0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
@@ -113,7 +114,7 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
         companions = np.zeros((int(bad.sum()), 4, 4))
         companions[:, 0, :] = -np.concatenate([c3, c2, c1, c0], axis=-1)[bad] / c4[bad]
         companions[:, 1, 0] = companions[:, 2, 1] = companions[:, 3, 2] = 1.0
-        z[bad] = np.linalg.eigvals(companions)
+        z[bad] = np.sort_complex(np.linalg.eigvals(companions))  # a conjugate pair adjacent
     return z
 
 

@@ -4,9 +4,9 @@ The Section III results that ``analyze`` and the 1-DOF sweep read are constants 
 whether each proof holds and the derivative it found (as text), and the closed forms in
 (M, M_d, D_d, K_d, P, D): the characteristic quartic, the dissipation polynomial, the static
 compliance, the numerator of x/F_ext and the 2x2 forms of the Lyapunov and storage
-functions. Deriving them takes about a second of sympy; so they are written out once as plain arithmetic. Run
-``python -m fts_analysis.symbolic.section3_codegen`` after changing section3.py; a test checks
-that the committed file is what this generator writes.
+functions. Deriving them takes about a second of sympy; so they are written out once as
+plain arithmetic. Run ``python -m fts_analysis.symbolic.section3_codegen`` after changing
+section3.py; a test checks that the committed file is what this generator writes.
 """
 
 from __future__ import annotations

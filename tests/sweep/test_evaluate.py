@@ -89,8 +89,8 @@ def test_axes_outside_the_verdict_give_every_row_its_point_analysis(grids):
     assert result.table.shape[0] == np.prod([int(g.rsplit(":", 1)[1]) for g in grids])
     for row in result.table:
         point = dict(zip(result.columns, row.tolist()))
-        inertia = point.get("impedance.inertia", doc["impedance"]["inertia"])
-        case = load_case("one-dof", [f"impedance.inertia={inertia!r}"])
+        case = load_case("one-dof", [f"{key}={value!r}" for key, value in point.items()
+                                     if key in {a.label for a in result.axes}])
         analysis = analyze_one_dof(case)
         checks = {c.name: c.passed for c in analysis.checks}
         for name in result.check_names:
