@@ -122,7 +122,7 @@ EARLY = 1000  # fine samples of the first window, resolving every pair; the rest
 NEGLIGIBLE = 1e-10  # a pair whose bound |c| + |q| t e^(-slowest decay t) stays below it then
 RESOLVED = 1.0  # coarse spacing times the fastest (non-negligible) root's modulus, at most
 PEAK_SHARE = 0.75  # coarse peaks this close to the highest are refined
-BLOCK = 1 << 19  # entries of the (points, samples) array of one block (4 MB)
+BLOCK = 1 << 18  # samples x points of one block (its (A, B) of 3 pairs: 12 MB)
 NEWTON_STEPS = 3  # on the error's slope, from the parabola through a coarse peak
 
 
@@ -257,20 +257,22 @@ def _coarse_then_fine(modes: "ErrorModes", horizon, first: int, stride: int, cou
 
 def _cos_sin(sigma, square, t):
     """(A, B) = (e^(-sigma t) cos w t, e^(-sigma t) sin(w t) / w), w^2 = ``square`` of either
-    sign (real for any damping): through sinc where |w t| < 1 (near a double root), else
-    through the two exponentials e^((-sigma +- i w) t); elementwise."""
-    omega = np.sqrt(square.astype(complex))
-    wt = omega * t
-    near = np.abs(wt) < 1.0
+    sign, in real arithmetic for any damping: w^2 >= 0 through cos and sinc; w^2 < 0 (w = i u)
+    through cosh u t and sinh(u t) / (u t) where u t < 1 (near a double root), else through
+    the two exponentials e^((-sigma +- u) t); elementwise."""
+    omega = np.sqrt(np.abs(square))
+    x = omega * t
     decay = np.exp(-sigma * t)
-    cosine = decay * np.cos(np.where(near, wt, 0.0)).real
-    sine = decay * t * np.sinc(np.where(near, wt, 0.0) / np.pi).real
-    if not near.all():
-        up = np.exp(np.where(near, 0.0, (-sigma + 1j * omega) * t))
-        down = np.exp(np.where(near, 0.0, (-sigma - 1j * omega) * t))
-        cosine = np.where(near, cosine, ((up + down) / 2.0).real)
-        sine = np.where(near, sine, ((up - down) / np.where(near, 1.0, 2j * omega)).real)
-    return cosine, sine
+    small = np.minimum(x, 1.0)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        sinhc = np.where(small > 0, np.sinh(small) / small, 1.0)
+        slow, fast = np.exp((omega - sigma) * t), np.exp(-(omega + sigma) * t)
+        near = x < 1.0
+        over_a = np.where(near, decay * np.cosh(small), (slow + fast) / 2.0)
+        over_b = np.where(near, decay * t * sinhc, (slow - fast) / (2.0 * omega))
+    under = square >= 0
+    return (np.where(under, decay * np.cos(x), over_a),
+            np.where(under, decay * t * np.sinc(x / np.pi), over_b))
 
 
 class ErrorModes:
@@ -337,9 +339,9 @@ class ErrorModes:
         step_a, step_b = _cos_sin(self.sigma, self.square, spacing[:, None])
         back = -self.square * step_b
         a, b = _cos_sin(self.sigma, self.square, start[:, None])
-        gap = np.empty((len(spacing), count))
+        pairs = np.empty((count, 2) + a.shape)  # (A, B) of every sample, then summed once
         for j in range(count):
-            gap[:, j] = (self.c * a + self.q * b).sum(axis=1)
+            pairs[j, 0], pairs[j, 1] = a, b
             a, b = a * step_a + back * b, b * step_a + a * step_b
-        gap += self.offset[:, None]
-        return gap
+        return np.einsum("jink,ink->nj", pairs, np.stack([self.c, self.q])) + \
+            self.offset[:, None]
