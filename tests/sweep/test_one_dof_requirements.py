@@ -51,6 +51,8 @@ def test_map_requirements_and_verdict_equal_check_at_random_points(variant):
     points = random_points(rng, 18)
     if variant == "basic":  # response error 0.2415 against 0.25: a thin margin
         points = np.vstack([points, [6.93, 437.0, 31.3, 2000.0, 0.7]])
+    # not defined: M_d = M (1 kg), and K_d = P for (18): every check 0, the verdict fail
+    points = np.vstack([points, [1.0, 300.0, 31.3, 2000.0, 0.7], [3.0, 800.0, 31.3, 800.0, 0.7]])
     doc = load_case("one-dof", [f"admittance.variant={variant}"]).document
     axes = tuple(parse_grid(f"{k}=1:2:2", doc) for k in KEYS)  # 5 axes: points given here
     rows = evaluate_chunk(doc, axes, points)
