@@ -15,8 +15,9 @@ from functools import lru_cache
 import numpy as np
 
 from fts_analysis.analysis.linear import STABILITY_TOLERANCE
+from fts_analysis.analysis.response import STEP_SAMPLES
 from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
-from fts_analysis.numerics.quartic import rightmost_root, routh_hurwitz
+from fts_analysis.numerics.quartic import quartic_roots, rightmost_root, routh_hurwitz
 
 PARAMETERS = ("M", "M_d", "D_d", "K_d", "P", "D")
 
@@ -113,3 +114,234 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
     checks["passive"] = passive
     checks = {name: np.broadcast_to(value, shape) for name, value in checks.items()}
     return BatchVerdict(stable, max_real, checks, np.where(defined, 1.0 / compliance, np.nan))
+
+
+STRIDES = (50, 40, 20, 10, 5, 2, 1)  # fine samples of check's step response per coarse one
+SPARSE = 160  # the stride of the first pass, which only finds errors above the limit
+EARLY = 1000  # fine samples of the first window, resolving every pair; the rest resolves those
+NEGLIGIBLE = 1e-10  # a pair whose bound |c| + |q| t e^(-slowest decay t) stays below it then
+RESOLVED = 1.0  # coarse spacing times the fastest (non-negligible) root's modulus, at most
+PEAK_SHARE = 0.75  # coarse peaks this close to the highest are refined
+BLOCK = 1 << 18  # samples x points of one block (its (A, B) of 3 pairs: 12 MB)
+NEWTON_STEPS = 3  # on the error's slope, from the parabola through a coarse peak
+
+
+@dataclass(frozen=True)
+class RequirementValues:
+    """The default requirements' numbers at N points (NaN where the loop is not stable or not
+    defined): the slowest decay ratio and the response error, as ``check`` computes them."""
+
+    decay_ratio: np.ndarray
+    response_error: np.ndarray
+    horizon: np.ndarray
+
+
+def desired_decay(m_d, d_d, k_d) -> np.ndarray:
+    """Slowest decay rate [1/s] of M_d s^2 + D_d s + K_d (its roots, in closed form)."""
+    sigma = d_d / (2.0 * m_d)
+    square = sigma * sigma - k_d / m_d
+    with np.errstate(invalid="ignore", divide="ignore"):
+        slow = k_d / m_d / (sigma + np.sqrt(np.maximum(square, 0.0)))  # the slower real root
+    return np.where(square > 0, slow, sigma)
+
+
+def requirement_values(values: dict, variant: str, max_real_eig, stable, duration,
+                       limit=None) -> RequirementValues:
+    """``decay_rate``'s ratio and ``response_fidelity``'s error at N points (as
+    analysis/requirements.py: decay_check, and fidelity_of over max(duration, 10 / the desired
+    decay) with STEP_SAMPLES + 1 samples). ``values`` as in one_dof_verdicts, ``max_real_eig``
+    and ``stable`` its results; every array broadcasts to the points' shape. With ``limit``
+    (max_response_error), a point whose error exceeds it already on every STRIDES[0]-th
+    sample gets that smaller value (enough to fail the check) instead of its exact one."""
+    m, m_d, d_d, k_d, p, d, max_real_eig, stable, duration, bar = np.broadcast_arrays(
+        *(np.asarray(values[k], dtype=float) for k in PARAMETERS), max_real_eig, stable,
+        duration, np.inf if limit is None else limit)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        desired = desired_decay(m_d, d_d, k_d)
+        ratio = np.where(np.isnan(max_real_eig), np.nan, -max_real_eig / desired)
+        horizon = np.maximum(duration, 10.0 / desired)
+    error = np.full(m.shape, np.nan)
+    where = np.flatnonzero(stable)
+    if where.size:
+        modes = ErrorModes(*(np.ravel(x)[where] for x in (m, m_d, d_d, k_d, p, d)), variant)
+        horizon_of = np.ravel(horizon)[where]
+        exact = np.arange(where.size)
+        if limit is not None:  # check's own samples: at least this error, so it fails
+            sparse = _sparse_errors(modes, horizon_of)
+            above = sparse > np.ravel(bar)[where]
+            error.reshape(-1)[where[above]] = sparse[above]
+            exact = np.flatnonzero(~above)
+        error.reshape(-1)[where[exact]] = response_errors(modes.subset(exact),
+                                                          horizon_of[exact])
+    return RequirementValues(ratio, error, horizon)
+
+
+def _sparse_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
+    """max |g| on every SPARSE-th of check's samples (a lower bound of its error)."""
+    return _by_blocks(modes, horizon, np.arange(horizon.size), 0, SPARSE,
+                      STEP_SAMPLES // SPARSE + 1, refine=False)
+
+
+def response_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
+    """max_k |g(t_k)| on t_k = k horizon / STEP_SAMPLES (check's samples), per point: g on
+    a coarse subset of them, every stride-th (on the first EARLY samples the largest of
+    STRIDES whose spacing resolves every pair, RESOLVED; after them the one that resolves
+    the pairs not yet NEGLIGIBLE), then every coarse peak within PEAK_SHARE of the highest
+    refined (the parabola through its samples, NEWTON_STEPS on g's slope, the two samples
+    either side of the continuous peak)."""
+    fine = horizon / STEP_SAMPLES
+    rates = modes.rates
+    slowest = modes.sigma - np.sqrt(np.maximum(-modes.square, 0.0))
+    bound = (np.abs(modes.c) + np.abs(modes.q) * horizon[:, None]) * np.exp(
+        -slowest * EARLY * fine[:, None])
+    late = np.where(bound > NEGLIGIBLE, rates, 0.0).max(axis=1)
+    best = np.zeros(horizon.shape)
+    for first, stop, fastest in ((0, EARLY, rates.max(axis=1)), (EARLY, STEP_SAMPLES, late)):
+        fits = RESOLVED / np.maximum(fastest * fine, 1e-300)
+        stride = np.full(horizon.shape, STRIDES[-1])
+        for option in STRIDES[-2::-1]:
+            stride = np.where(fits >= option, option, stride)
+        for option in STRIDES:
+            chosen = np.flatnonzero(stride == option)
+            if chosen.size:
+                best[chosen] = np.maximum(best[chosen], _by_blocks(
+                    modes, horizon, chosen, first, option, (stop - first) // option + 1))
+    return best
+
+
+def _by_blocks(modes, horizon, chosen, first: int, stride: int, count: int,
+               refine: bool = True) -> np.ndarray:
+    """_coarse_then_fine over the points ``chosen``, in blocks of BLOCK entries."""
+    best = np.empty(chosen.size)
+    size = max(1, BLOCK // count)
+    for start in range(0, chosen.size, size):
+        which = chosen[start:start + size]
+        best[start:start + size] = _coarse_then_fine(modes.subset(which), horizon[which],
+                                                     first, stride, count, refine)
+    return best
+
+
+def _coarse_then_fine(modes: "ErrorModes", horizon, first: int, stride: int, count: int,
+                      refine: bool) -> np.ndarray:
+    """max |g| on check's samples first, first + stride, ... (``count`` of them), then with
+    ``refine`` near every coarse peak within PEAK_SHARE of the highest (response_errors)."""
+    fine = horizon / STEP_SAMPLES
+    spacing = stride * fine
+    gap = np.abs(modes.coarse(first * fine, spacing, count))
+    best = gap.max(axis=1)
+    if not refine:
+        return best
+    padded = np.pad(gap, ((0, 0), (1, 1)), constant_values=-1.0)
+    peak = (gap >= padded[:, :-2]) & (gap >= padded[:, 2:]) & (
+        gap >= PEAK_SHARE * best[:, None])
+    rows, j = np.nonzero(peak)
+    sub = modes.subset(rows)
+    left, middle, right = padded[rows, j], padded[rows, j + 1], padded[rows, j + 2]
+    curve = left - 2.0 * middle + right
+    shift = np.where((left >= 0) & (right >= 0) & (curve < 0),
+                     0.5 * (left - right) / np.where(curve < 0, curve, -1.0), 0.0)
+    start, step = first * fine[rows], spacing[rows]
+    t = start + (j + shift) * step
+    low = start + np.maximum(j - 1, 0) * step
+    high = start + np.minimum(j + 1, count - 1) * step
+    for _ in range(NEWTON_STEPS):
+        slope, bend = sub.derivatives(t)
+        t = np.clip(t - np.where(bend != 0, slope / np.where(bend != 0, bend, 1.0), 0.0),
+                    low, high)
+    k = np.floor(t / fine[rows])
+    for near in (k, k + 1):
+        near = np.clip(near, 0, STEP_SAMPLES)
+        np.maximum.at(best, rows, np.abs(sub.at(near * fine[rows])))
+    return best
+
+
+def _cos_sin(sigma, square, t):
+    """(A, B) = (e^(-sigma t) cos w t, e^(-sigma t) sin(w t) / w), w^2 = ``square`` of either
+    sign, in real arithmetic for any damping: w^2 >= 0 through cos and sinc; w^2 < 0 (w = i u)
+    through cosh u t and sinh(u t) / (u t) where u t < 1 (near a double root), else through
+    the two exponentials e^((-sigma +- u) t); elementwise."""
+    omega = np.sqrt(np.abs(square))
+    x = omega * t
+    decay = np.exp(-sigma * t)
+    small = np.minimum(x, 1.0)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        sinhc = np.where(small > 0, np.sinh(small) / small, 1.0)
+        slow, fast = np.exp((omega - sigma) * t), np.exp(-(omega + sigma) * t)
+        near = x < 1.0
+        over_a = np.where(near, decay * np.cosh(small), (slow + fast) / 2.0)
+        over_b = np.where(near, decay * t * sinhc, (slow - fast) / (2.0 * omega))
+    under = square >= 0
+    return (np.where(under, decay * np.cos(x), over_a),
+            np.where(under, decay * t * np.sinc(x / np.pi), over_b))
+
+
+class ErrorModes:
+    """g(t) = (x(t) - x_des(t)) / x_des(inf) of the 1-DOF loop's and the desired impedance's
+    unit step responses, as ``offset`` plus three damped pairs c A(t) + q B(t), A and B as
+    _cos_sin gives them for (sigma, w^2): the loop's x/F_ext = N(s) / Delta(s) (the Section III
+    closed forms) as K_d N(0) / Delta(0) plus, for each real quadratic factor of Delta (roots
+    l_a, l_b = -sigma +- i w), c = r_a + r_b and q = i w (r_a - r_b) with the residues
+    r = K_d N(l) / (l Delta'(l)); the desired impedance's 1 - A - sigma B. Real arithmetic
+    throughout; the loop's pairs follow from the residues, so an exactly repeated root of
+    Delta gives NaN (the impedance's own double root, critical damping, does not)."""
+
+    def __init__(self, m, m_d, d_d, k_d, p, d, variant: str, parts=None) -> None:
+        if parts is not None:
+            self.offset, self.sigma, self.square, self.c, self.q = parts
+            return
+        functions = _functions(variant)
+        args = (m, m_d, d_d, k_d, p, d)
+        a = [c * np.ones_like(m) for c in functions["characteristic"](*args)]
+        n = [c * np.ones_like(m) for c in functions["numerator"](*args)]
+        roots = quartic_roots(*a)  # pairs (0, 1) and (2, 3): each a real quadratic's roots
+        value = (n[0][:, None] * roots + n[1][:, None]) * roots + n[2][:, None]
+        slope = ((4.0 * a[0][:, None] * roots + 3.0 * a[1][:, None]) * roots
+                 + 2.0 * a[2][:, None]) * roots + a[3][:, None]
+        residues = k_d[:, None] * value / (roots * slope)
+        sigma_d = d_d / (2.0 * m_d)
+        half = (roots[:, ::2] - roots[:, 1::2]) / 2.0  # i w of each pair
+        self.offset = k_d * n[2] / a[4] - 1.0  # g(inf): K_d x(inf) / F - 1
+        self.sigma = np.column_stack([-(roots[:, ::2] + roots[:, 1::2]).real / 2.0, sigma_d])
+        self.square = np.column_stack([-(half * half).real, k_d / m_d - sigma_d**2])
+        self.c = np.column_stack([(residues[:, ::2] + residues[:, 1::2]).real,
+                                  np.ones_like(m)])
+        self.q = np.column_stack([(half * (residues[:, ::2] - residues[:, 1::2])).real,
+                                  sigma_d])
+
+    @property
+    def rates(self) -> np.ndarray:
+        """|l| of every pair's roots, (points, 3)."""
+        return np.sqrt(np.abs(self.square + self.sigma**2))
+
+    def subset(self, which) -> "ErrorModes":
+        return ErrorModes(*[None] * 6, "", parts=(
+            self.offset[which], self.sigma[which], self.square[which], self.c[which],
+            self.q[which]))
+
+    def at(self, t) -> np.ndarray:
+        """g at one time per point, t (points,)."""
+        cosine, sine = _cos_sin(self.sigma, self.square, t[:, None])
+        return self.offset + (self.c * cosine + self.q * sine).sum(axis=1)
+
+    def derivatives(self, t):
+        """(g', g''): A' = -sigma A - w^2 B, B' = A - sigma B."""
+        a, b = _cos_sin(self.sigma, self.square, t[:, None])
+        sigma, square = self.sigma, self.square
+        da, db = -sigma * a - square * b, a - sigma * b
+        dda, ddb = -sigma * da - square * db, da - sigma * db
+        return ((self.c * da + self.q * db).sum(axis=1),
+                (self.c * dda + self.q * ddb).sum(axis=1))
+
+    def coarse(self, start, spacing, count: int) -> np.ndarray:
+        """g at t_j = start + j spacing, j = 0..count - 1, shape (points, count), by the
+        addition theorems A(t + h) = A(t) A(h) - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t)
+        B(h)."""
+        step_a, step_b = _cos_sin(self.sigma, self.square, spacing[:, None])
+        back = -self.square * step_b
+        a, b = _cos_sin(self.sigma, self.square, start[:, None])
+        pairs = np.empty((count, 2) + a.shape)  # (A, B) of every sample, then summed once
+        for j in range(count):
+            pairs[j, 0], pairs[j, 1] = a, b
+            a, b = a * step_a + back * b, b * step_a + a * step_b
+        return np.einsum("jink,ink->nj", pairs, np.stack([self.c, self.q])) + \
+            self.offset[:, None]
