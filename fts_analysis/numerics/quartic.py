@@ -100,16 +100,8 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
         roots += [re1 - shift + 1j * imag, re2 - shift - 1j * imag]
     z = np.stack(np.broadcast_arrays(*roots), axis=-1)
     c4, c3, c2, c1, c0 = (k[..., None] for k in np.broadcast_arrays(k4, k3, k2, k1, k0))
-    for _ in range(steps):
-        value = (((c4 * z + c3) * z + c2) * z + c1) * z + c0
-        slope = ((4.0 * c4 * z + 3.0 * c3) * z + 2.0 * c2) * z + c1
-        usable = slope != 0
-        z = z - np.where(usable, value / np.where(usable, slope, 1.0), 0.0)
-    size_z = np.abs(z)
-    size = (((np.abs(c4) * size_z + np.abs(c3)) * size_z + np.abs(c2)) * size_z
-            + np.abs(c1)) * size_z + np.abs(c0)
-    residual = np.abs((((c4 * z + c3) * z + c2) * z + c1) * z + c0)
-    bad = ~np.all(residual <= 1e-10 * size, axis=-1)
+    z = _newton(z, (c4, c3, c2, c1, c0), steps)
+    bad = ~np.all(_is_root(z, (c4, c3, c2, c1, c0)), axis=-1)
     if bad.any():
         companions = np.zeros((int(bad.sum()), 4, 4))
         companions[:, 0, :] = -np.concatenate([c3, c2, c1, c0], axis=-1)[bad] / c4[bad]
@@ -148,17 +140,8 @@ def rightmost_root(a4, a3, a2, a1, a0, steps: int = 3) -> np.ndarray:
     z = re + 1j * np.sqrt(np.maximum(mod * mod - re * re, 0.0))
     # complex copies made once: NumPy casts a real operand of a complex product the same way
     c4, c3, c2, c1, c0 = (k.astype(complex) for k in (k4, k3, k2, k1, k0))
-    d4, d3, d2 = ((f * k).astype(complex) for f, k in ((4.0, k4), (3.0, k3), (2.0, k2)))
-    for _ in range(steps):
-        value = (((c4 * z + c3) * z + c2) * z + c1) * z + c0
-        slope = ((d4 * z + d3) * z + d2) * z + c1
-        usable = slope != 0
-        z = z - np.where(usable, value / np.where(usable, slope, 1.0), 0.0)
-    size_z = np.abs(z)
-    size = (((np.abs(k4) * size_z + np.abs(k3)) * size_z + np.abs(k2)) * size_z
-            + np.abs(k1)) * size_z + np.abs(k0)
-    residual = np.abs((((c4 * z + c3) * z + c2) * z + c1) * z + c0)
-    bad = ~(residual <= 1e-10 * size)  # z is a root (also catches NaN) ...
+    z = _newton(z, (c4, c3, c2, c1, c0), steps)
+    bad = ~_is_root(z, (c4, c3, c2, c1, c0))  # z is a root (also catches NaN) ...
     margin = 1e-7 * np.maximum(largest, 1e-300)
     bad |= ~routh_hurwitz(*shifted_quartic(k4, k3, k2, k1, k0, z.real + margin))  # ... rightmost
     if bad.any():
@@ -169,6 +152,29 @@ def rightmost_root(a4, a3, a2, a1, a0, steps: int = 3) -> np.ndarray:
         roots = np.linalg.eigvals(companions)
         z[bad] = np.take_along_axis(roots, np.argmax(roots.real, axis=-1)[:, None], -1)[:, 0]
     return z
+
+
+def _newton(z: np.ndarray, coefficients: tuple, steps: int) -> np.ndarray:
+    """``steps`` Newton steps on c4 z^4 + ... + c0 from ``z`` (a root stays where the slope
+    vanishes); the derivative's coefficients are formed once."""
+    c4, c3, c2, c1, c0 = coefficients
+    d4, d3, d2 = 4.0 * c4, 3.0 * c3, 2.0 * c2
+    for _ in range(steps):
+        value = (((c4 * z + c3) * z + c2) * z + c1) * z + c0
+        slope = ((d4 * z + d3) * z + d2) * z + c1
+        usable = slope != 0
+        z = z - np.where(usable, value / np.where(usable, slope, 1.0), 0.0)
+    return z
+
+
+def _is_root(z: np.ndarray, coefficients: tuple, tolerance: float = 1e-10) -> np.ndarray:
+    """Whether the quartic's residual at ``z`` is within ``tolerance`` of its terms' size
+    (False for NaN)."""
+    c4, c3, c2, c1, c0 = coefficients
+    size_z = np.abs(z)
+    size = (((np.abs(c4) * size_z + np.abs(c3)) * size_z + np.abs(c2)) * size_z
+            + np.abs(c1)) * size_z + np.abs(c0)
+    return np.abs((((c4 * z + c3) * z + c2) * z + c1) * z + c0) <= tolerance * size
 
 
 def shifted_quartic(a4, a3, a2, a1, a0, sigma):
