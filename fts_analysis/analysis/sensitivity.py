@@ -17,7 +17,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from fts_analysis.case.sections import task_axes_of
+from fts_analysis.case.sections import rotation_angles, task_axes_of
 from fts_analysis.errors import FtsError
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.plant import scaled_plant
@@ -33,8 +33,8 @@ def unloaded_drift(loop: CartesianLoop) -> np.ndarray:
 
 def gain_calibration(loop: CartesianLoop, gain: float) -> SensorCalibration:
     """A sensor reading ``gain`` too high on every axis, aligned and unbiased."""
-    angles = 3 if loop.m == 6 else 1
-    return SensorCalibration(np.full(loop.m, gain), np.zeros(angles), np.zeros(loop.m))
+    return SensorCalibration(np.full(loop.m, gain), np.zeros(rotation_angles(loop.axes)),
+                             np.zeros(loop.m), loop.axes)
 
 
 def model_sensitivity(loop: CartesianLoop, case, stable: bool = True) -> dict:

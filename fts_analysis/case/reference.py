@@ -133,8 +133,8 @@ MEANINGS = {
                    "or one per wrench axis (a [sensor] of calibration keys alone keeps the "
                    "base rigid)",
     "sensor.misalignment": "the sensor turned against the frame the controller assumes "
-                           "(planar: one angle about z; spatial: a rotation vector), at most "
-                           "pi/2",
+                           "(planar: one angle about z; spatial, position: a rotation "
+                           "vector), at most pi/2",
     "sensor.bias": "a constant offset of the reading; a number (every axis) or one per axis",
     "uncertainty.link_masses": "each link's mass within +-this share of the plant's, "
                                "independently (a number for all, or one per link)",

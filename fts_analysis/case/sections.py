@@ -232,6 +232,12 @@ def translation_rows(axes: tuple[str, ...]) -> list[int]:
     [0, 1], spatial and position [0, 1, 2]."""
     return [i for i, axis in enumerate(axes) if axis in TRANSLATIONS]
 
+
+def rotation_angles(axes: tuple[str, ...]) -> int:
+    """How many angles turn a frame in the task's space: planar one (about z), spatial and
+    position three (a rotation vector), the 1-DOF one (nothing to turn: it must be 0)."""
+    return 3 if len(translation_rows(axes)) == 3 else 1
+
 # the unit of each task axis, and of the stiffness along it
 UNITS = {"x": "m", "y": "m", "z": "m", "phi": "rad", "rx": "rad", "ry": "rad", "rz": "rad"}
 STIFFNESS_UNITS = {"m": "N/m", "rad": "N m/rad"}  # K_d's unit by its axis's unit

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.case.schema import validate_document
+from fts_analysis.case.sections import rotation_angles, task_axes_of
 from fts_analysis.errors import CaseError
 
 
@@ -64,12 +65,6 @@ def com_shape(doc: dict) -> tuple[int, int]:
     return len(doc["robot"]["q0"]), 3
 
 
-def _task_dim(doc: dict) -> int:
-    if doc["kind"] == "planar" or doc["robot"].get("task") == "planar":
-        return 3
-    return 6
-
-
 def _widths(section: dict, key: str, size: int, what: str) -> list[float]:
     """h as ``size`` half-widths: one number for every entry, or exactly ``size`` of them."""
     value = section[key]
@@ -83,12 +78,13 @@ def _widths(section: dict, key: str, size: int, what: str) -> list[float]:
 
 def check_sensor_calibration(doc: dict) -> None:
     """[sensor] gain and bias: one number or one per wrench axis; misalignment: one number
-    or (spatial) three angles. CaseError naming the key otherwise."""
+    or (spatial and position tasks) three angles. CaseError naming the key otherwise."""
     sensor = doc.get("sensor") or {}
     if doc["kind"] == "one-dof" or not sensor:
         return
-    m = _task_dim(doc)
-    sizes = {"gain": m, "bias": m, "misalignment": 1 if m == 3 else 3}
+    axes = task_axes_of(doc)
+    m = len(axes)
+    sizes = {"gain": m, "bias": m, "misalignment": rotation_angles(axes)}
     for key, size in sizes.items():
         value = sensor.get(key)
         if isinstance(value, list) and len(value) not in (1, size):
@@ -188,7 +184,8 @@ def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
         nominal = implementation.get("delay", 0)
         add("delay", "delay", float(section["delay"]), "samples",
             max(-float(section["delay"]), -float(nominal)))
-    m = _task_dim(doc) if doc["kind"] != "one-dof" else 1
+    axes = task_axes_of(doc)
+    m = len(axes)
     if "sensor_gain" in section:
         value = section["sensor_gain"]
         if isinstance(value, list):
@@ -197,7 +194,7 @@ def uncertain_parameters(doc: dict) -> tuple[Uncertain, ...]:
         else:
             add("sensor_gain", "sensor_gain", value, "1")
     if "sensor_misalignment" in section:
-        angles = 1 if m == 3 else 3
+        angles = rotation_angles(axes)
         widths = _widths(section, "sensor_misalignment", angles, "one angle per rotation axis")
         for i, h in enumerate(widths):
             add(f"sensor_misalignment[{i}]", "sensor_misalignment", h, "rad")

@@ -38,7 +38,7 @@ def planar_loop(case: PlanarCase) -> CartesianLoop:
         plant_model=plant_model(case),
         nullspace_stiffness=case.nullspace_stiffness,
         plant_path=plant_path(case),
-        calibration=sensor_calibration(case.document.get("sensor"), arm.task_dim),
+        calibration=sensor_calibration(case.document.get("sensor"), arm.axes),
         pd_scale=pd_scale(case),
     )
 
@@ -68,8 +68,7 @@ def urdf_loop(case: UrdfCase) -> CartesianLoop:
                          plant_model=plant_model(case),
                          nullspace_stiffness=case.nullspace_stiffness,
                          plant_path=plant_path(case),
-                         calibration=sensor_calibration(case.document.get("sensor"),
-                                                        arm.task_dim),
+                         calibration=sensor_calibration(case.document.get("sensor"), arm.axes),
                          pd_scale=pd_scale(case))
 
 

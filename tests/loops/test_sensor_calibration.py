@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from fts_analysis.case.document import load_case
+from fts_analysis.case.sections import PLANAR_TASK, SPATIAL_TASK
 from fts_analysis.loops.build import closed_loop
 from fts_analysis.loops.compliant import compliant_loop
 from fts_analysis.loops.sensor import rotation_of
@@ -26,7 +27,7 @@ def settled_pose(loop, read) -> np.ndarray:
 
 @pytest.mark.parametrize("sets, read", [
     (["sensor.bias=[0.5, -1.0, 0.2]"], lambda f: f + np.array([0.5, -1.0, 0.2])),
-    (["sensor.misalignment=0.05"], lambda f: rotation_of(np.array([0.05]), 3) @ f),
+    (["sensor.misalignment=0.05"], lambda f: rotation_of(np.array([0.05]), PLANAR_TASK) @ f),
     (["sensor.gain=[0.01, -0.02, 0.03]"], lambda f: np.array([1.01, 0.98, 1.03]) * f),
 ])
 def test_calibration_drift_is_the_phantom_wrench_fixed_point(sets, read):
@@ -50,7 +51,30 @@ def test_calibration_alone_keeps_the_base_rigid_and_stiffness_makes_it_compliant
 
 
 def test_spatial_misalignment_turns_force_and_moment_alike():
-    r = rotation_of(np.array([0.0, 0.0, 0.3]), 6)
+    r = rotation_of(np.array([0.0, 0.0, 0.3]), SPATIAL_TASK)
     f = np.array([1.0, 0.0, 0.0, 0.0, 2.0, 0.0])
     c, s = np.cos(0.3), np.sin(0.3)
     np.testing.assert_allclose(r @ f, [c, -s, 0.0, 2 * s, 2 * c, 0.0], atol=1e-15)
+
+
+def test_a_position_task_reads_three_force_rows_turned_by_a_rotation_vector():
+    """task = "position": the calibration has one gain and bias per force row and three
+    misalignment angles (the force turned in space); a gain list of three and a tilt about y
+    are accepted, and the reading is (I + diag(g)) R^T F_b with R by Rodrigues (the spatial
+    map's force block)."""
+    from importlib import resources
+
+    arm6 = resources.files("fts_analysis.case.presets").joinpath("arm6.urdf")
+    sets = [f'robot.urdf="{arm6}"', 'robot.task="position"',
+            "robot.q0=[0.0, -1.2, 1.5, -1.87, -1.5708, 0.0]",
+            "impedance.inertia=[10.0, 10.0, 10.0]", "impedance.damping=[200.0, 200.0, 200.0]",
+            "impedance.stiffness=[500.0, 500.0, 500.0]", "load.force=[10.0, 0.0, 0.0]",
+            "sensor.gain=[0.01, 0.0, -0.02]", "sensor.misalignment=[0.0, 0.1, 0.0]"]
+    loop = closed_loop(load_case("arm6", sets))
+    f_b = np.array([1.0, -2.0, 3.0])
+    spatial = rotation_of(np.array([0.0, 0.1, 0.0]), SPATIAL_TASK)[:3, :3]
+    np.testing.assert_allclose(loop.calibration.read(f_b),
+                               np.array([1.01, 1.0, 0.98]) * (spatial @ f_b), rtol=1e-14)
+    c, s = np.cos(0.1), np.sin(0.1)
+    np.testing.assert_allclose(spatial, [[c, 0.0, -s], [0.0, 1.0, 0.0], [s, 0.0, c]],
+                               atol=1e-15)
