@@ -105,6 +105,5 @@ def check_names(doc: dict) -> tuple[str, ...]:
 def _redundant(doc: dict) -> bool:
     """More joints than task coordinates (the set-point map then has a null-space task)."""
     robot = doc["robot"]
-    if doc["kind"] == "planar":
-        return len(robot["link_lengths"]) > 3
-    return len(robot["q0"]) > (6 if robot.get("task", "spatial") == "spatial" else 3)
+    joints = robot["link_lengths"] if doc["kind"] == "planar" else robot["q0"]
+    return len(joints) > len(task_axes_of(doc))
