@@ -227,13 +227,17 @@ def _drift_curve(doc, parameters, evaluate, worst, ends: tuple, where: tuple) ->
     """The unloaded drift at CURVE_FRACTIONS of the ``worst`` deviations: the ``ends`` are
     the nominal's and the worst point's own results, the inner fractions new equilibria
     (evaluated ``where`` = (executor, jobs, scheduler))."""
-    inner = CURVE_FRACTIONS[1:-1]
-    found = list(ordered_map(evaluate, [(doc, parameters, tuple(f * d for d in worst), False)
-                                        for f in inner], *where))
-    drifts = [ends[0].get("drift"), *(r.get("drift") for r in found), ends[1].get("drift")]
+    inner, moves = CURVE_FRACTIONS[1:-1], any(worst)
+    if moves:
+        moved = [r.get("drift") for r in ordered_map(
+            evaluate, [(doc, parameters, tuple(f * d for d in worst), False) for f in inner],
+            *where)]
+    else:  # the worst point is the nominal (a set of zero widths): nothing to evaluate
+        moved = [ends[0].get("drift")] * len(inner)
+    drifts = [ends[0].get("drift"), *moved, ends[1].get("drift")]
     return {"fractions": list(CURVE_FRACTIONS), "at": _named(parameters, worst),
             "drift": [None if d is None else [float(v) for v in d] for d in drifts],
-            "evaluations": len(inner)}
+            "evaluations": len(inner) if moves else 0}
 
 
 def _requirements_check(parameters, points, results):

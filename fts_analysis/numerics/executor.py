@@ -34,7 +34,7 @@ def ordered_map(function: Callable, arguments: Iterable[tuple], executor: str = 
     return _in_pool(function, arguments, jobs)
 
 
-def in_order(submit: Callable, arguments: Iterable[tuple], window: int) -> Iterator:
+def _in_order(submit: Callable, arguments: Iterable[tuple], window: int) -> Iterator:
     """Results of the futures ``submit(*args)`` in submission order, at most ``window``
     submitted and not yet handed on."""
     pending: deque = deque()
@@ -49,7 +49,7 @@ def in_order(submit: Callable, arguments: Iterable[tuple], window: int) -> Itera
 def _in_pool(function: Callable, arguments: Iterable[tuple], jobs: int) -> Iterator:
     pool = ProcessPoolExecutor(max_workers=jobs)
     try:
-        yield from in_order(lambda *args: pool.submit(function, *args), arguments,
+        yield from _in_order(lambda *args: pool.submit(function, *args), arguments,
                             IN_FLIGHT_PER_WORKER * jobs)
     finally:  # also when the consumer fails: nothing more is computed
         pool.shutdown(wait=True, cancel_futures=True)
@@ -81,5 +81,5 @@ def _dask_results(function: Callable, arguments: Iterable[tuple], scheduler: str
                         key="--scheduler") from None
     with client:
         workers = max(sum(client.nthreads().values()), 1)
-        yield from in_order(lambda *args: client.submit(function, *args, pure=False),
+        yield from _in_order(lambda *args: client.submit(function, *args, pure=False),
                             arguments, IN_FLIGHT_PER_WORKER * workers)
