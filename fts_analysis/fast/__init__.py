@@ -6,10 +6,11 @@ URDF arm's Pinocchio data), with the readable loop's signatures and results: ``r
 ``setpoints``, ``plant``, ``admittance``, ``measured_wrench`` and the batched
 ``sample_outputs`` (and, on the 3-link arm, ``joint_torque``); a compliant sensor's plant
 has its own (``sensor_twin_for``: ``plant_response``, fast/compliant.py), and a loop no twin
-covers may still have one of ``plant`` alone (``plant_twin_for``: a redundant URDF arm).
+covers may still have one of ``plant`` alone (``plant_twin_for``: a redundant URDF arm with a
+miscalibrated sensor).
 ``CartesianLoop`` asks once (CompliantLoop ``sensor_twin_for``) and each of those methods
 hands over to the twin in its first lines; nothing replaces a method. A twin that does not cover a
-loop (a [plant], a redundant arm, another link count, the exact solver of (27)) is None, and
+loop (a [plant], a miscalibrated sensor, another link count, a position task) is None, and
 the readable loop runs. tests/fast/ holds every twin to the readable loop to 1e-12
 (``CartesianLoop(..., fused_evaluation=False)`` is the reference).
 
@@ -36,8 +37,8 @@ def twin_for(loop):
 
 
 def plant_twin_for(loop):
-    """The tested twin of ``loop.plant`` alone (a redundant URDF arm: its set-point map and
-    admittance stay in loops/), or None."""
+    """The tested twin of ``loop.plant`` alone (a redundant URDF arm whose loop the whole twin
+    does not cover: its set-point map and admittance stay in loops/), or None."""
     build = PLANT_TWINS.get(loop.model.kind)
     return None if build is None else build(loop)
 

@@ -23,14 +23,18 @@ equations run on the Pinocchio data directly:
 Every product is ndarray.dot: on these 3- to 12-sized arrays NumPy's ``@`` costs twice as much
 (0.62 against 0.31 us), and the right-hand side makes about 20 of them.
 
-Covered: a UrdfArm with n = m (spatial or planar task; a position task runs the readable
-loop) as the controller's model and the plant
+Covered: a UrdfArm with n = m, or a redundant one (n > m) with the null-space set-point map of
+loops/setpoint.py (J_e = [J; Z^T] in J's place: the set-points solve J_e, the admittance's
+Lambda_c = M_c J^# takes the first m columns of M_c J_e^-1), spatial or planar task (a position
+task runs the readable loop), as the controller's model and the plant
 (no [plant]), the load at the tip or at a contact (the contact's torques through the model),
 (24) and (28) with either solver of (27) (the exact one through CartesianLoop). Everything else
-runs the general code (``fused_urdf`` returns None). CartesianLoop takes the fused methods
-(rhs, setpoints, plant, admittance, measured_wrench) through UrdfArm.fused_loop, as it takes
-the planar arm's (fast/planar3.py). tests/fast/test_urdf.py holds every step to the
-general route (``fused_evaluation=False``) to 1e-12.
+runs the general code (``fused_urdf`` returns None); a redundant arm's loop the whole twin
+does not cover (a miscalibrated sensor) keeps the fused plant alone (``fused_urdf_plant``).
+CartesianLoop takes the fused methods (rhs, setpoints, plant, admittance, measured_wrench)
+through UrdfArm.fused_loop, as it takes the planar arm's (fast/planar3.py).
+tests/fast/test_urdf.py holds every step to the general route (``fused_evaluation=False``)
+to 1e-12.
 """
 
 from __future__ import annotations
@@ -67,15 +71,15 @@ def fused_urdf(loop) -> "FusedUrdf | None":
     model = loop.model
     if (not isinstance(model, UrdfArm) or model.task not in COVERED_TASKS
             or loop.plant_model is not None
-            or loop.setpoint_map is not None or model.n_joints != model.task_dim
+            or (loop.setpoint_map is None and model.n_joints != model.task_dim)
             or loop.variant not in ("basic", "compensated")):
         return None
     return FusedUrdf(loop)
 
 
 def fused_urdf_plant(loop) -> "UrdfPlant | None":
-    """The fused plant alone of a loop the whole twin does not cover because its arm is
-    redundant (n > m: the null-space set-point map of loops/setpoint.py), or None."""
+    """The fused plant alone of a redundant arm's loop (n > m: the null-space set-point map of
+    loops/setpoint.py) that the whole twin does not cover (a miscalibrated sensor), or None."""
     model = loop.model
     if (not isinstance(model, UrdfArm) or model.task not in COVERED_TASKS
             or loop.plant_model is not None or loop.setpoint_map is None):
@@ -92,16 +96,20 @@ def _solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 class _Pose:
     """One kinematics pass at q: x (m,), J (m, n), the task rows of the frame Jacobian (m, 6)
-    before the sensor map, the raw angular rows (3, n) and the rotation-vector map A (3, 3).
+    before the sensor map, the raw angular rows (3, n), the rotation-vector map A (3, 3) and
+    ``square`` (n, n), the matrix the set-points solve with: J, or a redundant arm's extended
+    Jacobian J_e = [J; Z^T] (loops/setpoint.py).
 
     Read as a Kinematics (x, jacobian, base_jacobian, jdot_qdot = 0) where UrdfArm keeps it as
     its inverse kinematics' warm start."""
 
     __slots__ = ("q", "x", "jacobian", "base_rows", "angular", "r", "a", "lu", "base", "owner",
-                 "rate", "curvature")
+                 "rate", "curvature", "square")
 
     def __init__(self, q, x, jacobian, base_rows, angular, r, a, owner):
         self.q, self.x, self.jacobian, self.base_rows = q, x, jacobian, base_rows
+        self.square = (jacobian if owner.posture is None
+                       else np.concatenate((jacobian, owner.posture)))
         self.angular, self.r, self.a, self.lu, self.base = angular, r, a, None, None
         # x_d' (m,) of the set-points at this pass and J' q_d' q_d' there (the right-hand
         # side's admittance): the inverse kinematics' second-order predictor
@@ -213,8 +221,15 @@ class FusedUrdf(UrdfPlant):
         # (24): D_d x_d' + K_d (x_d - x_0) = [K_d D_d] ((x_d, x_d') - (x_0, 0)), one product
         self.spring = np.hstack([imp.stiffness, imp.damping]) if loop.variant == "basic" else None
         self.spring_origin = np.concatenate([loop.x0, np.zeros(self.m)])
-        self.eye = np.eye(self.m)
+        self.eye = np.eye(self.n)
         self._last = None  # (_Pose at q_d, q_d' (n,)) of the last set-points: a cache
+        # a redundant arm's posture task Z^T (q_d - q0) = 0 (loops/setpoint.py): J_e = [J; Z^T]
+        # takes J's place in the set-points, J^# = J_e^-1 [I_m; 0] J^-1's in the admittance
+        mapping = loop.setpoint_map
+        self.posture = None if mapping is None else mapping.posture_rows
+        self.posture_origin = None if mapping is None else mapping.posture_rows.dot(mapping.q0)
+        self.cold_start = None if mapping is None else mapping.warm_start
+        self.task_zeros = np.zeros(self.n - self.m)
 
     # -- kinematics --------------------------------------------------------------------------
     def _pose(self, q: np.ndarray) -> _Pose:
@@ -249,7 +264,7 @@ class FusedUrdf(UrdfPlant):
 
     def _factor(self, pose: _Pose):
         if pose.lu is None:
-            lu, piv, info = dgetrf(pose.jacobian)
+            lu, piv, info = dgetrf(pose.square)
             if info > 0:
                 raise np.linalg.LinAlgError("Singular matrix")
             pose.lu = (lu, piv)
@@ -287,16 +302,29 @@ class FusedUrdf(UrdfPlant):
         return pose.q, dq_d
 
     def _setpoints(self, x_d: np.ndarray, dx_d: np.ndarray):
-        """(the inverse kinematics' last pass, at q_d; q_d' = J^-1 x_d' by its LU)."""
+        """(the inverse kinematics' last pass, at q_d; q_d' = J^-1 x_d' (J^# x_d') by its LU)."""
         pose = self.inverse_kinematics(x_d)
         lu, piv = self._factor(pose)
-        dq_d = dgetrs(lu, piv, dx_d)[0]
+        dq_d = dgetrs(lu, piv, self._extended(dx_d))[0]
         pose.rate, self._last = dx_d.copy(), (pose, dq_d)  # (odeint's z is its own buffer)
         return pose, dq_d
 
+    def _extended(self, task: np.ndarray) -> np.ndarray:
+        """A task vector (m,) as the right-hand side of J_e: (task, 0) on a redundant arm."""
+        return task if self.posture is None else np.concatenate((task, self.task_zeros))
+
     def inverse_kinematics(self, x: np.ndarray) -> _Pose:
         """UrdfArm.inverse_kinematics from its warm start; the converged pass is returned and
-        left as the arm's warm start."""
+        left as the arm's warm start. A redundant arm solves (f(q), Z^T q) = (x, Z^T q0) as
+        loops/setpoint.NullspaceSetpoint does, from the last set-point (its own start first)."""
+        if self.posture is not None:
+            last = self._last
+            if last is not None:
+                q = self._predictor(last[0], x)
+            else:
+                q_last, x_last, inverse = self.cold_start()
+                q = q_last + inverse.dot(x - x_last)
+            return self._newton(q, x)
         arm = self.arm
         solved, last = arm.workspace.solved, self._last
         if solved is None:
@@ -305,6 +333,11 @@ class FusedUrdf(UrdfPlant):
             q = self._predictor(last[0], x)
         else:
             q = solved[0] + _solve(solved[1].jacobian, x - solved[1].x)
+        return self._newton(q, x)
+
+    def _newton(self, q: np.ndarray, x: np.ndarray) -> _Pose:
+        """Newton steps on J (J_e) from q to the set-point of x; its last pass."""
+        arm, redundant = self.arm, self.posture is not None
         tolerance = PREDICTOR_TOLERANCE ** 2  # on |f(q) - x|_2^2: it bounds the max-norm's square
         for _ in range(IK_MAX_ITERATIONS):  # every q here is a fresh array, which the pose keeps
             arm.workspace.solved = None
@@ -312,10 +345,13 @@ class FusedUrdf(UrdfPlant):
             error = pose.x - x
             if not self.spatial:
                 error[2] = (error[2] + math.pi) % TWO_PI - math.pi
+            if redundant:
+                error = np.concatenate((error, self.posture.dot(q) - self.posture_origin))
             if error.dot(error) < tolerance:  # (NaN fails: the iteration goes on, as in UrdfArm)
-                arm.workspace.solved = (pose.q, pose)  # read as its Kinematics
+                if not redundant:
+                    arm.workspace.solved = (pose.q, pose)  # read as its Kinematics
                 return pose
-            jac = pose.jacobian
+            jac = pose.square
             try:
                 step = _solve(jac, error)
             except np.linalg.LinAlgError:
@@ -323,6 +359,11 @@ class FusedUrdf(UrdfPlant):
             if step is None or abs(step).max() > IK_MAX_STEP:  # near a singularity: damp
                 step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * self.eye, error)
             q, tolerance = q - step, IK_TOLERANCE ** 2
+        if redundant:
+            raise ConfigurationError(
+                f"the redundant set-point map did not converge for x_d = "
+                f"{np.round(x, 6).tolist()} within {IK_MAX_ITERATIONS} steps (out of reach, or "
+                "through a singularity of J or of the posture task)")
         raise ConfigurationError(
             f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
             f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
@@ -342,7 +383,7 @@ class FusedUrdf(UrdfPlant):
             if scale > 0.0:
                 s = dx.dot(pose.rate) / scale
                 dx = dx - (0.5 * s * s) * pose.curvature
-        return pose.q + dgetrs(*self._factor(pose), dx)[0]
+        return pose.q + dgetrs(*self._factor(pose), self._extended(dx))[0]
 
     # -- admittance --------------------------------------------------------------------------
     def admittance(self, x_d, dx_d, q_d, dq_d, f_b) -> np.ndarray:
@@ -374,7 +415,9 @@ class FusedUrdf(UrdfPlant):
         if predictor:
             pose.curvature = jdot_qdot
         lu, piv = self._factor(pose)
-        coupling = dgetrs(lu, piv, mass.T, trans=1)[0].T  # Lambda_c = M_c J^-1
+        coupling = dgetrs(lu, piv, mass.T, trans=1)[0].T  # Lambda_c = M_c J^-1 (J_e^-1)
+        if self.posture is not None:
+            coupling = coupling[:, :self.m]  # M_c J^# = M_c J_e^-1 [I_m; 0]
         base_t = pose.base_rows.T if self.spatial else self._base_jacobian(pose).T
         inertia = base_t.dot(self.inertia_d) - coupling
         rhs = wrench + root - coupling.dot(jdot_qdot) - base_t.dot(spring)

@@ -72,6 +72,11 @@ class NullspaceSetpoint:
         """J^# = J_e^-1 [I_m; 0], shape (n, m), for the Jacobian J (m, n) at some q."""
         return np.linalg.solve(self.extended_jacobian(jacobian), self._rhs)
 
+    def warm_start(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(q_d, x_d, J^#(q_d)) of the last solution (q0's before the first): where ``solve``
+        starts from, and a twin's cold start (fast/urdf.py)."""
+        return self._last
+
     def residual(self, q: np.ndarray, x_d: np.ndarray, kin) -> np.ndarray:
         """(f(q) - x_d, Z^T (q - q0)), shape (n,); a planar phi error wrapped to (-pi, pi]."""
         error = kin.x - x_d

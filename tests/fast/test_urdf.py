@@ -178,23 +178,52 @@ def test_loops_the_fused_steps_do_not_cover_run_the_general_code():
     [],
     ["load.force=[5.0, -3.0, 10.0, 0.5, -0.2, 0.3]"],
     ["load.contact_frame=panda_link5", "load.contact_point=[0.0, 0.0, 0.1]"],
+    ["admittance.variant=compensated"],
 ])
-def test_the_redundant_panda_runs_the_fused_plant_alone(overrides):
-    """panda (n = 7 > m = 6, its null-space set-point map): no whole twin, but the fused plant
-    (fast/urdf.py's UrdfPlant) equals the general plant to 1e-12, and the right-hand side
-    through it equals the general one to 1e-12 (the same set-point code on both routes)."""
-    fast = api.closed_loop(load_case("panda", overrides))
-    reference = dataclasses.replace(fast, fused_evaluation=False)
-    assert fast.twin is None and fast.plant_twin is not None and reference.plant_twin is None
-    assert type(fast.plant_twin).__name__ == "UrdfPlant"
+def test_the_redundant_panda_steps_match_the_general_loop(overrides):
+    """panda (n = 7 > m = 6): the twin's set-points solve the null-space map of
+    loops/setpoint.py (f(q_d) = x_d and Z^T (q_d - q0) = 0, q_d' = J^# x_d' with J J^# = I and
+    Z^T J^# = 0), and its plant, admittance and right-hand side equal the general loop's."""
+    fast, reference = twins(load_case("panda", overrides))
+    mapping = reference.setpoint_map
     rng = np.random.default_rng(11 + len(overrides))
     f_scale = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
     for z in random_states(fast, rng, 12):
         q, dq, x_d, dx_d = fast.split(z)
-        q_d, dq_d = reference.setpoints(x_d, dx_d)
+        (q_f, dq_f), (q_r, _) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
+        kin = reference.model.kinematics(q_f.copy())
+        assert np.abs(kin.x - x_d).max() < 1e-12
+        assert np.abs(mapping.posture_rows @ (q_f - mapping.q0)).max() < 1e-12
+        np.testing.assert_allclose(q_f, q_r, rtol=0, atol=1e-10)
+        close(kin.jacobian @ dq_f, dx_d)
+        close(mapping.posture_rows @ dq_f, np.zeros(fast.n - fast.m), scale=np.abs(dq_f).max())
         for f in (f_scale * rng.normal(size=6), np.zeros(6)):
-            for got, want in zip(fast.plant(q, dq, q_d, dq_d, f),
-                                 reference.plant(q, dq, q_d, dq_d, f)):
-                close(got, want)
-            close(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
-            close(fast.measured_wrench(z, f), reference.measured_wrench(z, f))
+            (ddq_f, fb_f), (ddq_r, fb_r) = (fast.plant(q, dq, q_f, dq_f, f),
+                                            reference.plant(q, dq, q_f, dq_f, f))
+            close(ddq_f, ddq_r), close(fb_f, fb_r)
+            close(fast.admittance(x_d, dx_d, q_f, dq_f, fb_f),
+                  reference.admittance(x_d, dx_d, q_f, dq_f, fb_f))
+            close_rhs(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
+            close_rhs(fast.measured_wrench(z, f), reference.measured_wrench(z, f))
+    fast.twin._last = None  # a cold start: from the map's own warm start, as the general loop
+    q, dq, x_d, dx_d = fast.split(random_states(fast, rng, 1)[0])
+    np.testing.assert_allclose(fast.setpoints(x_d, dx_d)[0], reference.setpoints(x_d, dx_d)[0],
+                               rtol=0, atol=1e-10)
+
+
+def test_a_miscalibrated_sensor_on_the_panda_runs_the_fused_plant_alone():
+    """No whole twin reads a miscalibrated sensor (CartesianLoop), but the fused plant
+    (UrdfPlant) still serves the redundant arm: the plant and the right-hand side through it
+    equal the general ones to 1e-12 (the same set-point code on both routes)."""
+    fast = api.closed_loop(load_case("panda", ["sensor.gain=0.98"]))
+    reference = dataclasses.replace(fast, fused_evaluation=False)
+    assert fast.twin is None and reference.plant_twin is None
+    assert type(fast.plant_twin).__name__ == "UrdfPlant"
+    rng = np.random.default_rng(13)
+    for z in random_states(fast, rng, 6):
+        q, dq, x_d, dx_d = fast.split(z)
+        q_d, dq_d = reference.setpoints(x_d, dx_d)
+        f = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0]) * rng.normal(size=6)
+        for got, want in zip(fast.plant(q, dq, q_d, dq_d, f), reference.plant(q, dq, q_d, dq_d, f)):
+            close(got, want)
+        close(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
