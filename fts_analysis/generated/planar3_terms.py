@@ -156,6 +156,83 @@ def planar3_kinematics(q1, q2, q3, l1, l2, l3):
     )
 
 
+def planar3_plant_terms(q1, q2, q3, dq1, dq2, dq3, l1, l2, l3, m1, m2, m3, I1, I2, I3, g):
+    """Flat tuple of J (9), M's upper triangle (6: M11 M12 M13 M22 M23 M33), C q' (3),
+    g (3): what the plant's q'' (4) under (25) reads, without F_b's terms."""
+    t0 = sin(q1)
+    t1 = l1*t0
+    t2 = q1 + q2
+    t3 = sin(t2)
+    t4 = l2*t3
+    t5 = q3 + t2
+    t6 = sin(t5)
+    t7 = l3*t6
+    t8 = t4 + t7
+    t9 = cos(q1)
+    t10 = l1*t9
+    t11 = cos(t2)
+    t12 = l2*t11
+    t13 = cos(t5)
+    t14 = l3*t13
+    t15 = t12 + t14
+    t16 = 2*t10
+    t17 = t12 + t16
+    t18 = (1/4)*m2
+    t19 = 2*t1
+    t20 = t19 + t4
+    t21 = 2*t12
+    t22 = t14 + t21
+    t23 = t16 + t22
+    t24 = (1/4)*m3
+    t25 = 2*t4
+    t26 = t25 + t7
+    t27 = t19 + t26
+    t28 = (1/4)*l1**2*m1
+    t29 = I2 + I3
+    t30 = m3*t23
+    t31 = (1/4)*t30
+    t32 = t24*t27
+    t33 = m2*t17
+    t34 = l2**2*t18
+    t35 = m3*t22
+    t36 = l3**2*t24
+    t37 = dq1**2
+    t38 = t16*t37
+    t39 = dq1 + dq2
+    t40 = t39**2
+    t41 = t12*t40 + t38
+    t42 = t19*t37
+    t43 = t4*t40 + t42
+    t44 = (dq3 + t39)**2
+    t45 = t14*t44 + t21*t40 + t38
+    t46 = t25*t40 + t42 + t44*t7
+    t47 = m2*t12
+    t48 = (1/2)*g
+    return (
+        -t1 - t8,
+        -t8,
+        -t7,
+        t10 + t15,
+        t15,
+        t14,
+        1,
+        1,
+        1,
+        I1 + t0**2*t28 + t17**2*t18 + t18*t20**2 + t23**2*t24 + t24*t27**2 + t28*t9**2 + t29,
+        (1/4)*t12*t33 + t18*t20*t4 + t22*t31 + t26*t32 + t29,
+        I3 + t14*t31 + t32*t7,
+        t11**2*t34 + t22**2*t24 + t24*t26**2 + t29 + t3**2*t34,
+        I3 + (1/4)*t14*t35 + t24*t26*t7,
+        I3 + t13**2*t36 + t36*t6**2,
+        (1/4)*m2*t20*t41 + (1/4)*m3*t27*t45 - 1/4*t30*t46 - 1/4*t33*t43,
+        (1/4)*l2*m2*t3*t41 + (1/4)*m3*t26*t45 - 1/4*t35*t46 - 1/4*t43*t47,
+        l3*t24*(-t13*t46 + t45*t6),
+        t48*(m1*t10 + t30 + t33),
+        t48*(t35 + t47),
+        m3*t14*t48,
+    )
+
+
 def planar3_admittance_terms(q1, q2, q3, dq1, dq2, dq3, l1, l2, l3, m1, m2, m3, I1, I2, I3, g):
     """Flat tuple of J' q' (3), M_c (9), C_1 q' (3), g_b (3): what the admittance
     (24)/(28) reads at (q_d, q_d'); matrices row-major."""

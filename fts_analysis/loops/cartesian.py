@@ -229,6 +229,30 @@ class CartesianLoop:
         return self._response(plant, q, kin, dyn, self._pd_torque(controller, q, dq, q_d, dq_d),
                               f_ext)
 
+    def plant_at(self, q, dq):
+        """``plant`` at a fixed (q, q') as a function of (q_d, q_d', f_ext) -> (q'', F_b): a
+        sampled controller reads F_b under the old set-point, and the plant then moves from
+        the same state under the new one; a twin computes the terms at (q, q') once."""
+        at = getattr(self.plant_twin, "plant_at", None)
+        if at is not None:  # fast/: the tested twin of the code below
+            plant = at(q, dq)
+
+            def response(q_d, dq_d, f_ext):
+                ddq, f_b = plant(q_d, dq_d, f_ext)
+                return ddq, self.sensor_reading(f_b)
+            return response
+        return lambda q_d, dq_d, f_ext: self.plant(q, dq, q_d, dq_d, f_ext)
+
+    def held_accelerations(self, q_d, dq_d, f_ext):
+        """q'' of (4) under (25) toward a held set-point (q_d, q_d') under a held load, as a
+        function of y = (q, q') (2n,) returning (n,): the plant between a sampled
+        controller's instants."""
+        held = getattr(self.plant_twin, "held_accelerations", None)
+        if held is not None:  # fast/: the tested twin of the code below
+            return held(q_d, dq_d, f_ext)
+        n = self.n
+        return lambda y: self.plant(y[:n], y[n:], q_d, dq_d, f_ext)[0]
+
     def sensor_reading(self, f_b: np.ndarray) -> np.ndarray:
         """What the sensor reads of the base wrench F_b (m,): F_b itself, or through the
         case's SensorCalibration."""

@@ -49,6 +49,16 @@ class RigidBase:
         ddq, f_b = self.loop.plant(q, dq, q_d, dq_d, f_ext)
         return np.concatenate([dq, ddq]), f_b
 
+    def plant_at(self, y):
+        """(q_d, q_d', f_ext) -> (q'' (n,), F_b (m,)) under the continuous PD at a fixed y
+        (CartesianLoop.plant_at)."""
+        return self.loop.plant_at(*self.joints(y))
+
+    def held_accelerations(self, q_d, dq_d, f_ext):
+        """q'' (n,) as a function of y under the continuous PD toward a held (q_d, q_d')
+        and a held load (CartesianLoop.held_accelerations)."""
+        return self.loop.held_accelerations(q_d, dq_d, f_ext)
+
     def response_under_torque(self, y, tau, f_ext):
         """(y', F_b) under a held joint torque (a sampled PD)."""
         q, dq = self.joints(y)
@@ -57,7 +67,8 @@ class RigidBase:
 
     def reading(self, y, q_d, dq_d, f_ext) -> np.ndarray:
         """F_b (m,) the sensor reads under the continuous PD (25) toward (q_d, q_d')."""
-        return self.response(y, q_d, dq_d, f_ext)[1]
+        q, dq = self.joints(y)
+        return self.loop.plant(q, dq, q_d, dq_d, f_ext)[1]
 
     def reading_under_torque(self, y, tau, f_ext) -> np.ndarray:
         """F_b (m,) the sensor reads under a held joint torque."""

@@ -77,6 +77,7 @@ class SampledPlant:
         self.exponential = self._exponential_steps(jac)
         self.held = loop.joint_torque(loop.q0, np.zeros(loop.n), loop.q0, np.zeros(loop.n))
         self.count = 0
+        self._measured = None  # (y, base.plant_at(y)) of the last measure (exponential, rigid)
 
     def _fastest_rate(self) -> float:
         """|lambda| of the plant's fastest mode at rest, set-point held (environment on)."""
@@ -100,7 +101,8 @@ class SampledPlant:
         slow = float(np.abs(np.linalg.eigvals(rigid)).max())
         if isinstance(self.base, RigidBase):
             substeps = max(1, int(np.ceil(slow * self.period / RIGID_EXPONENTIAL_REACH)))
-            return ExponentialSteps(rigid, self.base.rest(), self.period / substeps, substeps)
+            return ExponentialSteps(rigid, self.base.rest(), self.period / substeps, substeps,
+                                    slice(self.n, 2 * self.n))
         substeps = max(1, int(np.ceil(slow * self.period / EXPONENTIAL_REACH)))
         return RelinearizedSteps(self.period / substeps, substeps, RELINEARIZE_PERIODS)
 
@@ -114,16 +116,28 @@ class SampledPlant:
         """F_b now, with the set-point (or the torque) held so far."""
         if self.sampled_pd:
             return self.base.reading_under_torque(y, self.held, self._total(y, f))
+        if isinstance(self.exponential, ExponentialSteps) and isinstance(self.base, RigidBase):
+            # the plant at y, kept for the first stage of the period that starts here
+            self._measured = y, self.base.plant_at(y)
+            return self._measured[1](q_d, dq_d, f)[1]
         return self.base.reading(y, q_d, dq_d, self._total(y, f))
 
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
-        if self.exponential is not None:
-            steps = self.exponential
-            before = steps.count() if isinstance(steps, RelinearizedSteps) else steps.evaluations
-            y = steps.advance(lambda v: self._held_setpoint(t, v, q_d, dq_d, f), y)
-            after = steps.count() if isinstance(steps, RelinearizedSteps) else steps.evaluations
-            self.count += after - before
+        steps = self.exponential
+        if isinstance(steps, ExponentialSteps):
+            first = None
+            if self._measured is not None and self._measured[0] is y:  # measured here
+                first = self._measured[1](q_d, dq_d, f)[0]
+                self.count += 1
+            before = steps.evaluations
+            y = steps.advance(self._held_rate(q_d, dq_d, f), y, first)
+            self.count += steps.evaluations - before
+            return y
+        if steps is not None:  # RelinearizedSteps
+            before = steps.count()
+            y = steps.advance(self._held_rate(q_d, dq_d, f), y)
+            self.count += steps.count() - before
             return y
         if not self.sampled_pd:
             return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
@@ -133,6 +147,13 @@ class SampledPlant:
             self.held = self.loop.joint_torque(q, dq, q_d, dq_d)
             y = self._runge_kutta(self._held_torque, t + j * step, y, step, (self.held, f))
         return y
+
+    def _held_rate(self, q_d, dq_d, f):
+        """The exponential steps' ``rate(y)`` with the set-point (q_d, q_d') and the load
+        held: q'' alone on a rigid base (ExponentialSteps' ``rows``), y' on a compliant one."""
+        if isinstance(self.base, RigidBase):
+            return self.base.held_accelerations(q_d, dq_d, f)
+        return lambda y: self.base.response(y, q_d, dq_d, f)[0]
 
     def _held_setpoint(self, t, y, q_d, dq_d, f):
         return self.base.response(y, q_d, dq_d, self._total(y, f))[0]
@@ -158,24 +179,33 @@ class ExponentialSteps:
     """Cox and Matthews' ETDRK4 for y' = f(y) split as J (y - y_r) + N(y), J the plant's
     Jacobian at rest: the stiff linear part (a compliant sensor's fast modes) is integrated
     exactly by e^{hJ} and the phi functions, the remainder N = f - J (y - y_r) to fourth
-    order, so the step follows the arm's own rates instead of the sensor's."""
+    order, so the step follows the arm's own rates instead of the sensor's.
 
-    def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int) -> None:
-        self.jac, self.rest, self.substeps = jac, rest, substeps
+    ``rows``: the rows of f that are not linear in y (default all). On a rigid base
+    y = (q, q') and f = (q', q''): the first half is J's own rows [0 I] exactly, so N is zero
+    there, ``rate`` returns q'' alone and every product takes the phi functions' columns of the
+    acceleration rows (6 x 3 on the 3-link arm instead of 6 x 6). The same step, in fewer
+    operations.
+    """
+
+    def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int,
+                 rows: slice = slice(None)) -> None:
+        self.jac, self.rest, self.substeps = jac[rows], rest, substeps
         phi, half = _phi_functions_and_halves(h * jac, 3)
-        self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1]
-        self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])
-        self.f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])  # twice Cox and Matthews' (n_a + n_b) weight
-        self.f3 = h * (4.0 * phi[3] - phi[2])
+        self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1][:, rows]
+        self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])[:, rows]
+        # twice Cox and Matthews' (n_a + n_b) weight
+        self.f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])[:, rows]
+        self.f3 = h * (4.0 * phi[3] - phi[2])[:, rows]
         # in y itself: N(y) = f(y) - J y + J y_r, and e^{sJ} (y - y_r) + y_r = e^{sJ} y + c_s
-        self.jac_rest = jac.dot(rest)
+        self.jac_rest = self.jac.dot(rest)
         self.shift_half, self.shift = rest - self.e_half.dot(rest), rest - self.e.dot(rest)
         self.evaluations = 0  # of ``rate``, over every call of advance
 
     def advance(self, rate, y: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
-        """``substeps`` steps of h from y; ``rate(y)`` is f(y) with the inputs held; ``first``:
-        f(y) where the caller has it already. (ndarray.dot throughout: on these sizes ``@``
-        costs twice as much, and a step makes 13 products.)"""
+        """``substeps`` steps of h from y; ``rate(y)`` is f(y)[rows] with the inputs held;
+        ``first``: that at y where the caller has it already. (ndarray.dot throughout: on these
+        sizes ``@`` costs twice as much, and a step makes 13 products.)"""
         jac, e_half, q, jac_rest, shift_half = (self.jac, self.e_half, self.q, self.jac_rest,
                                                 self.shift_half)
         for i in range(self.substeps):
@@ -304,7 +334,7 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
         t = k * implementation.sample_time
         f = force if t >= load.step_time else np.zeros_like(force)
         state = np.concatenate([y, controller.x_d, controller.dx_d])
-        if not np.all(np.isfinite(state)) or np.max(np.abs(state - rest)) > DIVERGENCE_NORM:
+        if not np.abs(state - rest).max() <= DIVERGENCE_NORM:  # beyond, or not finite
             diverged_at, message = t, f"diverged at t = {t:.6g} s: the state left every bound"
             break
         try:

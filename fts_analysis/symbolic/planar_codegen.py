@@ -15,6 +15,7 @@ from sympy.printing.pycode import PythonCodePrinter
 
 TARGET = Path(__file__).resolve().parents[1] / "generated" / "planar3_terms.py"
 N = 3
+UPPER = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))  # a symmetric 3x3's upper triangle
 
 
 def _terms() -> tuple[list[sp.Symbol], dict[str, sp.Matrix]]:
@@ -108,6 +109,13 @@ def generate() -> str:
                        "C_1 q' (3),\n    g (3), g_b (3); matrices row-major.")
     lines += _function("planar3_kinematics", kinematic_args, kinematic,
                        "Flat tuple of x (3) and J (9), row-major.")
+    mass = terms["mass"]
+    plant = [*terms["jacobian"], *(mass[i, j] for i, j in UPPER), *terms["bias"],
+             *terms["gravity"]]
+    lines += _function("planar3_plant_terms", args, plant,
+                       "Flat tuple of J (9), M's upper triangle (6: M11 M12 M13 M22 M23 M33), "
+                       "C q' (3),\n    g (3): what the plant's q'' (4) under (25) reads, "
+                       "without F_b's terms.")
     admittance = [entry for key in ("jdot_qdot", "coupling", "base_bias", "base_gravity")
                   for entry in terms[key]]
     lines += _function("planar3_admittance_terms", args, admittance,
