@@ -192,38 +192,53 @@ class ExponentialSteps:
                  rows: slice = slice(None)) -> None:
         self.jac, self.rest, self.substeps = jac[rows], rest, substeps
         phi, half = _phi_functions_and_halves(h * jac, 3)
-        self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1][:, rows]
-        self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])[:, rows]
-        # twice Cox and Matthews' (n_a + n_b) weight
-        self.f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])[:, rows]
-        self.f3 = h * (4.0 * phi[3] - phi[2])[:, rows]
-        # in y itself: N(y) = f(y) - J y + J y_r, and e^{sJ} (y - y_r) + y_r = e^{sJ} y + c_s
+        e, e_half, q = phi[0], half[0], 0.5 * h * half[1][:, rows]
+        # Cox and Matthews' weights of (n_u, n_a, n_b, n_c) in the new state (n_a and n_b
+        # share theirs: 2 h (phi_2 - 2 phi_3) times n_a + n_b)
+        f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])[:, rows]
+        f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])[:, rows]
+        f3 = h * (4.0 * phi[3] - phi[2])[:, rows]
+        self.weights = np.hstack([f1, f2, f2, f3])
+        # in y itself: N(y) = f(y) - J y + J y_r, and e^{sJ} (y - y_r) + y_r = e^{sJ} y + c_s;
+        # one product gives (e^{hJ/2} y + c_{h/2}, e^{hJ} y + c_h, J y - J y_r)
         self.jac_rest = self.jac.dot(rest)
-        self.shift_half, self.shift = rest - self.e_half.dot(rest), rest - self.e.dot(rest)
+        self.start = np.vstack([e_half, e, self.jac])
+        self.start_shift = np.concatenate([rest - e_half.dot(rest), rest - e.dot(rest),
+                                           -self.jac_rest])
+        # stage c = c_{h/2} + e^{hJ/2} a + Q (2 n_b - n_u), a = e^{hJ/2} y + c_{h/2} + Q n_u:
+        # since e^{hJ/2} c_{h/2} + c_{h/2} = c_h, c = (e^{hJ} y + c_h) + G n_u + 2 Q n_b
+        self.q, self.q_twice, self.g = q, 2.0 * q, e_half.dot(q) - q
+        k = self.jac.shape[0]
+        self.remainders = np.empty(4 * k)  # (n_u, n_a, n_b, n_c), and views of each
+        self.parts = tuple(self.remainders[i * k:(i + 1) * k] for i in range(4))
         self.evaluations = 0  # of ``rate``, over every call of advance
 
     def advance(self, rate, y: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
         """``substeps`` steps of h from y; ``rate(y)`` is f(y)[rows] with the inputs held;
-        ``first``: that at y where the caller has it already. (ndarray.dot throughout: on these
-        sizes ``@`` costs twice as much, and a step makes 13 products.)"""
-        jac, e_half, q, jac_rest, shift_half = (self.jac, self.e_half, self.q, self.jac_rest,
-                                                self.shift_half)
+        ``first``: that at y where the caller has it already. (ndarray.dot and stacked
+        matrices throughout: on these sizes a NumPy call's own cost is most of a product's.)"""
+        jac, jac_rest, q, remainders = self.jac, self.jac_rest, self.q, self.remainders
+        n_u, n_a, n_b, n_c = self.parts
         for i in range(self.substeps):
+            start = self.start.dot(y)
+            start += self.start_shift
+            half_y, full_y, jac_y = start[:y.size], start[y.size:2 * y.size], start[2 * y.size:]
             if i == 0 and first is not None:
-                n_u = first - jac.dot(y) + jac_rest
+                np.subtract(first, jac_y, out=n_u)
             else:
-                n_u = rate(y) - jac.dot(y) + jac_rest
+                np.subtract(rate(y), jac_y, out=n_u)
                 self.evaluations += 1
-            half_y = shift_half + e_half.dot(y)
             a = half_y + q.dot(n_u)
-            n_a = rate(a) - jac.dot(a) + jac_rest
+            np.subtract(rate(a), jac.dot(a), out=n_a)
+            n_a += jac_rest
             b = half_y + q.dot(n_a)
-            n_b = rate(b) - jac.dot(b) + jac_rest
-            c = shift_half + e_half.dot(a) + q.dot(2.0 * n_b - n_u)
-            n_c = rate(c) - jac.dot(c) + jac_rest
+            np.subtract(rate(b), jac.dot(b), out=n_b)
+            n_b += jac_rest
+            c = full_y + self.g.dot(n_u) + self.q_twice.dot(n_b)
+            np.subtract(rate(c), jac.dot(c), out=n_c)
+            n_c += jac_rest
             self.evaluations += 3
-            y = (self.shift + self.e.dot(y) + self.f1.dot(n_u) + self.f2.dot(n_a + n_b)
-                 + self.f3.dot(n_c))
+            y = full_y + self.weights.dot(remainders)
         return y
 
 
