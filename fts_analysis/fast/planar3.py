@@ -369,15 +369,15 @@ class FusedPlanar3:
         return np.array(ddq), np.array(f_b)
 
     def plant_at(self, q, dq):
-        """``plant`` at a fixed (q, q') as a function of (q_d, q_d', f_ext), the terms at
-        (q, q') computed once (CartesianLoop.plant_at)."""
+        """(``plant`` at a fixed (q, q') as a function of (q_d, q_d', f_ext), the tip's pose
+        (3,)), the terms at (q, q') computed once (CartesianLoop.plant_at)."""
         q, dq = _floats(q), _floats(dq)
         full = self._full_state(q, dq)
 
         def plant(q_d, dq_d, f_ext):
             ddq, f_b = self._plant(q, dq, _floats(q_d), _floats(dq_d), _floats(f_ext), full)
             return np.array(ddq), np.array(f_b)
-        return plant
+        return plant, np.array(full[0][:3])
 
     def held_accelerations(self, q_d, dq_d, f_ext):
         """q'' (3,) of ``plant`` as a function of y = (q, q') (6,), with q_d, q_d' and f_ext

@@ -230,18 +230,20 @@ class CartesianLoop:
                               f_ext)
 
     def plant_at(self, q, dq):
-        """``plant`` at a fixed (q, q') as a function of (q_d, q_d', f_ext) -> (q'', F_b): a
-        sampled controller reads F_b under the old set-point, and the plant then moves from
-        the same state under the new one; a twin computes the terms at (q, q') once."""
+        """(``plant`` at a fixed (q, q') as a function of (q_d, q_d', f_ext) -> (q'', F_b),
+        the pose f(q) (m,)): a sampled controller reads F_b under the old set-point, and the
+        plant then moves from the same state under the new one; a twin computes the terms
+        at (q, q') once for all three."""
         at = getattr(self.plant_twin, "plant_at", None)
-        if at is not None:  # fast/: the tested twin of the code below
-            plant = at(q, dq)
+        if at is None:
+            return (lambda q_d, dq_d, f_ext: self.plant(q, dq, q_d, dq_d, f_ext),
+                    self.model.kinematics(q).x)
+        plant, pose = at(q, dq)  # fast/: the tested twin of the code above
 
-            def response(q_d, dq_d, f_ext):
-                ddq, f_b = plant(q_d, dq_d, f_ext)
-                return ddq, self.sensor_reading(f_b)
-            return response
-        return lambda q_d, dq_d, f_ext: self.plant(q, dq, q_d, dq_d, f_ext)
+        def response(q_d, dq_d, f_ext):
+            ddq, f_b = plant(q_d, dq_d, f_ext)
+            return ddq, self.sensor_reading(f_b)
+        return response, pose
 
     def held_accelerations(self, q_d, dq_d, f_ext):
         """q'' of (4) under (25) toward a held set-point (q_d, q_d') under a held load, as a

@@ -50,8 +50,8 @@ class RigidBase:
         return np.concatenate([dq, ddq]), f_b
 
     def plant_at(self, y):
-        """(q_d, q_d', f_ext) -> (q'' (n,), F_b (m,)) under the continuous PD at a fixed y
-        (CartesianLoop.plant_at)."""
+        """((q_d, q_d', f_ext) -> (q'' (n,), F_b (m,)) under the continuous PD at a fixed y,
+        the pose there (m,)) (CartesianLoop.plant_at)."""
         return self.loop.plant_at(*self.joints(y))
 
     def held_accelerations(self, q_d, dq_d, f_ext):

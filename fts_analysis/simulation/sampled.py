@@ -77,7 +77,7 @@ class SampledPlant:
         self.exponential = self._exponential_steps(jac)
         self.held = loop.joint_torque(loop.q0, np.zeros(loop.n), loop.q0, np.zeros(loop.n))
         self.count = 0
-        self._measured = None  # (y, base.plant_at(y)) of the last measure (exponential, rigid)
+        self._measured = None  # (y, *base.plant_at(y)) of the last measure (exponential, rigid)
 
     def _fastest_rate(self) -> float:
         """|lambda| of the plant's fastest mode at rest, set-point held (environment on)."""
@@ -117,10 +117,16 @@ class SampledPlant:
         if self.sampled_pd:
             return self.base.reading_under_torque(y, self.held, self._total(y, f))
         if isinstance(self.exponential, ExponentialSteps) and isinstance(self.base, RigidBase):
-            # the plant at y, kept for the first stage of the period that starts here
-            self._measured = y, self.base.plant_at(y)
+            # the plant at y, kept for the pose and the first stage of the period from here
+            self._measured = y, *self.base.plant_at(y)
             return self._measured[1](q_d, dq_d, f)[1]
         return self.base.reading(y, q_d, dq_d, self._total(y, f))
+
+    def pose(self, y: np.ndarray) -> np.ndarray:
+        """The pose (m,) at y (from the terms of the last measure where it was at y)."""
+        if self._measured is not None and self._measured[0] is y:
+            return self._measured[2]
+        return self.base.pose(y)
 
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
@@ -354,7 +360,7 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
             break
         try:
             f_b = plant.measure(y, controller.q_d, controller.dq_d, f)
-            rows.append((t, state, plant.base.pose(y), controller.x_d.copy(), f_b))
+            rows.append((t, state, plant.pose(y), controller.x_d.copy(), f_b))
             if k == steps:
                 break
             controller.step(f_b, plant.base.joints(y)[0])
