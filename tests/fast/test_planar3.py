@@ -82,8 +82,22 @@ def test_every_fused_evaluation_equals_the_general_loop(name):
         _close(loop.admittance(x_d, dx_d, q_d, dq_d, f_b),
                general.admittance(x_d, dx_d, q_d, dq_d, f_b))
         _close(loop.joint_torque(q, dq, q_d, dq_d), general.joint_torque(q, dq, q_d, dq_d))
+        # the sampled plant's routes: the plant at a fixed state (under two set-points, as
+        # a sampled controller reads it), its pose, and q'' under a held set-point
+        plant_at, pose = loop.plant_at(q, dq)
+        general_at, general_pose = general.plant_at(q, dq)
+        _close(pose, general_pose)
+        for target in ((q_d, dq_d), (q_d + 0.01, 0.5 * dq_d)):
+            for fused, exact in zip(plant_at(*target, f), general.plant(q, dq, *target, f)):
+                _close(fused, exact)
+            _close(general_at(*target, f)[1], general.plant(q, dq, *target, f)[1])
+        _close(loop.held_accelerations(q_d, dq_d, f)(z[:6]), ddq)
+        _close(general.held_accelerations(q_d, dq_d, f)(z[:6]), ddq)
     zero = np.zeros(3)  # no load: the general code skips the external torques
     _close(loop.rhs(0.0, rest + 0.01, zero), general.rhs(0.0, rest + 0.01, zero))
+    q, dq = rest[:3] + 0.01, rest[3:6] + 0.01
+    _close(loop.held_accelerations(rest[:3], rest[3:6], zero)(rest[:6] + 0.01),
+           general.plant(q, dq, rest[:3], rest[3:6], zero)[0])
 
 
 @pytest.mark.parametrize("name", ["basic (24)", "contact on link 2", "contact on link 1 (28)",

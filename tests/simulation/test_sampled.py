@@ -64,6 +64,29 @@ def test_rigid_exponential_steps_against_runge_kutta(monkeypatch):
     np.testing.assert_allclose(new.base_wrench, reference.base_wrench, rtol=0, atol=1e-6)
 
 
+def test_the_step_on_the_acceleration_rows_is_the_full_step():
+    """ExponentialSteps on a rigid base's q'' rows alone (q' is J's own row, so the remainder
+    is zero there) against the same step over every row with f = (q', q''), from random
+    states near rest under paper-L's load, one step and two substeps, and from a given first
+    stage: to 1e-12 of the state's size."""
+    loop = closed_loop(load_case("paper-L"))
+    jac, n = sampled._rigid_jacobian(loop), loop.n
+    rest = np.concatenate([loop.q0, np.zeros(n)])
+    accelerations = loop.held_accelerations(loop.q0 + 0.01, np.full(n, 0.1), np.array(
+        [5.0, -3.0, 0.5]))
+    rng = np.random.default_rng(3)
+    for substeps in (1, 2):
+        rows = sampled.ExponentialSteps(jac, rest, 1e-3 / substeps, substeps, slice(n, 2 * n))
+        full = sampled.ExponentialSteps(jac, rest, 1e-3 / substeps, substeps)
+        for _ in range(5):
+            y = rest + rng.normal(size=2 * n) * 0.05
+            want = full.advance(lambda v: np.concatenate([v[n:], accelerations(v)]), y)
+            for got in (rows.advance(accelerations, y),
+                        rows.advance(accelerations, y, accelerations(y))):
+                np.testing.assert_allclose(got, want, rtol=0, atol=1e-12 * np.abs(y).max())
+        assert rows.evaluations == 5 * (4 * substeps + 4 * substeps - 1)
+
+
 def test_compliant_relinearized_steps_against_the_rest_exponential(monkeypatch):
     """0.15 s of paper-L on a 1e7 N/m sensor at 1 ms: under a quarter of the old evaluations;
     within 2e-9 m of the reference (8.6e-10; the old route 5.0e-10) and of the old run
