@@ -185,31 +185,25 @@ class FusedPlanar3:
                       for i, (jx, jy) in enumerate(joints))
         return (f0, f1, px * f1 - py * f0 + f2), tau_m
 
-    def _joint_state(self, jac, mass, bias, gravity) -> tuple:
-        """What q'' reads at (q, q') whatever the set-point and the load: (J (9), M and M^-1
-        (upper triangles, 6 each), the damping factors (a, b, c) of M (None where D is given),
-        C q' (3), g (3))."""
-        inverse = _symmetric_inverse(*mass)
+    def _damping_factors(self, inverse) -> tuple | None:
+        """(a, b, c) of the damping design (damping_factors) from M^-1's upper triangle (6);
+        None where D is given."""
         if self.d is not None:
-            return jac, mass, inverse, None, bias, gravity
+            return None
         i0, i1, i2, i4, i5, i8 = inverse
         if self.root_diagonal:
             o0, o1, o2, o4, o5, o8 = self.root_outer
-            factors = damping_factors(o0 * i0, o1 * i1, o2 * i2, o4 * i4, o5 * i5, o8 * i8)
-        else:
-            factors = damping_factors(*_congruence(self.root, inverse))
-        return jac, mass, inverse, factors, bias, gravity
+            return damping_factors(o0 * i0, o1 * i1, o2 * i2, o4 * i4, o5 * i5, o8 * i8)
+        return damping_factors(*_congruence(self.root, inverse))
 
-    def _rate_state(self, q, dq) -> tuple:
-        """_joint_state at (q, q') from the plant's terms alone (planar3_plant_terms)."""
-        v = planar3_plant_terms(*q, *dq, *self.params)
-        return self._joint_state(v[:9], v[9:15], v[15:18], v[18:21])
-
-    def _full_state(self, q, dq) -> tuple:
-        """(every generated term at (q, q') (planar3_terms), _joint_state from them)."""
+    def _joint_terms(self, q, dq) -> tuple:
+        """What ``_plant`` reads at (q, q') whatever the set-point and the load: (every
+        generated term (planar3_terms), M and M^-1 (upper triangles, 6 each), the damping
+        factors of M)."""
         t = planar3_terms(*q, *dq, *self.params)
-        return t, self._joint_state(t[3:12], (t[15], t[16], t[17], t[19], t[20], t[23]),
-                                    t[33:36], t[39:42])
+        mass = t[15], t[16], t[17], t[19], t[20], t[23]
+        inverse = _symmetric_inverse(*mass)
+        return t, mass, inverse, self._damping_factors(inverse)
 
     def _damping_times(self, mass, inverse, factors, v0, v1, v2) -> tuple:
         """D (q_d' - q') of (25): given, or 2 zeta (a M + b P - c P M^-1 P) with (a, b, c)
@@ -241,20 +235,30 @@ class FusedPlanar3:
                 k * (a * (m1 * v0 + m4 * v1 + m5 * v2) + b * u1 - w1),
                 k * (a * (m2 * v0 + m5 * v1 + m8 * v2) + b * u2 - w2))
 
-    def _plant(self, q, dq, q_d, dq_d, f, full=None):
-        """(q'' of (4) under (25), F_b of (5)) as tuples; ``full``: _full_state(q, dq) where
-        the caller has it."""
-        terms, state = full or self._full_state(q, dq)
+    def _plant(self, q, dq, q_d, dq_d, f, joint=None):
+        """(q'' of (4) under (25), F_b of (5)) as tuples; ``joint``: _joint_terms(q, dq)
+        where the caller has it."""
+        if joint is None:  # (inline: the continuous run's hot path)
+            (x, y, _, j0, j1, j2, j3, j4, j5, j6, j7, j8, _, _, _, m0, m1, m2, _, m4, m5, _, _,
+             m8, c0, c1, c2, c3, c4, c5, c6, c7, c8, h0, h1, h2, b0, b1, b2, g0, g1, g2, n0, n1,
+             n2) = planar3_terms(*q, *dq, *self.params)
+            mass = m0, m1, m2, m4, m5, m8
+            inverse = _symmetric_inverse(m0, m1, m2, m4, m5, m8)
+            factors = self._damping_factors(inverse)
+        else:
+            terms, mass, inverse, factors = joint
+            (x, y, _, j0, j1, j2, j3, j4, j5, j6, j7, j8, _, _, _, _, _, _, _, _, _, _, _, _, c0,
+             c1, c2, c3, c4, c5, c6, c7, c8, h0, h1, h2, b0, b1, b2, g0, g1, g2, n0, n1,
+             n2) = terms
         f0, f1, f2 = f
         if self.contact is None and (f0 or f1 or f2):  # at the tip: (J_b^T F, J^T F)
-            j0, j1, j2, j3, j4, j5, j6, j7, j8 = state[0]
-            tb0, tb1, tb2 = f0, f1, -terms[1] * f0 + terms[0] * f1 + f2
+            tb0, tb1, tb2 = f0, f1, -y * f0 + x * f1 + f2
             tau_m = (j0 * f0 + j3 * f1 + j6 * f2, j1 * f0 + j4 * f1 + j7 * f2,
                      j2 * f0 + j5 * f1 + j8 * f2)
         else:
             (tb0, tb1, tb2), tau_m = self._external(q, f0, f1, f2)
-        a0, a1, a2 = self._accelerations(q, dq, q_d, dq_d, tau_m, state)
-        c0, c1, c2, c3, c4, c5, c6, c7, c8, _, _, _, b0, b1, b2, _, _, _, n0, n1, n2 = terms[24:]
+        a0, a1, a2 = self._accelerations(q, dq, q_d, dq_d, tau_m, mass, inverse, factors,
+                                         h0, h1, h2, g0, g1, g2)
         return (a0, a1, a2), (tb0 - (c0 * a0 + c1 * a1 + c2 * a2) - b0 - n0,
                               tb1 - (c3 * a0 + c4 * a1 + c5 * a2) - b1 - n1,
                               tb2 - (c6 * a0 + c7 * a1 + c8 * a2) - b2 - n2)
@@ -268,10 +272,10 @@ class FusedPlanar3:
                     j2 * f0 + j5 * f1 + j8 * f2)
         return self._external(q, f0, f1, f2)[1]
 
-    def _accelerations(self, q, dq, q_d, dq_d, tau_m, state) -> tuple:
-        """q'' of (4) under (25) (3,) with the load's joint torques ``tau_m`` and
-        ``state`` = _joint_state at (q, q')."""
-        _, mass, inverse, factors, (h0, h1, h2), (g0, g1, g2) = state
+    def _accelerations(self, q, dq, q_d, dq_d, tau_m, mass, inverse, factors, h0, h1, h2, g0,
+                       g1, g2) -> tuple:
+        """q'' of (4) under (25) (3,) with the load's joint torques ``tau_m``, M and M^-1
+        (upper triangles), the damping factors, C q' and g at (q, q')."""
         i0, i1, i2, i4, i5, i8 = inverse
         p0, p1, p2, p3, p4, p5, p6, p7, p8 = self.p
         e0, e1, e2 = q_d[0] - q[0], q_d[1] - q[1], q_d[2] - q[2]
@@ -372,34 +376,40 @@ class FusedPlanar3:
         """(``plant`` at a fixed (q, q') as a function of (q_d, q_d', f_ext), the tip's pose
         (3,)), the terms at (q, q') computed once (CartesianLoop.plant_at)."""
         q, dq = _floats(q), _floats(dq)
-        full = self._full_state(q, dq)
+        joint = self._joint_terms(q, dq)
 
         def plant(q_d, dq_d, f_ext):
-            ddq, f_b = self._plant(q, dq, _floats(q_d), _floats(dq_d), _floats(f_ext), full)
+            ddq, f_b = self._plant(q, dq, _floats(q_d), _floats(dq_d), _floats(f_ext), joint)
             return np.array(ddq), np.array(f_b)
-        return plant, np.array(full[0][:3])
+        return plant, np.array(joint[0][:3])
 
     def held_accelerations(self, q_d, dq_d, f_ext):
         """q'' (3,) of ``plant`` as a function of y = (q, q') (6,), with q_d, q_d' and f_ext
         held (CartesianLoop.held_accelerations): the plant's terms alone, no F_b."""
         q_d, dq_d, f = _floats(q_d), _floats(dq_d), _floats(f_ext)
-        loaded = any(f)
-        rate_state, load_torques, accelerations = (self._rate_state, self._load_torques,
+        loaded, params = any(f), self.params
+        factors_of, load_torques, accelerations = (self._damping_factors, self._load_torques,
                                                    self._accelerations)
 
         def rate(y: np.ndarray) -> np.ndarray:
             q1, q2, q3, w1, w2, w3 = y.tolist()
             q, dq = (q1, q2, q3), (w1, w2, w3)
-            state = rate_state(q, dq)
-            tau_m = load_torques(q, state[0], f) if loaded else (0.0, 0.0, 0.0)
-            return np.array(accelerations(q, dq, q_d, dq_d, tau_m, state))
+            v = planar3_plant_terms(q1, q2, q3, w1, w2, w3, *params)
+            mass = v[9:15]
+            inverse = _symmetric_inverse(*mass)
+            tau_m = load_torques(q, v[:9], f) if loaded else (0.0, 0.0, 0.0)
+            return np.array(accelerations(q, dq, q_d, dq_d, tau_m, mass, inverse,
+                                          factors_of(inverse), *v[15:21]))
         return rate
 
     def joint_torque(self, q, dq, q_d, dq_d) -> np.ndarray:
         """The PD (25) with gravity compensation (3,), as CartesianLoop.joint_torque."""
         q, dq, q_d, dq_d = _floats(q), _floats(dq), _floats(q_d), _floats(dq_d)
-        _, mass, inverse, factors, _, (g0, g1, g2) = self._rate_state(q, dq)
-        dv0, dv1, dv2 = self._damping_times(mass, inverse, factors, dq_d[0] - dq[0],
+        v = planar3_plant_terms(*q, *dq, *self.params)
+        mass, (g0, g1, g2) = v[9:15], v[18:21]
+        inverse = _symmetric_inverse(*mass)
+        dv0, dv1, dv2 = self._damping_times(mass, inverse, self._damping_factors(inverse),
+                                            dq_d[0] - dq[0],
                                             dq_d[1] - dq[1], dq_d[2] - dq[2])
         p0, p1, p2, p3, p4, p5, p6, p7, p8 = self.p
         e0, e1, e2 = q_d[0] - q[0], q_d[1] - q[1], q_d[2] - q[2]
