@@ -12,7 +12,14 @@ remainder f - J (y - y_L) to fourth order:
   |lambda| for its fastest mode (paper-L at 1 ms and the panda at 0.46 ms: one step of four
   evaluations per period, against two Runge-Kutta substeps (eight) before; 0.5 s of
   paper-L within 1.5e-9 m of Runge-Kutta at a tenth of the step, where the two substeps
-  were within 2.5e-8 m);
+  were within 2.5e-8 m; the whole 3 s within 1.3e-8 m and 2.0e-6 N of Runge-Kutta at a
+  twentieth). The step works on the accelerations alone (ExponentialSteps ``rows``: the
+  rows dq/dt = q' are J's own, so the remainder is zero there), the rate is q'' alone with
+  the set-point held (CartesianLoop.held_accelerations), and the state the F_b reading was
+  taken at gives the sample's pose and the period's first stage from the same terms
+  (CartesianLoop.plant_at). Fewer stages were measured and cost accuracy: over paper-L's
+  3 s at 1 ms, Cox and Matthews' ETD3RK (three evaluations) lands 1.6e-7 m from that
+  reference and ETD2RK (two) 5.2e-5 m, against ETDRK4's 1.3e-8 m;
 - compliant sensor: its stiff, lightly damped modes ring at every set-point step, and how they
   ring depends on the configuration (the sensor's spring force times d M^-1/dq), so the
   Jacobian at rest leaves a remainder that oscillates at the sensor's rate. J is instead taken
@@ -347,13 +354,14 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
     steps = int(round(load.duration / implementation.sample_time))
     _check_budget(plant, steps)
     force = np.asarray(load.force, dtype=float)
+    unloaded = np.zeros_like(force)
     y = plant.rest()
     rest = np.concatenate([y, loop.x0, np.zeros(loop.m)])
     rows, diverged_at, message = [], None, "finished"
     started = time.perf_counter()
     for k in range(steps + 1):
         t = k * implementation.sample_time
-        f = force if t >= load.step_time else np.zeros_like(force)
+        f = force if t >= load.step_time else unloaded
         state = np.concatenate([y, controller.x_d, controller.dx_d])
         if not np.abs(state - rest).max() <= DIVERGENCE_NORM:  # beyond, or not finite
             diverged_at, message = t, f"diverged at t = {t:.6g} s: the state left every bound"
