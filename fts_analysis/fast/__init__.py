@@ -4,7 +4,8 @@ A twin evaluates the same equations as the readable loop in loops/cartesian.py, 
 model kind (scalar code around the generated terms of the 3-link arm; the fewest passes over a
 URDF arm's Pinocchio data), with the readable loop's signatures and results: ``rhs``,
 ``setpoints``, ``plant``, ``admittance``, ``measured_wrench`` and the batched
-``sample_outputs`` (and, on the 3-link arm, ``joint_torque``); a compliant sensor's plant
+``sample_outputs`` (and, on the 3-link arm, ``joint_torque`` and the sampled plant's
+``plant_at`` and ``held_accelerations``); a compliant sensor's plant
 has its own (``sensor_twin_for``: ``plant_response``, fast/compliant.py), and a loop no twin
 covers may still have one of ``plant`` alone (``plant_twin_for``: a redundant URDF arm with a
 miscalibrated sensor).

@@ -115,7 +115,10 @@ class FusedPlanar3:
     """CartesianLoop's evaluations of a covered 3-link loop (see the module docstring).
 
     The methods have CartesianLoop's signatures and results: ``rhs``, ``setpoints``,
-    ``plant``, ``admittance``, ``measured_wrench``, and the batched ``sample_outputs``.
+    ``plant``, ``admittance``, ``measured_wrench``, ``joint_torque``, the batched
+    ``sample_outputs``, and the sampled plant's ``plant_at`` (the terms at one state shared by
+    its F_b reading, its pose and the first stage after it) and ``held_accelerations`` (q''
+    alone, from the lean planar3_plant_terms).
     """
 
     def __init__(self, loop) -> None:
