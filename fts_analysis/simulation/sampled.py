@@ -12,7 +12,14 @@ remainder f - J (y - y_L) to fourth order:
   |lambda| for its fastest mode (paper-L at 1 ms and the panda at 0.46 ms: one step of four
   evaluations per period, against two Runge-Kutta substeps (eight) before; 0.5 s of
   paper-L within 1.5e-9 m of Runge-Kutta at a tenth of the step, where the two substeps
-  were within 2.5e-8 m);
+  were within 2.5e-8 m; the whole 3 s within 1.3e-8 m and 2.0e-6 N of Runge-Kutta at a
+  twentieth). The step works on the accelerations alone (ExponentialSteps ``rows``: the
+  rows dq/dt = q' are J's own, so the remainder is zero there), the rate is q'' alone with
+  the set-point held (CartesianLoop.held_accelerations), and the state the F_b reading was
+  taken at gives the sample's pose and the period's first stage from the same terms
+  (CartesianLoop.plant_at). Fewer stages were measured and cost accuracy: over paper-L's
+  3 s at 1 ms, Cox and Matthews' ETD3RK (three evaluations) lands 1.6e-7 m from that
+  reference and ETD2RK (two) 5.2e-5 m, against ETDRK4's 1.3e-8 m;
 - compliant sensor: its stiff, lightly damped modes ring at every set-point step, and how they
   ring depends on the configuration (the sensor's spring force times d M^-1/dq), so the
   Jacobian at rest leaves a remainder that oscillates at the sensor's rate. J is instead taken
@@ -77,6 +84,7 @@ class SampledPlant:
         self.exponential = self._exponential_steps(jac)
         self.held = loop.joint_torque(loop.q0, np.zeros(loop.n), loop.q0, np.zeros(loop.n))
         self.count = 0
+        self._measured = None  # (y, *base.plant_at(y)) of the last measure (exponential, rigid)
 
     def _fastest_rate(self) -> float:
         """|lambda| of the plant's fastest mode at rest, set-point held (environment on)."""
@@ -100,7 +108,8 @@ class SampledPlant:
         slow = float(np.abs(np.linalg.eigvals(rigid)).max())
         if isinstance(self.base, RigidBase):
             substeps = max(1, int(np.ceil(slow * self.period / RIGID_EXPONENTIAL_REACH)))
-            return ExponentialSteps(rigid, self.base.rest(), self.period / substeps, substeps)
+            return ExponentialSteps(rigid, self.base.rest(), self.period / substeps, substeps,
+                                    slice(self.n, 2 * self.n))
         substeps = max(1, int(np.ceil(slow * self.period / EXPONENTIAL_REACH)))
         return RelinearizedSteps(self.period / substeps, substeps, RELINEARIZE_PERIODS)
 
@@ -114,16 +123,34 @@ class SampledPlant:
         """F_b now, with the set-point (or the torque) held so far."""
         if self.sampled_pd:
             return self.base.reading_under_torque(y, self.held, self._total(y, f))
+        if isinstance(self.exponential, ExponentialSteps) and isinstance(self.base, RigidBase):
+            # the plant at y, kept for the pose and the first stage of the period from here
+            self._measured = y, *self.base.plant_at(y)
+            return self._measured[1](q_d, dq_d, f)[1]
         return self.base.reading(y, q_d, dq_d, self._total(y, f))
+
+    def pose(self, y: np.ndarray) -> np.ndarray:
+        """The pose (m,) at y (from the terms of the last measure where it was at y)."""
+        if self._measured is not None and self._measured[0] is y:
+            return self._measured[2]
+        return self.base.pose(y)
 
     def advance(self, t: float, y: np.ndarray, q_d, dq_d, f) -> np.ndarray:
         """The plant state one controller period later."""
-        if self.exponential is not None:
-            steps = self.exponential
-            before = steps.count() if isinstance(steps, RelinearizedSteps) else steps.evaluations
-            y = steps.advance(lambda v: self._held_setpoint(t, v, q_d, dq_d, f), y)
-            after = steps.count() if isinstance(steps, RelinearizedSteps) else steps.evaluations
-            self.count += after - before
+        steps = self.exponential
+        if isinstance(steps, ExponentialSteps):
+            first = None
+            if self._measured is not None and self._measured[0] is y:  # measured here
+                first = self._measured[1](q_d, dq_d, f)[0]
+                self.count += 1
+            before = steps.evaluations
+            y = steps.advance(self._held_rate(q_d, dq_d, f), y, first)
+            self.count += steps.evaluations - before
+            return y
+        if steps is not None:  # RelinearizedSteps
+            before = steps.count()
+            y = steps.advance(self._held_rate(q_d, dq_d, f), y)
+            self.count += steps.count() - before
             return y
         if not self.sampled_pd:
             return self._runge_kutta(self._held_setpoint, t, y, self.period, (q_d, dq_d, f))
@@ -133,6 +160,13 @@ class SampledPlant:
             self.held = self.loop.joint_torque(q, dq, q_d, dq_d)
             y = self._runge_kutta(self._held_torque, t + j * step, y, step, (self.held, f))
         return y
+
+    def _held_rate(self, q_d, dq_d, f):
+        """The exponential steps' ``rate(y)`` with the set-point (q_d, q_d') and the load
+        held: q'' alone on a rigid base (ExponentialSteps' ``rows``), y' on a compliant one."""
+        if isinstance(self.base, RigidBase):
+            return self.base.held_accelerations(q_d, dq_d, f)
+        return lambda y: self.base.response(y, q_d, dq_d, f)[0]
 
     def _held_setpoint(self, t, y, q_d, dq_d, f):
         return self.base.response(y, q_d, dq_d, self._total(y, f))[0]
@@ -158,42 +192,66 @@ class ExponentialSteps:
     """Cox and Matthews' ETDRK4 for y' = f(y) split as J (y - y_r) + N(y), J the plant's
     Jacobian at rest: the stiff linear part (a compliant sensor's fast modes) is integrated
     exactly by e^{hJ} and the phi functions, the remainder N = f - J (y - y_r) to fourth
-    order, so the step follows the arm's own rates instead of the sensor's."""
+    order, so the step follows the arm's own rates instead of the sensor's.
 
-    def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int) -> None:
-        self.jac, self.rest, self.substeps = jac, rest, substeps
+    ``rows``: the rows of f that are not linear in y (default all). On a rigid base
+    y = (q, q') and f = (q', q''): the first half is J's own rows [0 I] exactly, so N is zero
+    there, ``rate`` returns q'' alone and every product takes the phi functions' columns of the
+    acceleration rows (6 x 3 on the 3-link arm instead of 6 x 6). The same step, in fewer
+    operations.
+    """
+
+    def __init__(self, jac: np.ndarray, rest: np.ndarray, h: float, substeps: int,
+                 rows: slice = slice(None)) -> None:
+        self.jac, self.rest, self.substeps = jac[rows], rest, substeps
         phi, half = _phi_functions_and_halves(h * jac, 3)
-        self.e, self.e_half, self.q = phi[0], half[0], 0.5 * h * half[1]
-        self.f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])
-        self.f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])  # twice Cox and Matthews' (n_a + n_b) weight
-        self.f3 = h * (4.0 * phi[3] - phi[2])
-        # in y itself: N(y) = f(y) - J y + J y_r, and e^{sJ} (y - y_r) + y_r = e^{sJ} y + c_s
-        self.jac_rest = jac.dot(rest)
-        self.shift_half, self.shift = rest - self.e_half.dot(rest), rest - self.e.dot(rest)
+        e, e_half, q = phi[0], half[0], 0.5 * h * half[1][:, rows]
+        # Cox and Matthews' weights of (n_u, n_a, n_b, n_c) in the new state (n_a and n_b
+        # share theirs: 2 h (phi_2 - 2 phi_3) times n_a + n_b)
+        f1 = h * (phi[1] - 3.0 * phi[2] + 4.0 * phi[3])[:, rows]
+        f2 = 2.0 * h * (phi[2] - 2.0 * phi[3])[:, rows]
+        f3 = h * (4.0 * phi[3] - phi[2])[:, rows]
+        self.weights = np.hstack([f1, f2, f2, f3])
+        # in y itself: N(y) = f(y) - J y + J y_r, and e^{sJ} (y - y_r) + y_r = e^{sJ} y + c_s;
+        # one product gives (e^{hJ/2} y + c_{h/2}, e^{hJ} y + c_h, J y - J y_r)
+        self.jac_rest = self.jac.dot(rest)
+        self.start = np.vstack([e_half, e, self.jac])
+        self.start_shift = np.concatenate([rest - e_half.dot(rest), rest - e.dot(rest),
+                                           -self.jac_rest])
+        # stage c = c_{h/2} + e^{hJ/2} a + Q (2 n_b - n_u), a = e^{hJ/2} y + c_{h/2} + Q n_u:
+        # since e^{hJ/2} c_{h/2} + c_{h/2} = c_h, c = (e^{hJ} y + c_h) + G n_u + 2 Q n_b
+        self.q, self.q_twice, self.g = q, 2.0 * q, e_half.dot(q) - q
+        k = self.jac.shape[0]
+        self.remainders = np.empty(4 * k)  # (n_u, n_a, n_b, n_c), and views of each
+        self.parts = tuple(self.remainders[i * k:(i + 1) * k] for i in range(4))
         self.evaluations = 0  # of ``rate``, over every call of advance
 
     def advance(self, rate, y: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
-        """``substeps`` steps of h from y; ``rate(y)`` is f(y) with the inputs held; ``first``:
-        f(y) where the caller has it already. (ndarray.dot throughout: on these sizes ``@``
-        costs twice as much, and a step makes 13 products.)"""
-        jac, e_half, q, jac_rest, shift_half = (self.jac, self.e_half, self.q, self.jac_rest,
-                                                self.shift_half)
+        """``substeps`` steps of h from y; ``rate(y)`` is f(y)[rows] with the inputs held;
+        ``first``: that at y where the caller has it already. (ndarray.dot and stacked
+        matrices throughout: on these sizes a NumPy call's own cost is most of a product's.)"""
+        jac, jac_rest, q, remainders = self.jac, self.jac_rest, self.q, self.remainders
+        n_u, n_a, n_b, n_c = self.parts
         for i in range(self.substeps):
+            start = self.start.dot(y)
+            start += self.start_shift
+            half_y, full_y, jac_y = start[:y.size], start[y.size:2 * y.size], start[2 * y.size:]
             if i == 0 and first is not None:
-                n_u = first - jac.dot(y) + jac_rest
+                np.subtract(first, jac_y, out=n_u)
             else:
-                n_u = rate(y) - jac.dot(y) + jac_rest
+                np.subtract(rate(y), jac_y, out=n_u)
                 self.evaluations += 1
-            half_y = shift_half + e_half.dot(y)
             a = half_y + q.dot(n_u)
-            n_a = rate(a) - jac.dot(a) + jac_rest
+            np.subtract(rate(a), jac.dot(a), out=n_a)
+            n_a += jac_rest
             b = half_y + q.dot(n_a)
-            n_b = rate(b) - jac.dot(b) + jac_rest
-            c = shift_half + e_half.dot(a) + q.dot(2.0 * n_b - n_u)
-            n_c = rate(c) - jac.dot(c) + jac_rest
+            np.subtract(rate(b), jac.dot(b), out=n_b)
+            n_b += jac_rest
+            c = full_y + self.g.dot(n_u) + self.q_twice.dot(n_b)
+            np.subtract(rate(c), jac.dot(c), out=n_c)
+            n_c += jac_rest
             self.evaluations += 3
-            y = (self.shift + self.e.dot(y) + self.f1.dot(n_u) + self.f2.dot(n_a + n_b)
-                 + self.f3.dot(n_c))
+            y = full_y + self.weights.dot(remainders)
         return y
 
 
@@ -296,20 +354,21 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
     steps = int(round(load.duration / implementation.sample_time))
     _check_budget(plant, steps)
     force = np.asarray(load.force, dtype=float)
+    unloaded = np.zeros_like(force)
     y = plant.rest()
     rest = np.concatenate([y, loop.x0, np.zeros(loop.m)])
     rows, diverged_at, message = [], None, "finished"
     started = time.perf_counter()
     for k in range(steps + 1):
         t = k * implementation.sample_time
-        f = force if t >= load.step_time else np.zeros_like(force)
+        f = force if t >= load.step_time else unloaded
         state = np.concatenate([y, controller.x_d, controller.dx_d])
-        if not np.all(np.isfinite(state)) or np.max(np.abs(state - rest)) > DIVERGENCE_NORM:
+        if not np.abs(state - rest).max() <= DIVERGENCE_NORM:  # beyond, or not finite
             diverged_at, message = t, f"diverged at t = {t:.6g} s: the state left every bound"
             break
         try:
             f_b = plant.measure(y, controller.q_d, controller.dq_d, f)
-            rows.append((t, state, plant.base.pose(y), controller.x_d.copy(), f_b))
+            rows.append((t, state, plant.pose(y), controller.x_d.copy(), f_b))
             if k == steps:
                 break
             controller.step(f_b, plant.base.joints(y)[0])
