@@ -228,7 +228,7 @@ class FusedUrdf(UrdfPlant):
         mapping = loop.setpoint_map
         self.posture = None if mapping is None else mapping.posture_rows
         self.posture_origin = None if mapping is None else mapping.posture_rows.dot(mapping.q0)
-        self.cold_start = None if mapping is None else mapping.warm_start
+        self.origin = None if mapping is None else mapping.origin  # (q0, x0, J^#(q0))
         self.task_zeros = np.zeros(self.n - self.m)
 
     # -- kinematics --------------------------------------------------------------------------
@@ -316,15 +316,20 @@ class FusedUrdf(UrdfPlant):
     def inverse_kinematics(self, x: np.ndarray) -> _Pose:
         """UrdfArm.inverse_kinematics from its warm start; the converged pass is returned and
         left as the arm's warm start. A redundant arm solves (f(q), Z^T q) = (x, Z^T q0) as
-        loops/setpoint.NullspaceSetpoint does, from the last set-point (its own start first)."""
+        loops/setpoint.NullspaceSetpoint does: from the last set-point, and where that does not
+        converge from the map's origin."""
         if self.posture is not None:
             last = self._last
-            if last is not None:
-                q = self._predictor(last[0], x)
-            else:
-                q_last, x_last, inverse = self.cold_start()
-                q = q_last + inverse.dot(x - x_last)
-            return self._newton(q, x)
+            pose = None if last is None else self._newton(self._predictor(last[0], x), x)
+            if pose is None:
+                q_origin, x_origin, inverse = self.origin
+                pose = self._newton(q_origin + inverse.dot(x - x_origin), x)
+            if pose is None:
+                raise ConfigurationError(
+                    f"the redundant set-point map did not converge for x_d = "
+                    f"{np.round(x, 6).tolist()} within {IK_MAX_ITERATIONS} steps (out of reach, "
+                    "or through a singularity of J or of the posture task)")
+            return pose
         arm = self.arm
         solved, last = arm.workspace.solved, self._last
         if solved is None:
@@ -333,10 +338,15 @@ class FusedUrdf(UrdfPlant):
             q = self._predictor(last[0], x)
         else:
             q = solved[0] + _solve(solved[1].jacobian, x - solved[1].x)
-        return self._newton(q, x)
+        pose = self._newton(q, x)
+        if pose is None:
+            raise ConfigurationError(
+                f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} "
+                f"within {IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
+        return pose
 
-    def _newton(self, q: np.ndarray, x: np.ndarray) -> _Pose:
-        """Newton steps on J (J_e) from q to the set-point of x; its last pass."""
+    def _newton(self, q: np.ndarray, x: np.ndarray) -> _Pose | None:
+        """Newton steps on J (J_e) from q to the set-point of x: its last pass, or None."""
         arm, redundant = self.arm, self.posture is not None
         tolerance = PREDICTOR_TOLERANCE ** 2  # on |f(q) - x|_2^2: it bounds the max-norm's square
         for _ in range(IK_MAX_ITERATIONS):  # every q here is a fresh array, which the pose keeps
@@ -359,14 +369,7 @@ class FusedUrdf(UrdfPlant):
             if step is None or abs(step).max() > IK_MAX_STEP:  # near a singularity: damp
                 step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * self.eye, error)
             q, tolerance = q - step, IK_TOLERANCE ** 2
-        if redundant:
-            raise ConfigurationError(
-                f"the redundant set-point map did not converge for x_d = "
-                f"{np.round(x, 6).tolist()} within {IK_MAX_ITERATIONS} steps (out of reach, or "
-                "through a singularity of J or of the posture task)")
-        raise ConfigurationError(
-            f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
-            f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
+        return None
 
     def _predictor(self, pose: _Pose, x: np.ndarray) -> np.ndarray:
         """q near f^-1(x) from the last pass: q + J^-1 (dx - s^2/2 J' q' q') with dx = x - f(q).

@@ -62,7 +62,9 @@ class NullspaceSetpoint:
         rows = (self.stiffness @ nullspace_basis(kin.jacobian)).T  # Z^T (n - m, n)
         self.posture_rows = rows / np.linalg.norm(rows, axis=1, keepdims=True)
         self._rhs = np.vstack([np.eye(m), np.zeros((n - m, m))])
-        self._last = (self.q0.copy(), kin.x.copy(), self.inverse(kin.jacobian))
+        # (q_d, x_d, J^#(q_d)) at q0: where a search that the last root cannot start starts
+        self.origin = (self.q0.copy(), kin.x.copy(), self.inverse(kin.jacobian))
+        self._last = self.origin
 
     def extended_jacobian(self, jacobian: np.ndarray) -> np.ndarray:
         """J_e = [J; Z^T], shape (n, n)."""
@@ -71,11 +73,6 @@ class NullspaceSetpoint:
     def inverse(self, jacobian: np.ndarray) -> np.ndarray:
         """J^# = J_e^-1 [I_m; 0], shape (n, m), for the Jacobian J (m, n) at some q."""
         return np.linalg.solve(self.extended_jacobian(jacobian), self._rhs)
-
-    def warm_start(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_d, x_d, J^#(q_d)) of the last solution (q0's before the first): where ``solve``
-        starts from, and a twin's cold start (fast/urdf.py)."""
-        return self._last
 
     def residual(self, q: np.ndarray, x_d: np.ndarray, kin) -> np.ndarray:
         """(f(q) - x_d, Z^T (q - q0)), shape (n,); a planar phi error wrapped to (-pi, pi]."""
@@ -90,12 +87,26 @@ class NullspaceSetpoint:
         return q_d, self._last[2] @ dx_d
 
     def solve(self, x_d: np.ndarray) -> np.ndarray:
-        """q_d (n,) for x_d (m,): Newton steps on J_e from the last root moved by J^# dx.
+        """q_d (n,) for x_d (m,): Newton steps on J_e from the last root moved by J^# dx, and
+        where they do not converge from there (a jump far from the last root: a run that
+        diverged, then the rest state asked), from ``origin``'s.
 
-        Raises ConfigurationError when it does not converge (x_d out of reach, or J_e
+        Raises ConfigurationError when neither converges (x_d out of reach, or J_e
         singular: a task singularity or an algorithmic one of the posture task).
         """
-        last_q, last_x, last_inverse = self._last
+        starts = (self._last,) if self._last is self.origin else (self._last, self.origin)
+        for start in starts:
+            q = self._newton(x_d, start)
+            if q is not None:
+                return q
+        raise ConfigurationError(
+            f"the redundant set-point map did not converge for x_d = "
+            f"{np.round(x_d, 6).tolist()} within {MAX_ITERATIONS} steps (out of reach, or "
+            "through a singularity of J or of the posture task)")
+
+    def _newton(self, x_d: np.ndarray, start) -> np.ndarray | None:
+        """The root from ``start`` = (q, x, J^#), kept as the last one, or None."""
+        last_q, last_x, last_inverse = start
         q = last_q + last_inverse @ (x_d - last_x)
         for _ in range(MAX_ITERATIONS):
             kin = self.model.kinematics(q)
@@ -113,7 +124,4 @@ class NullspaceSetpoint:
                 step = extended.T @ np.linalg.solve(extended @ extended.T
                                                     + 1e-4 * np.eye(q.size), residual)
             q = q - step
-        raise ConfigurationError(
-            f"the redundant set-point map did not converge for x_d = "
-            f"{np.round(x_d, 6).tolist()} within {MAX_ITERATIONS} steps (out of reach, or "
-            "through a singularity of J or of the posture task)")
+        return None

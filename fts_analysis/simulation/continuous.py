@@ -30,6 +30,19 @@ from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.load_jacobian import load_path_jacobian
 from fts_analysis.numerics.flow import linear_flow, second_order_matrix
 
+# What stops a run as data on the result, not as an exception: the loop's own refusals (the
+# set-point left the workspace, (27) found no root) and a matrix of the loop that is exactly
+# singular where the state has gone (the admittance's inertia J_b^T Lambda_d - M_c J^-1, J, J_e)
+LOOP_FAILURES = (FtsError, np.linalg.LinAlgError)
+
+
+def failure_reason(err: Exception) -> str:
+    """Why the loop could not be evaluated, in the words a run's message quotes."""
+    if isinstance(err, np.linalg.LinAlgError):
+        return (f"a matrix of the closed loop is singular at this state ({err}: the arm at a "
+                "singularity of its task, its set-point map or the admittance)")
+    return str(err)
+
 DEFAULT_RTOL = 1e-7  # with DEFAULT_ATOL, positions are accurate to about 3e-9 on paper-L
 DEFAULT_ATOL = 1e-10
 DIVERGENCE_NORM = 1e3  # |z - z_rest| beyond this [rad, m, rad/s, m/s] counts as diverged
@@ -155,8 +168,8 @@ class _CountedRhs:
             return self._fail(t, z, "the state is no longer finite")
         try:
             return self.loop.rhs(t, z, f_ext)
-        except FtsError as err:
-            return self._fail(t, z, str(err))
+        except LOOP_FAILURES as err:
+            return self._fail(t, z, failure_reason(err))
 
     def _fail(self, t: float, z: np.ndarray, why: str) -> np.ndarray:
         if self.failure is None:
@@ -196,7 +209,7 @@ def _fast_window(rhs: _CountedRhs, z: np.ndarray, t0: float, ends: np.ndarray,
             raise _HandOver
         try:
             return loop.rhs(t, y, f)
-        except FtsError:
+        except LOOP_FAILURES:
             raise _HandOver from None
 
     times = np.concatenate([[t0], ends])

@@ -43,16 +43,18 @@ import numpy as np
 from scipy.linalg import expm
 
 from fts_analysis.case.limits import MAX_SIMULATION_SECONDS
-from fts_analysis.errors import FtsError, ResourceError
+from fts_analysis.errors import ResourceError
 from fts_analysis.loops.cartesian import CartesianLoop, central_differences
 from fts_analysis.loops.composed import RigidBase
 from fts_analysis.loops.controller import AdmittanceController
 from fts_analysis.simulation.continuous import (
     DIVERGENCE_NORM,
+    LOOP_FAILURES,
     MAX_RHS,
     LoadStep,
     SimulationResult,
     desired_response,
+    failure_reason,
 )
 
 RK4_REACH = 0.2  # |lambda| h of the fastest plant mode per Runge-Kutta substep
@@ -372,10 +374,10 @@ def simulate_sampled(loop: CartesianLoop, implementation, load: LoadStep,
             if k == steps:
                 break
             controller.step(f_b, plant.base.joints(y)[0])
-        except FtsError as err:
-            diverged_at, message = t, f"diverged at t = {t:.6g} s: {err}"
+            y = plant.advance(t, y, controller.q_d, controller.dq_d, f)
+        except LOOP_FAILURES as err:
+            diverged_at, message = t, f"diverged at t = {t:.6g} s: {failure_reason(err)}"
             break
-        y = plant.advance(t, y, controller.q_d, controller.dq_d, f)
         if plant.count > MAX_RHS:
             diverged_at, message = t, (f"stopped at t = {t:.6g} s: no result within {MAX_RHS} "
                                        "right-hand-side evaluations")

@@ -227,3 +227,17 @@ def test_a_miscalibrated_sensor_on_the_panda_runs_the_fused_plant_alone():
         for got, want in zip(fast.plant(q, dq, q_d, dq_d, f), reference.plant(q, dq, q_d, dq_d, f)):
             close(got, want)
         close(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
+
+
+def test_a_redundant_set_point_the_last_root_cannot_reach_starts_from_the_origin():
+    """Both routes: where Newton from the last root does not converge (here a last root of NaN,
+    as a run that left every bound leaves it), the map starts again from q0's root, and finds
+    the set-point a fresh map finds (a diverged run's rest state was refused before)."""
+    fast, reference = twins(load_case("panda"))
+    x_d = fast.x0 + np.array([0.02, -0.01, 0.015, 0.05, -0.02, 0.03])
+    fresh = api.closed_loop(load_case("panda")).setpoints(x_d, np.zeros(6))[0]
+    fast.twin._last = (fast.twin._pose(np.full(fast.n, np.nan)), np.zeros(fast.n))
+    mapping = reference.setpoint_map
+    mapping._last = (np.full(fast.n, np.nan), x_d, mapping.origin[2])
+    for loop in (fast, reference):
+        np.testing.assert_allclose(loop.setpoints(x_d, np.zeros(6))[0], fresh, rtol=0, atol=1e-10)
