@@ -118,6 +118,7 @@ def one_dof_verdicts(values: dict, variant: str) -> BatchVerdict:
 
 STRIDES = (50, 40, 20, 10, 5, 2, 1)  # fine samples of check's step response per coarse one
 SPARSE = 160  # the stride of the first pass, which only finds errors above the limit
+SPARSE_FIRST = 3  # its samples computed for every point; the others where none exceeds it
 EARLY = 1000  # fine samples of the first window, resolving every pair; the rest resolves those
 NEGLIGIBLE = 1e-10  # a pair whose bound |c| + |q| t e^(-slowest decay t) stays below it then
 RESOLVED = 1.0  # coarse spacing times the fastest (non-negligible) root's modulus, at most
@@ -151,8 +152,10 @@ def requirement_values(values: dict, variant: str, max_real_eig, stable, duratio
     analysis/requirements.py: decay_check, and fidelity_of over max(duration, 10 / the desired
     decay) with STEP_SAMPLES + 1 samples). ``values`` as in one_dof_verdicts, ``max_real_eig``
     and ``stable`` its results; every array broadcasts to the points' shape. With ``limit``
-    (max_response_error), a point whose error exceeds it already on every STRIDES[0]-th
-    sample gets that smaller value (enough to fail the check) instead of its exact one."""
+    (max_response_error) the error decides the check rather than being exact: a point whose
+    error exceeds the limit already on every SPARSE-th sample (or on response_errors' coarse
+    samples) gets that smaller value (enough to fail), and one whose coarse samples stay
+    below PEAK_SHARE of the limit gets their largest (enough to pass; response_errors)."""
     m, m_d, d_d, k_d, p, d, max_real_eig, stable, duration, bar = np.broadcast_arrays(
         *(np.asarray(values[k], dtype=float) for k in PARAMETERS), max_real_eig, stable,
         duration, np.inf if limit is None else limit)
@@ -166,29 +169,46 @@ def requirement_values(values: dict, variant: str, max_real_eig, stable, duratio
         modes = ErrorModes(*(np.ravel(x)[where] for x in (m, m_d, d_d, k_d, p, d)), variant)
         horizon_of = np.ravel(horizon)[where]
         exact = np.arange(where.size)
+        bar_of = None if limit is None else np.ravel(bar)[where]
         if limit is not None:  # check's own samples: at least this error, so it fails
-            sparse = _sparse_errors(modes, horizon_of)
-            above = sparse > np.ravel(bar)[where]
+            sparse = _sparse_errors(modes, horizon_of, bar_of)
+            above = sparse > bar_of
             error.reshape(-1)[where[above]] = sparse[above]
             exact = np.flatnonzero(~above)
+            bar_of = bar_of[exact]
         error.reshape(-1)[where[exact]] = response_errors(modes.subset(exact),
-                                                          horizon_of[exact])
+                                                          horizon_of[exact], bar_of)
     return RequirementValues(ratio, error, horizon)
 
 
-def _sparse_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
-    """max |g| on every SPARSE-th of check's samples (a lower bound of its error)."""
-    return _by_blocks(modes, horizon, np.arange(horizon.size), 0, SPARSE,
-                      STEP_SAMPLES // SPARSE + 1, refine=False)
+def _sparse_errors(modes: "ErrorModes", horizon: np.ndarray, limit: np.ndarray) -> np.ndarray:
+    """max |g| on every SPARSE-th of check's samples (a lower bound of its error); a point
+    already above ``limit`` on the first SPARSE_FIRST of them stops there (most failing
+    points of a map do: their error's first peak is early)."""
+    every = np.arange(horizon.size)
+    best = _by_blocks(modes, horizon, every, 0, SPARSE, SPARSE_FIRST, refine=False)
+    rest = np.flatnonzero(~(best > limit))
+    if rest.size:
+        best[rest] = np.maximum(best[rest], _by_blocks(
+            modes, horizon, rest, SPARSE_FIRST * SPARSE, SPARSE,
+            STEP_SAMPLES // SPARSE + 1 - SPARSE_FIRST, refine=False))
+    return best
 
 
-def response_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
+def response_errors(modes: "ErrorModes", horizon: np.ndarray,
+                    limit: np.ndarray | None = None) -> np.ndarray:
     """max_k |g(t_k)| on t_k = k horizon / STEP_SAMPLES (check's samples), per point: g on
     a coarse subset of them, every stride-th (on the first EARLY samples the largest of
     STRIDES whose spacing resolves every pair, RESOLVED; after them the one that resolves
     the pairs not yet NEGLIGIBLE), then every coarse peak within PEAK_SHARE of the highest
     refined (the parabola through its samples, NEWTON_STEPS on g's slope, the two samples
-    either side of the continuous peak)."""
+    either side of the continuous peak).
+
+    With ``limit`` (per point), only whether the error exceeds it is exact: a point whose
+    coarse samples already exceed it gets their largest (the late samples are not
+    computed), and only the coarse peaks within PEAK_SHARE of the limit are refined (a peak
+    below them stays below the limit on the resolution that PEAK_SHARE assumes of a coarse
+    peak: the one that leaves the lower peaks unrefined without a limit)."""
     fine = horizon / STEP_SAMPLES
     rates = modes.rates
     slowest = modes.sigma - np.sqrt(np.maximum(-modes.square, 0.0))
@@ -201,39 +221,46 @@ def response_errors(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
         stride = np.full(horizon.shape, STRIDES[-1])
         for option in STRIDES[-2::-1]:
             stride = np.where(fits >= option, option, stride)
+        if limit is not None:  # decided: above the limit already
+            stride = np.where(best > limit, 0, stride)
         for option in STRIDES:
             chosen = np.flatnonzero(stride == option)
             if chosen.size:
                 best[chosen] = np.maximum(best[chosen], _by_blocks(
-                    modes, horizon, chosen, first, option, (stop - first) // option + 1))
+                    modes, horizon, chosen, first, option, (stop - first) // option + 1,
+                    limit=None if limit is None else limit[chosen]))
     return best
 
 
 def _by_blocks(modes, horizon, chosen, first: int, stride: int, count: int,
-               refine: bool = True) -> np.ndarray:
-    """_coarse_then_fine over the points ``chosen``, in blocks of BLOCK entries."""
+               refine: bool = True, limit: np.ndarray | None = None) -> np.ndarray:
+    """_coarse_then_fine over the points ``chosen``, in blocks of BLOCK entries; ``limit``
+    of each chosen point (or None)."""
     best = np.empty(chosen.size)
     size = max(1, BLOCK // count)
     for start in range(0, chosen.size, size):
         which = chosen[start:start + size]
-        best[start:start + size] = _coarse_then_fine(modes.subset(which), horizon[which],
-                                                     first, stride, count, refine)
+        best[start:start + size] = _coarse_then_fine(
+            modes.subset(which), horizon[which], first, stride, count, refine,
+            None if limit is None else limit[start:start + size])
     return best
 
 
 def _coarse_then_fine(modes: "ErrorModes", horizon, first: int, stride: int, count: int,
-                      refine: bool) -> np.ndarray:
+                      refine: bool, limit: np.ndarray | None = None) -> np.ndarray:
     """max |g| on check's samples first, first + stride, ... (``count`` of them), then with
-    ``refine`` near every coarse peak within PEAK_SHARE of the highest (response_errors)."""
+    ``refine`` near every coarse peak within PEAK_SHARE of the highest, or with ``limit``
+    near every one within PEAK_SHARE of the limit where none exceeds it (response_errors)."""
     fine = horizon / STEP_SAMPLES
     spacing = stride * fine
     gap = np.abs(modes.coarse(first * fine, spacing, count))
     best = gap.max(axis=1)
     if not refine:
         return best
+    share = PEAK_SHARE * best if limit is None else np.where(best > limit, np.inf,
+                                                             PEAK_SHARE * limit)
     padded = np.pad(gap, ((0, 0), (1, 1)), constant_values=-1.0)
-    peak = (gap >= padded[:, :-2]) & (gap >= padded[:, 2:]) & (
-        gap >= PEAK_SHARE * best[:, None])
+    peak = (gap >= padded[:, :-2]) & (gap >= padded[:, 2:]) & (gap >= share[:, None])
     rows, j = np.nonzero(peak)
     sub = modes.subset(rows)
     left, middle, right = padded[rows, j], padded[rows, j + 1], padded[rows, j + 2]
@@ -333,15 +360,23 @@ class ErrorModes:
                 (self.c * dda + self.q * ddb).sum(axis=1))
 
     def coarse(self, start, spacing, count: int) -> np.ndarray:
-        """g at t_j = start + j spacing, j = 0..count - 1, shape (points, count), by the
-        addition theorems A(t + h) = A(t) A(h) - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t)
-        B(h)."""
+        """g at t_j = start + j spacing, j = 0..count - 1, shape (points, count): each pair's
+        v_j = c A(t_j) + q B(t_j) by the recurrence v_(j+1) = 2 A(h) v_j - e^(-2 sigma h)
+        v_(j-1) (the trace and determinant of the addition theorems' step A(t + h) = A(t) A(h)
+        - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t) B(h), which gives v_1), pair by pair
+        in rows of the points."""
         step_a, step_b = _cos_sin(self.sigma, self.square, spacing[:, None])
-        back = -self.square * step_b
         a, b = _cos_sin(self.sigma, self.square, start[:, None])
-        pairs = np.empty((count, 2) + a.shape)  # (A, B) of every sample, then summed once
-        for j in range(count):
-            pairs[j, 0], pairs[j, 1] = a, b
-            a, b = a * step_a + back * b, b * step_a + a * step_b
-        return np.einsum("jink,ink->nj", pairs, np.stack([self.c, self.q])) + \
-            self.offset[:, None]
+        values = np.empty((count,) + a.T.shape)  # (samples, pairs, points)
+        values[0] = (self.c * a + self.q * b).T
+        if count > 1:
+            values[1] = (self.c * (a * step_a - self.square * step_b * b)
+                         + self.q * (b * step_a + a * step_b)).T
+        trace = np.ascontiguousarray(2.0 * step_a.T)
+        determinant = np.exp(-2.0 * self.sigma.T * spacing)
+        scratch = np.empty(values.shape[1:])
+        for j in range(2, count):
+            np.multiply(trace, values[j - 1], out=values[j])
+            np.multiply(determinant, values[j - 2], out=scratch)
+            values[j] -= scratch
+        return (values.sum(axis=1) + self.offset).T
