@@ -286,7 +286,30 @@ def _cos_sin(sigma, square, t):
     """(A, B) = (e^(-sigma t) cos w t, e^(-sigma t) sin(w t) / w), w^2 = ``square`` of either
     sign, in real arithmetic for any damping: w^2 >= 0 through cos and sinc; w^2 < 0 (w = i u)
     through cosh u t and sinh(u t) / (u t) where u t < 1 (near a double root), else through
-    the two exponentials e^((-sigma +- u) t); elementwise."""
+    the two exponentials e^((-sigma +- u) t); elementwise (broadcast), each entry through its
+    own formulas only."""
+    sigma, square, t = np.broadcast_arrays(sigma, square, t)
+    under = square >= 0
+    if under.all():
+        return _oscillating(sigma, square, t)
+    if not under.any():
+        return _overdamped(sigma, square, t)
+    a, b = np.empty(sigma.shape), np.empty(sigma.shape)
+    a[under], b[under] = _oscillating(sigma[under], square[under], t[under])
+    over = ~under
+    a[over], b[over] = _overdamped(sigma[over], square[over], t[over])
+    return a, b
+
+
+def _oscillating(sigma, square, t):
+    """_cos_sin where w^2 >= 0."""
+    x = np.sqrt(square) * t
+    decay = np.exp(-sigma * t)
+    return decay * np.cos(x), decay * t * np.sinc(x / np.pi)
+
+
+def _overdamped(sigma, square, t):
+    """_cos_sin where w^2 < 0 (or NaN)."""
     omega = np.sqrt(np.abs(square))
     x = omega * t
     decay = np.exp(-sigma * t)
@@ -295,11 +318,8 @@ def _cos_sin(sigma, square, t):
         sinhc = np.where(small > 0, np.sinh(small) / small, 1.0)
         slow, fast = np.exp((omega - sigma) * t), np.exp(-(omega + sigma) * t)
         near = x < 1.0
-        over_a = np.where(near, decay * np.cosh(small), (slow + fast) / 2.0)
-        over_b = np.where(near, decay * t * sinhc, (slow - fast) / (2.0 * omega))
-    under = square >= 0
-    return (np.where(under, decay * np.cos(x), over_a),
-            np.where(under, decay * t * np.sinc(x / np.pi), over_b))
+        return (np.where(near, decay * np.cosh(small), (slow + fast) / 2.0),
+                np.where(near, decay * t * sinhc, (slow - fast) / (2.0 * omega)))
 
 
 class ErrorModes:
