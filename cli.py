@@ -352,27 +352,35 @@ def _json_spool(wanted: bool):
              "folder", key="--json")
 
 
+def _design_verdict(document: dict) -> tuple:
+    """fa.design_verdict, looked up where it runs: in the process beside the sweep, which
+    then loads the analysis for it (a 1-DOF map's own process loads none of it)."""
+    return fa.design_verdict(document)
+
+
 def _stream_sweep(loaded, axes, csv_target, spool, grids: bool, options: dict):
     """Run the sweep with its rows streamed to the CSV file (temporary file, then rename) and
     to the JSON spool; returns the SweepSummary with the design's own verdict."""
     columns = fa.sweep_columns(loaded.document, axes)[0]
     done = []
     # the case's own analyze in a process of its own while workers compute the rows
-    verdict = (fa.beside(fa.design_verdict, loaded.document)
+    verdict = (fa.beside(_design_verdict, loaded.document)
                if (csv_target or spool) and fa.forks_workers(loaded.document, axes, **{
                    k: options[k] for k in ("executor", "jobs")}) else lambda: None)
+    # a map from the closed forms alone: the analysis stays unloaded here (start-up)
+    stream = (fa.stream_sweep if fa.judged_points(loaded.document, axes) else fa.stream_rows)
 
     def run(handle=None) -> None:
         sinks = ([fa.CsvRows(handle, columns, axes)] if handle is not None else []) + (
             [fa.JsonRows(spool, axes)] if spool is not None else [])
-        done.append(fa.stream_sweep(loaded.document, axes, sinks, grids=grids,
-                                          overlap=bool(sinks), **options))
+        done.append(stream(loaded.document, axes, sinks, grids=grids, overlap=bool(sinks),
+                           **options))
 
     if csv_target is not None:
         _write(csv_target, run)
     else:
         run()
-    return fa.with_design_verdict(done[0], loaded.document, verdict())
+    return fa.with_verdict(done[0], verdict() or fa.design_verdict(loaded.document))
 
 
 @app.command()

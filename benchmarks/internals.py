@@ -30,12 +30,12 @@ from fts_analysis.numerics.threads import one_blas_thread, single_threaded  # no
 from fts_analysis.simulation import continuous as _simulation
 from fts_analysis.simulation.continuous import DEFAULT_ATOL, DEFAULT_RTOL, LoadStep, _sample_outputs  # noqa: F401
 from fts_analysis.simulation.continuous import simulate as simulate_loop  # noqa: F401
-from fts_analysis.sweep.evaluate import parse_grids, run_sweep  # noqa: F401
+from fts_analysis.sweep.evaluate import parse_grids, run_sweep, stream_sweep  # noqa: F401
 from fts_analysis.sweep.grid import document_at  # noqa: F401
 from fts_analysis.sweep.output import CsvRows, JsonRows  # noqa: F401
 from fts_analysis.sweep.points import evaluate_chunk  # noqa: F401
 from fts_analysis.sweep.row_text import RowText  # noqa: F401
-from fts_analysis.sweep.stream import chunk_points, chunk_size, stream_sweep  # noqa: F401
+from fts_analysis.sweep.stream import chunk_points, chunk_size  # noqa: F401
 
 
 def load_step(case) -> LoadStep:

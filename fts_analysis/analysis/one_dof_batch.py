@@ -14,8 +14,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from fts_analysis.analysis.judging import STEP_SAMPLES
 from fts_analysis.analysis.linear import STABILITY_TOLERANCE
-from fts_analysis.analysis.response import STEP_SAMPLES
 from fts_analysis.generated.section3_forms import FUNCTIONS, PROOFS
 from fts_analysis.numerics.quartic import quartic_roots, rightmost_root, routh_hurwitz
 
@@ -386,7 +386,8 @@ class ErrorModes:
         - w^2 B(t) B(h), B(t + h) = B(t) A(h) + A(t) B(h), which gives v_1), pair by pair
         in rows of the points."""
         step_a, step_b = _cos_sin(self.sigma, self.square, spacing[:, None])
-        a, b = _cos_sin(self.sigma, self.square, start[:, None])
+        a, b = (_cos_sin(self.sigma, self.square, start[:, None]) if start.any() else
+                (np.ones(step_a.shape), np.zeros(step_a.shape)))  # at t = 0: 1 and 0
         values = np.empty((count,) + a.T.shape)  # (samples, pairs, points)
         values[0] = (self.c * a + self.q * b).T
         if count > 1:

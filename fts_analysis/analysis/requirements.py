@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fts_analysis.analysis.checks import Check, capped_margin, not_applicable
+from fts_analysis.analysis.judging import DEFAULTS
 from fts_analysis.analysis.response import (
     LinearModel,
     desired_model,
@@ -31,7 +32,6 @@ from fts_analysis.analysis.result import complex_pairs
 from fts_analysis.analysis.sampled import MAX_DELAY, MAX_PERIOD
 from fts_analysis.errors import CaseError
 
-DEFAULTS = {"max_response_error": 0.25, "min_decay_ratio": 0.5}
 LOADED_AXIS = 1e-2  # an axis is loaded when its desired static offset exceeds this share
 FIXED_POINT = 1e-9  # a load whose desired offset is below this share of K_d^-1 F moves nothing
 

@@ -16,6 +16,7 @@ from functools import cached_property
 import numpy as np
 
 from fts_analysis.analysis.compliance import compliant_plant
+from fts_analysis.analysis.judging import STEP_SAMPLES
 from fts_analysis.analysis.linear import eigenvalues_of, hurwitz_rows
 from fts_analysis.analysis.result import FrequencyResponse
 from fts_analysis.analysis.sampled import discrete_system
@@ -24,7 +25,6 @@ from fts_analysis.loops.compliant import compliant_loop
 from fts_analysis.numerics.flow import blocked_orbit, second_order_matrix, zero_order_hold
 
 UNIT_CIRCLE_TOLERANCE = 1e-9
-STEP_SAMPLES = 4000  # output samples of a continuous step response over its horizon
 MAX_SAMPLED_POINTS = 20000  # a sampled response longer than this is output every s-th sample
 
 

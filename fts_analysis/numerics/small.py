@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg.lapack import dgesv
 
 
 def inv(a: np.ndarray) -> np.ndarray:
@@ -41,6 +40,10 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _lapack_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    # SciPy's LAPACK loads on first use: loading a case (double_diagonalization_damping)
+    # needs none of it (scipy.linalg is about 0.15 s of a command's start-up)
+    from scipy.linalg.lapack import dgesv
+
     _, _, x, info = dgesv(a, b)
     if info > 0:
         raise np.linalg.LinAlgError("Singular matrix")

@@ -34,7 +34,7 @@ ROBUST_CHECKS = ("robust_stable", "robust_drift", "robust_requirements")  # with
 CALIBRATION = ("gain", "misalignment", "bias")  # [sensor] keys that make the plant_stable check
 
 
-# the optional requirements the 1-DOF closed forms evaluate (sweep/points._one_dof_rows)
+# the optional requirements the 1-DOF closed forms evaluate (sweep/closed_form_rows.py)
 VECTORISED_REQUIREMENTS = ("max_stiffness_error", "max_drift")
 
 

@@ -9,9 +9,10 @@ run in this process or on a Dask distributed cluster.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
-from typing import Callable
+from typing import Callable, Iterable
 
 import numpy as np
 
@@ -26,8 +27,9 @@ from fts_analysis.sweep.grid import (  # noqa: F401  (parse_grids is the sweep's
     parse_grids,
     value_at,
 )
-from fts_analysis.sweep.stream import stream_sweep
-from fts_analysis.sweep.summary import SweepSummary, SweepTally
+from fts_analysis.sweep.points import evaluate_chunk
+from fts_analysis.sweep.stream import stream_rows
+from fts_analysis.sweep.summary import SweepSummary, SweepTally, with_verdict
 
 
 @dataclass(frozen=True)
@@ -83,8 +85,18 @@ class SweepResult:
 def with_design_verdict(result: SweepResult, doc: dict, verdict: tuple | None = None):
     """The sweep (a SweepResult or SweepSummary) with the case's own verdict: ``verdict``
     as design_verdict returned it, or that of the full ``analyze`` of its document now."""
-    passed, failures = design_verdict(doc) if verdict is None else verdict
-    return replace(result, design_passed=passed, design_failures=failures)
+    return with_verdict(result, design_verdict(doc) if verdict is None else verdict)
+
+
+def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], None]] = (),
+                 executor: str = "local", scheduler: str | None = None,
+                 progress: Callable[[int, int], None] | None = None, jobs: int = 0,
+                 grids: bool = False, overlap: bool = False,
+                 contacts: bool = False) -> SweepSummary:
+    """Any sweep streamed chunk by chunk (sweep/stream.stream_rows, its options), each chunk
+    through points.evaluate_chunk (``contacts``: the body-contact scan at every judged point)."""
+    return stream_rows(doc, axes, sinks, executor, scheduler, progress, jobs, grids, overlap,
+                       contacts, functools.partial(evaluate_chunk, contacts=contacts))
 
 
 def design_verdict(doc: dict) -> tuple[bool, tuple]:

@@ -5,13 +5,16 @@ once); chunks are evaluated here, in a process pool or on a Dask cluster, with a
 number in flight, and handed on in grid order to the tally and the sinks (callables that take
 a chunk's rows: the CSV writer, the JSON spool, a table being filled). What is held at the
 end is what SweepTally keeps, plus whatever a sink keeps.
+
+What evaluates a chunk is given (sweep/evaluate.stream_sweep: sweep/points.evaluate_chunk,
+every sweep); without it, the 1-DOF closed forms (sweep/closed_form_rows.py), so that a 1-DOF
+map loads none of the analysis.
 """
 
 from __future__ import annotations
 
 import ctypes
 import fcntl
-import functools
 import math
 import multiprocessing
 import os
@@ -26,10 +29,12 @@ import numpy as np
 
 from fts_analysis.analysis.one_dof_batch import prepare
 from fts_analysis.numerics.executor import ordered_map
+from fts_analysis.sweep.closed_form_rows import closed_form_rows
 from fts_analysis.sweep.columns import hardware_sections, judged_points, sweep_columns
 from fts_analysis.sweep.grid import value_at
-from fts_analysis.sweep.points import CHUNK, evaluate_chunk
 from fts_analysis.sweep.summary import SweepSummary, SweepTally
+
+CHUNK = {"one-dof": 32_768, "planar": 64, "urdf": 16}  # 1-DOF chunks stay in cache (measured best)
 
 
 def chunk_points(axes: tuple, first: int, stop: int) -> np.ndarray:
@@ -51,11 +56,11 @@ def chunk_size(doc: dict, axes: tuple) -> int:
     return step
 
 
-def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], None]] = (),
-                 executor: str = "local", scheduler: str | None = None,
-                 progress: Callable[[int, int], None] | None = None, jobs: int = 0,
-                 grids: bool = False, overlap: bool = False,
-                 contacts: bool = False) -> SweepSummary:
+def stream_rows(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], None]] = (),
+                executor: str = "local", scheduler: str | None = None,
+                progress: Callable[[int, int], None] | None = None, jobs: int = 0,
+                grids: bool = False, overlap: bool = False, contacts: bool = False,
+                evaluate: Callable | None = None) -> SweepSummary:
     """Evaluate every grid point of a validated case document; each chunk's rows go to every
     sink in grid order, then are dropped.
 
@@ -68,10 +73,17 @@ def stream_sweep(doc: dict, axes: tuple, sinks: Iterable[Callable[[np.ndarray], 
     tally and the sinks); with worker processes or Dask, the sweep's wall time (their
     computing overlaps the writing here). Neither includes the one-time derivation of the
     1-DOF closed forms. ``contacts``: every judged point runs the body-contact scan
-    (sweep --contacts; otherwise only where the case requires body contacts).
+    (sweep --contacts; otherwise only where the case requires body contacts); ``evaluate``
+    computes a chunk's rows, ``evaluate(doc, axes, points)`` (picklable; with ``contacts``
+    already bound), None: closed_form_rows, for a sweep that judged_points leaves to the
+    closed forms only.
     """
     columns, checks = sweep_columns(doc, axes)
-    evaluate = functools.partial(evaluate_chunk, contacts=contacts)
+    if evaluate is None:
+        if judged_points(doc, axes):
+            raise ValueError("stream_rows: this sweep's points go through analyze; pass "
+                             "evaluate (sweep.evaluate.stream_sweep does)")
+        evaluate = closed_form_rows
     tally = SweepTally(doc["kind"], doc["admittance"]["variant"], axes, columns, checks,
                        tuple(value_at(doc, a) for a in axes), grids)
     total = math.prod(a.values.size for a in axes)
@@ -119,11 +131,11 @@ def verdict_scope(doc: dict, axes: tuple, contacts: bool) -> str:
 
 
 def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
-                   texts, evaluate=evaluate_chunk) -> tuple[Iterator[tuple], bool]:
+                   texts, evaluate) -> tuple[Iterator[tuple], bool]:
     """(the chunks' (rows, their text per text sink or None) in grid order, whether they are
     computed in other processes); ``bounds`` yields (first, stop) of each of ``chunks``;
     ``texts``: the text sinks that worker processes may format for, None: no overlap;
-    ``evaluate``: evaluate_chunk with the sweep's options (picklable)."""
+    ``evaluate``: what computes a chunk's rows, with the sweep's options (picklable)."""
 
     if executor == "dask":
         return ((rows, None) for rows in _chunks_by(evaluate, doc, axes, bounds, executor,
@@ -131,7 +143,7 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
     cores = os.cpu_count() or 1
     if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: workers beside the writer
         if texts is not None and _beside_pays(doc, executor, jobs, chunks):
-            return _beside(doc, axes, bounds, texts, _workers(cores)), True
+            return _beside(doc, axes, bounds, texts, _workers(cores), evaluate), True
         jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
         jobs = cores if chunks > 4 else 1
@@ -148,7 +160,7 @@ def _chunks_by(evaluate, doc, axes, bounds, executor, jobs, scheduler) -> Iterat
 
 
 def forks_workers(doc: dict, axes: tuple, executor: str = "local", jobs: int = 0) -> bool:
-    """Whether stream_sweep with ``overlap`` computes this sweep in worker processes
+    """Whether stream_rows with ``overlap`` computes this sweep in worker processes
     beside the writer (_beside)."""
     chunks = -(-math.prod(a.values.size for a in axes) // chunk_size(doc, axes))
     return _beside_pays(doc, executor, jobs, chunks)
@@ -200,7 +212,7 @@ def _workers(cores: int) -> int:
     return cores if cores > 1 and os.getloadavg()[0] < 2 * cores else 0
 
 
-def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
+def _beside(doc, axes, bounds, texts, workers, evaluate) -> Iterator[tuple]:
     """The chunks computed, and their text formatted, by ``workers`` forked child processes
     (chunk i by child i % workers), sent back through one pipe each and taken in grid order.
     The pipes' buffers bound what is in flight (a child waits while this process writes),
@@ -216,7 +228,8 @@ def _beside(doc, axes, bounds, texts, workers) -> Iterator[tuple]:
             receive, send = context.Pipe(duplex=False)
             _widen(send)
             child = context.Process(target=_compute_into, daemon=True,
-                                    args=(doc, axes, bounds[w::workers], texts, send))
+                                    args=(doc, axes, bounds[w::workers], texts, send,
+                                          evaluate))
             child.start()
             send.close()
             children.append(child)
@@ -273,13 +286,13 @@ def _receive(pipe, child, space: list | None = None):
 _ROWS, _RESULT, _FAILED = b"rows....", b"result..", b"failed.."  # 8 bytes: rows stay aligned
 
 
-def _compute_into(doc, axes, bounds, texts, send) -> None:
+def _compute_into(doc, axes, bounds, texts, send, evaluate) -> None:
     """A child of _beside: each of its chunks' rows (column by column) into ``send``, each
     followed by its text for every text sink; or the error."""
     _keep_freed_memory()
     try:
         for first, stop in bounds:
-            rows = evaluate_chunk(doc, axes, chunk_points(axes, first, stop))
+            rows = evaluate(doc, axes, chunk_points(axes, first, stop))
             # formatted before anything is sent: a send waits for the parent, which then
             # reads the whole chunk at once instead of waiting on this child's formatting
             # while the other child's finished chunk waits on the parent

@@ -9,7 +9,7 @@ held table (``SweepResult.summary``), so the two routes give the same numbers.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -198,3 +198,10 @@ class SweepTally:
 def as_summary(result, grids: bool = False) -> SweepSummary:
     """A SweepSummary as it is, a held SweepResult summarized (with its grids if asked)."""
     return result if isinstance(result, SweepSummary) else result.summary(grids=grids)
+
+
+def with_verdict(result, verdict: tuple):
+    """The sweep (a SweepResult or SweepSummary) with the case's own verdict: ``verdict`` =
+    (passed, the failing checks), as sweep.evaluate.design_verdict returns it."""
+    passed, failures = verdict
+    return replace(result, design_passed=passed, design_failures=failures)

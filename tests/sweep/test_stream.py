@@ -16,10 +16,11 @@ from typer.testing import CliRunner
 
 from fts_analysis.case.document import load_case
 from fts_analysis.sweep import evaluate as sweeping
-from fts_analysis.sweep import points
+from fts_analysis.sweep import stream
 from fts_analysis.sweep.grid import grid_points
 from fts_analysis.sweep.output import CsvRows, JsonRows, write_json_spooled
-from fts_analysis.sweep.stream import chunk_points, stream_sweep
+from fts_analysis.sweep.points import evaluate_chunk
+from fts_analysis.sweep.stream import chunk_points
 
 # M_d = M = 1 kg exactly at the middle inertia: undefined points (NaN columns, every check 0);
 # the design (M_d = 5, K_d = 100) inside the grid, a log axis
@@ -60,7 +61,7 @@ def whole_table_head(result) -> dict:
 
 @pytest.mark.parametrize("workers", [2, 0], ids=["workers-beside", "one-process"])
 def test_the_cli_streams_the_bytes_of_the_held_table(tmp_path, monkeypatch, workers):
-    monkeypatch.setitem(points.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
+    monkeypatch.setitem(stream.CHUNK, "one-dof", 1000)  # chunks across CHUNK_ROWS blocks
     monkeypatch.setattr("fts_analysis.sweep.stream._workers", lambda cores: workers)
     out = CliRunner().invoke(app, ["sweep", "one-dof", *[a for g in GRID for a in ("--grid", g)],
                                    "--log", LOG[0], "--csv", str(tmp_path / "map.csv"),
@@ -91,7 +92,7 @@ def test_streamed_planar_rows_come_in_grid_order(tmp_path, jobs):
     doc = load_case("paper-L", []).document
     axes = sweeping.parse_grids(["impedance.damping[0]=5:80:150"], doc)
     csv, spool, text = io.BytesIO(), io.BytesIO(), io.StringIO()
-    summary = stream_sweep(doc, axes, [CsvRows(csv, sweeping.sweep_columns(doc, axes)[0]),
+    summary = sweeping.stream_sweep(doc, axes, [CsvRows(csv, sweeping.sweep_columns(doc, axes)[0]),
                                        JsonRows(spool)], jobs=jobs)
     write_json_spooled(summary, spool, text)
     held = sweeping.run_sweep(doc, axes, jobs=1)
@@ -115,16 +116,16 @@ def test_chunk_points_are_the_rows_of_the_whole_grid():
 def test_chunks_of_whole_grid_rows_give_the_bits_of_any_chunking(variant):
     """A chunk of whole rows is computed on a column and a row of axis values (broadcast);
     chunks that cut rows, single rows and one point each on the points' columns."""
-    from fts_analysis.sweep.points import _grid_block, evaluate_chunk
+    from fts_analysis.sweep.closed_form_rows import grid_block
 
     doc = load_case("one-dof", [f"admittance.variant={variant}"]).document
     axes = sweeping.parse_grids(["impedance.inertia=0.2:3:40", "impedance.stiffness=10:1e4:50"],
                                 doc, ["impedance.stiffness"])  # M_d = M = 1 is not a point
     axes = (replace(axes[0], values=np.append(axes[0].values, 1.0)), axes[1])  # now it is
     total = 41 * 50
-    assert [np.shape(v) for v in _grid_block(chunk_points(axes, 100, 300))] == [(4, 1), (1, 50)]
-    assert [np.shape(v) for v in _grid_block(chunk_points(axes, 110, 140))] == [(1, 1), (1, 30)]
-    assert [np.shape(v) for v in _grid_block(chunk_points(axes, 110, 160))] == [(50,), (50,)]
+    assert [np.shape(v) for v in grid_block(chunk_points(axes, 100, 300))] == [(4, 1), (1, 50)]
+    assert [np.shape(v) for v in grid_block(chunk_points(axes, 110, 140))] == [(1, 1), (1, 30)]
+    assert [np.shape(v) for v in grid_block(chunk_points(axes, 110, 160))] == [(50,), (50,)]
     tables = [np.concatenate([evaluate_chunk(doc, axes, chunk_points(axes, a, min(a + step,
                                                                                   total)))
                               for a in range(0, total, step)]).view(np.int64)
@@ -148,7 +149,7 @@ def test_a_streamed_sweep_keeps_grids_only_when_asked():
     doc = load_case("one-dof", ["admittance.variant=compensated"]).document
     axes = sweeping.parse_grids(["impedance.stiffness=10:1e4:50",
                                  "position_controller.p=100:1e4:40"], doc)
-    bare, kept = stream_sweep(doc, axes), stream_sweep(doc, axes, grids=True)
+    bare, kept = sweeping.stream_sweep(doc, axes), sweeping.stream_sweep(doc, axes, grids=True)
     assert bare.verdict is None and bare.margin is None
     with pytest.raises(ValueError, match="grids=True"):
         bare.verdict_grid()
@@ -180,7 +181,7 @@ def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_
     bounds = [(0, 1000), (1000, 2000), (2000, 3000), (3000, 4000), (4000, 4500)]
     texts = [CsvRows(io.BytesIO(), columns, axes), JsonRows(io.BytesIO(), axes)]
     routes = {(jobs, overlap): _ordered_parts(doc, axes, iter(bounds), 5, "local", None, jobs,
-                                              texts if overlap else None)
+                                              texts if overlap else None, evaluate_chunk)
               for jobs, overlap in ((0, True), (0, False), (1, True))}
     assert {key: elsewhere for key, (_, elsewhere) in routes.items()} == {
         (0, True): True, (0, False): False, (1, True): False}
@@ -194,4 +195,5 @@ def test_a_large_one_dof_grid_with_outputs_is_computed_and_formatted_beside_the_
     assert [[sink.text(rows, first) for sink in texts] for (rows, _), (first, _) in
             zip(parts[1, True], bounds)] == made
     monkeypatch.setattr("os.getloadavg", lambda: (2.0 * __import__("os").cpu_count(), 0, 0))
-    assert _ordered_parts(doc, axes, iter(bounds), 5, "local", None, 0, texts)[1] is False
+    assert _ordered_parts(doc, axes, iter(bounds), 5, "local", None, 0, texts,
+                          evaluate_chunk)[1] is False
