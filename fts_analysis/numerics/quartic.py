@@ -91,7 +91,10 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
     """The four complex roots of each quartic, shape (N, 4), roots 0, 1 and 2, 3 those of a
     real quadratic factor (a conjugate pair or two real roots): Ferrari's split, each root
     polished by Newton steps on the undepressed polynomial; quartics whose roots keep a
-    residual above 1e-10 of the terms' size go to LAPACK's companion-matrix eigenvalues."""
+    residual above 1e-10 of the terms' size go to LAPACK's companion-matrix eigenvalues.
+    A conjugate pair's second root is the conjugate of its polished first (Newton's steps,
+    in real coefficients, keep the pair conjugate to the bit), so only a real pair's second
+    root is polished on its own."""
     k4, k3, k2, k1, k0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
     shift, quadratics = _ferrari_split(k4, k3, k2, k1, k0)
     roots = []
@@ -100,8 +103,16 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
         roots += [re1 - shift + 1j * imag, re2 - shift - 1j * imag]
     z = np.stack(np.broadcast_arrays(*roots), axis=-1)
     c4, c3, c2, c1, c0 = (k[..., None] for k in np.broadcast_arrays(k4, k3, k2, k1, k0))
-    z = _newton(z, (c4, c3, c2, c1, c0), steps)
-    bad = ~np.all(_is_root(z, (c4, c3, c2, c1, c0)), axis=-1)
+    first = _newton(z[..., ::2], (c4, c3, c2, c1, c0), steps)
+    good = _is_root(first, (c4, c3, c2, c1, c0))  # a conjugate's residual is the same
+    real = z[..., 1::2].imag == 0  # (N, 2): the pairs of real roots
+    second = np.conj(first)
+    if real.any():
+        own = tuple(np.broadcast_to(c, real.shape)[real] for c in (c4, c3, c2, c1, c0))
+        second[real] = _newton(z[..., 1::2][real], own, steps)
+        good[real] &= _is_root(second[real], own)
+    z[..., ::2], z[..., 1::2] = first, second
+    bad = ~np.all(good, axis=-1)
     if bad.any():
         companions = np.zeros((int(bad.sum()), 4, 4))
         companions[:, 0, :] = -np.concatenate([c3, c2, c1, c0], axis=-1)[bad] / c4[bad]
