@@ -29,7 +29,7 @@ def _discriminant(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 def _largest_real_cubic_root(b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Largest real root of t^3 + b t^2 + c t + d = 0 (real coefficients), per entry."""
     p = c - b * b / 3.0
-    q = 2.0 * b**3 / 27.0 - b * c / 3.0 + d
+    q = 2.0 * (b * b * b) / 27.0 - b * c / 3.0 + d  # products: ** 3 is libm's pow, ~60 ns
     disc = _discriminant(p, q)
     root_disc = np.sqrt(np.maximum(disc, 0.0))
     one_real = np.cbrt(-q / 2.0 + root_disc) + np.cbrt(-q / 2.0 - root_disc)
@@ -57,8 +57,9 @@ def _ferrari_split(a4, a3, a2, a1, a0):
     shift = b / 4.0
     # depressed quartic y^4 + p y^2 + q y + r, with s = y - b/4
     p = c - 6.0 * shift * shift
-    q = d - 2.0 * c * shift + 8.0 * shift**3
-    r = e - d * shift + c * shift * shift - 3.0 * shift**4
+    square = shift * shift  # powers as products (** 3, ** 4: libm's pow, ~60 ns an entry)
+    q = d - 2.0 * c * shift + 8.0 * (square * shift)
+    r = e - d * shift + c * square - 3.0 * (square * square)
     # (y^2 + m)^2 = (2m - p) y^2 - q y + (m^2 - r) is a perfect square on the resolvent's root
     m = _largest_real_cubic_root(-p / 2.0, -r, p * r / 2.0 - q * q / 8.0)
     w = np.sqrt(np.maximum(2.0 * m - p, 0.0))
