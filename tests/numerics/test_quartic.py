@@ -38,7 +38,7 @@ def random_quartics(n: int, seed: int) -> np.ndarray:
 def plain_cubic_root(b, c, d):
     """_largest_real_cubic_root as it was, with p**3 everywhere (the reference)."""
     p = c - b * b / 3.0
-    q = 2.0 * b**3 / 27.0 - b * c / 3.0 + d
+    q = 2.0 * (b * b * b) / 27.0 - b * c / 3.0 + d
     disc = q * q / 4.0 + p**3 / 27.0
     root_disc = np.sqrt(np.maximum(disc, 0.0))
     one_real = np.cbrt(-q / 2.0 + root_disc) + np.cbrt(-q / 2.0 - root_disc)
@@ -53,8 +53,9 @@ def resolvents(a4, a3, a2, a1, a0):
     shift = a3 / a4 / 4.0
     c, d, e = a2 / a4, a1 / a4, a0 / a4
     p = c - 6.0 * shift * shift
-    q = d - 2.0 * c * shift + 8.0 * shift**3
-    r = e - d * shift + c * shift * shift - 3.0 * shift**4
+    square = shift * shift
+    q = d - 2.0 * c * shift + 8.0 * (square * shift)
+    r = e - d * shift + c * square - 3.0 * (square * square)
     return -p / 2.0, -r, p * r / 2.0 - q * q / 8.0
 
 
@@ -72,7 +73,7 @@ def test_the_cubic_root_is_bitwise_the_plain_formulas_one():
         for b, c, d in cubics:
             assert same_bits(quartic._largest_real_cubic_root(b, c, d), plain_cubic_root(b, c, d))
             p = c - b * b / 3.0
-            q = 2.0 * b**3 / 27.0 - b * c / 3.0 + d
+            q = 2.0 * (b * b * b) / 27.0 - b * c / 3.0 + d
             disc = q * q / 4.0 + p**3 / 27.0
             branches += np.sum(disc > 0), np.sum(disc < 0)
             flips += np.sum((disc > 0) != (q * q / 4.0 + p * p * p / 27.0 > 0))
