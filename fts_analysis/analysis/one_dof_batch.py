@@ -206,23 +206,25 @@ def response_errors(modes: "ErrorModes", horizon: np.ndarray,
 
     With ``limit`` (per point), only whether the error exceeds it is exact: a point whose
     coarse samples already exceed it gets their largest (the late samples are not
-    computed), and only the coarse peaks within PEAK_SHARE of the limit are refined (a peak
-    below them stays below the limit on the resolution that PEAK_SHARE assumes of a coarse
-    peak: the one that leaves the lower peaks unrefined without a limit)."""
+    computed), so does one whose late samples stay below the limit by _late_envelope, and
+    only the coarse peaks within PEAK_SHARE of the limit are refined (a peak below them
+    stays below the limit on the resolution that PEAK_SHARE assumes of a coarse peak: the
+    one that leaves the lower peaks unrefined without a limit)."""
     fine = horizon / STEP_SAMPLES
     rates = modes.rates
     slowest = modes.sigma - np.sqrt(np.maximum(-modes.square, 0.0))
     bound = (np.abs(modes.c) + np.abs(modes.q) * horizon[:, None]) * np.exp(
         -slowest * EARLY * fine[:, None])
     late = np.where(bound > NEGLIGIBLE, rates, 0.0).max(axis=1)
+    below = None if limit is None else _late_envelope(modes, horizon) < limit * (1.0 - 1e-9)
     best = np.zeros(horizon.shape)
     for first, stop, fastest in ((0, EARLY, rates.max(axis=1)), (EARLY, STEP_SAMPLES, late)):
         fits = RESOLVED / np.maximum(fastest * fine, 1e-300)
         stride = np.full(horizon.shape, STRIDES[-1])
         for option in STRIDES[-2::-1]:
             stride = np.where(fits >= option, option, stride)
-        if limit is not None:  # decided: above the limit already
-            stride = np.where(best > limit, 0, stride)
+        if limit is not None:  # decided: above the limit already, or the late samples below it
+            stride = np.where((best > limit) | (below & (first == EARLY)), 0, stride)
         for option in STRIDES:
             chosen = np.flatnonzero(stride == option)
             if chosen.size:
@@ -230,6 +232,24 @@ def response_errors(modes: "ErrorModes", horizon: np.ndarray,
                     modes, horizon, chosen, first, option, (stop - first) // option + 1,
                     limit=None if limit is None else limit[chosen]))
     return best
+
+
+def _late_envelope(modes: "ErrorModes", horizon: np.ndarray) -> np.ndarray:
+    """An upper bound of |g| on check's samples after the first EARLY (t >= t_E = EARLY
+    horizon / STEP_SAMPLES), per point: |offset| plus each pair's envelope at t_E, which
+    bounds it from there on, e^(-sigma t_E) sqrt(c^2 + q^2 / w^2) for an oscillating pair
+    (|c cos w t + (q / w) sin w t| <= that amplitude), (|c| + |q| horizon) e^(-(sigma - u) t_E)
+    otherwise (|A| <= e^(-(sigma - u) t), |B| <= t e^(-(sigma - u) t), w = i u); inf where
+    some pair does not decay."""
+    start = EARLY * horizon[:, None] / STEP_SAMPLES
+    oscillating = modes.square > 0
+    omega = np.sqrt(np.abs(modes.square))
+    slowest = modes.sigma - np.where(oscillating, 0.0, omega)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        amplitude = np.where(oscillating, np.hypot(modes.c, modes.q / omega),
+                             np.abs(modes.c) + np.abs(modes.q) * horizon[:, None])
+        envelope = np.abs(modes.offset) + (amplitude * np.exp(-slowest * start)).sum(axis=1)
+    return np.where(np.all(slowest > 0, axis=1), envelope, np.inf)
 
 
 def _by_blocks(modes, horizon, chosen, first: int, stride: int, count: int,

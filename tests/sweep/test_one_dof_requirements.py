@@ -141,3 +141,26 @@ def test_a_stiffness_error_requirement_is_computed_and_others_go_point_by_point(
         assert cell["verdict"] == VERDICT_CODES[result.verdict]
     sampled = load_case("one-dof", ["requirements.min_delay_margin=2"]).document
     assert judged_points(sampled, axes)
+
+
+def test_the_late_envelope_bounds_the_error_on_the_late_samples():
+    """_late_envelope, which lets the map skip the late samples of a point it bounds below
+    the limit, against g on every one of check's samples after the first EARLY."""
+    from fts_analysis.analysis.one_dof_batch import EARLY, STEP_SAMPLES, _late_envelope
+
+    points = random_points(np.random.default_rng(25), 300)
+    below = 0
+    for variant in ("basic", "compensated"):
+        values = dict(zip(("M_d", "K_d", "D_d", "P"), points[:, :4].T))
+        values.update(M=np.ones(len(points)), D=2.0 * points[:, 4] * np.sqrt(points[:, 3]))
+        verdict = one_dof_verdicts(values, variant)
+        horizon = requirement_values(values, variant, verdict.max_real_eig, verdict.stable,
+                                     3.0).horizon[verdict.stable]
+        modes = ErrorModes(*(np.asarray(values[k])[verdict.stable]
+                             for k in ("M", "M_d", "D_d", "K_d", "P", "D")), variant)
+        fine = horizon / STEP_SAMPLES
+        late = np.abs(modes.coarse(EARLY * fine, fine, STEP_SAMPLES - EARLY + 1)).max(axis=1)
+        envelope = _late_envelope(modes, horizon)
+        assert np.all(late <= envelope * (1.0 + 1e-9))
+        below += int(np.sum(envelope < 0.25))
+    assert below > 50  # the bound is tight enough to skip points' late samples
