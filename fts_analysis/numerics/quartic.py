@@ -104,13 +104,15 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
         roots += [re1 - shift + 1j * imag, re2 - shift - 1j * imag]
     z = np.stack(np.broadcast_arrays(*roots), axis=-1)
     c4, c3, c2, c1, c0 = (k[..., None] for k in np.broadcast_arrays(k4, k3, k2, k1, k0))
-    first = _newton(z[..., ::2], (c4, c3, c2, c1, c0), steps)
+    # complex copies made once: NumPy casts a real operand of a complex product the same way
+    complex_c = tuple(c.astype(complex) for c in (c4, c3, c2, c1, c0))
+    first = _newton(z[..., ::2], complex_c, steps)
     good = _is_root(first, (c4, c3, c2, c1, c0))  # a conjugate's residual is the same
     real = z[..., 1::2].imag == 0  # (N, 2): the pairs of real roots
     second = np.conj(first)
     if real.any():
-        own = tuple(np.broadcast_to(c, real.shape)[real] for c in (c4, c3, c2, c1, c0))
-        second[real] = _newton(z[..., 1::2][real], own, steps)
+        own = [np.broadcast_to(c, real.shape)[real] for c in (c4, c3, c2, c1, c0)]
+        second[real] = _newton(z[..., 1::2][real], tuple(c.astype(complex) for c in own), steps)
         good[real] &= _is_root(second[real], own)
     z[..., ::2], z[..., 1::2] = first, second
     bad = ~np.all(good, axis=-1)
