@@ -87,7 +87,7 @@ _EXPORTS = {
     "pole_map_figure": ("fts_analysis.plotting.poles", "pole_map_figure"),
     "analysis_text": ("fts_analysis.text.summaries", "analysis_text"),
     "simulation_text": ("fts_analysis.text.summaries", "simulation_text"),
-    "sweep_text": ("fts_analysis.text.summaries", "sweep_text"),
+    "sweep_text": ("fts_analysis.text.sweep", "sweep_text"),
     "tune_text": ("fts_analysis.text.tune", "tune_text"),
     # reports
     "case_section": ("fts_analysis.report.sections", "case_section"),

@@ -2,42 +2,17 @@
 
 from __future__ import annotations
 
-import textwrap
-
 import numpy as np
 
 from fts_analysis.analysis.contacts import cap_text
 from fts_analysis.analysis.result import AnalysisResult
 from fts_analysis.case.sections import PLANAR_TASK, SPATIAL_TASK, STIFFNESS_UNITS
 from fts_analysis.case.sections import UNITS as LENGTH_UNITS
-from fts_analysis.sweep.summary import as_summary
+from fts_analysis.text.layout import duration, fit
 from fts_analysis.text.robustness import robustness_lines
 
 AXES = {1: ("x",), 3: PLANAR_TASK, 6: SPATIAL_TASK}
 FORCE_UNITS = {"m": "N", "rad": "N m"}
-WIDTH = 100  # columns: every line of the text fits a 100-column terminal
-
-
-def fit(lines: list[str], width: int = WIDTH) -> str:
-    """The lines joined, each longer than ``width`` wrapped at spaces with its continuation
-    indented 4 past the line's own indent."""
-    out = []
-    for line in lines:
-        if len(line) <= width:
-            out.append(line)
-            continue
-        indent = " " * (len(line) - len(line.lstrip()))
-        out += textwrap.wrap(line, width, initial_indent="", subsequent_indent=indent + "    ",
-                             break_long_words=False, break_on_hyphens=False,
-                             drop_whitespace=True) or [line]
-    return "\n".join(out)
-
-
-def duration(seconds: float) -> str:
-    """A time in s or ms as fits: 0.349 s -> '349 ms', 24.5 s -> '24.5 s'."""
-    if abs(seconds) < 1.0:
-        return f"{seconds * 1e3:.3g} ms"
-    return f"{seconds:.3g} s"
 
 
 def _axes_of(result: AnalysisResult, size: int) -> tuple[str, ...]:
@@ -228,38 +203,4 @@ def simulation_text(result) -> str:
                   for c in result.checks]
         lines += [f"  [not evaluated] {name}: {why}"
                   for name, why in (result.not_evaluated or {}).items()]
-    return fit(lines)
-
-
-def sweep_text(result) -> str:
-    """How many points are stable and pass, per check, and how fast the sweep ran
-    (a SweepSummary, or a SweepResult)."""
-    result = as_summary(result)
-    points = result.points
-    axes = ", ".join(f"{a.label} {a.values[0]:g} to {a.values[-1]:g} ({a.values.size}"
-                     f"{', log' if a.log else ''})" for a in result.axes)
-    lines = [f"sweep ({result.kind}, variant {result.variant}): {axes}",
-             f"points: {points}; stable: {result.stable_points}; all checks pass: "
-             f"{result.passing_points}",
-             "checks passed at:"]
-    lines += [f"  {name}: {passed} of {points}" for name, passed in result.check_counts]
-    if getattr(result, "verdict_scope", ""):
-        lines.append(f"verdict column: {result.verdict_scope}")
-    if result.any_finite_margin:
-        low, high = result.margin_range
-        lines.append(f"largest real part of the eigenvalues: {low:.6g} to {high:.6g} 1/s")
-    design = result.design_margin()
-    if design.get("passed") is not None:
-        lines.append("the case's own design: " + ("PASS" if design["passed"] else
-                     "FAIL (" + ", ".join(design["failed_checks"]) + ")"))
-    if None in design["point"].values():
-        pass  # the case has no value of its own on an axis: no design point to measure from
-    elif design["nearest_failure"] is None:
-        lines.append("no grid point fails a check")
-    else:
-        where = ", ".join(f"{k} = {v:.6g}" for k, v in design["nearest_failure"].items())
-        lines.append(f"nearest failing point to the case's own design: {where} (distance "
-                     f"{design['distance']:.3g} of the swept range)")
-    lines.append(f"computed in {duration(result.compute_seconds)} "
-                 f"({points / max(result.compute_seconds, 1e-12):.3g} points/s)")
     return fit(lines)

@@ -5,7 +5,7 @@ objective before and after."""
 from __future__ import annotations
 
 from fts_analysis.analysis.verdict import slack
-from fts_analysis.text.summaries import duration
+from fts_analysis.text.layout import duration
 from fts_analysis.tuning.result import TuneResult
 
 
