@@ -12,7 +12,9 @@ before its rows, so ``JsonRows`` writes the rows' text to a spool (a temporary f
 
 from __future__ import annotations
 
+import io
 import json
+import os
 import shutil
 from typing import BinaryIO, TextIO
 
@@ -95,12 +97,37 @@ def write_json_spooled(summary, spool: BinaryIO, stream: TextIO) -> None:
     head = json.dumps(summary.summary_json_dict())
     stream.write(head[:-1] + ', "rows": [')
     stream.flush()
+    spool.flush()
     spool.seek(0)
     target = getattr(stream, "buffer", None)
     if target is not None:
-        shutil.copyfileobj(spool, target, 1 << 20)
+        target.flush()
+        spool.seek(_sent(spool, target))
+        shutil.copyfileobj(spool, target, 1 << 20)  # what the kernel did not send
         target.flush()
     else:  # a text-only stream (io.StringIO)
         for block in iter(lambda: spool.read(1 << 20), b""):
             stream.write(block.decode("ascii"))
     stream.write("]}\n")
+
+
+def _sent(spool: BinaryIO, target: BinaryIO) -> int:
+    """How many of the spool's first bytes the kernel wrote to ``target``'s file (os.sendfile:
+    no copy through this process, about 120 MB for a 1e6-point map); 0 where either has no
+    file descriptor or the system cannot (a terminal, not Linux), the count so far where it
+    stops."""
+    try:
+        source, out = spool.fileno(), target.fileno()
+        size = os.fstat(source).st_size
+    except (AttributeError, OSError, ValueError, io.UnsupportedOperation):
+        return 0
+    offset = 0
+    while offset < size:
+        try:
+            sent = os.sendfile(out, source, offset, size - offset)
+        except (AttributeError, OSError):
+            return offset
+        if not sent:
+            return offset
+        offset += sent
+    return offset

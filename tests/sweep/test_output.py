@@ -70,3 +70,25 @@ def test_rows_in_the_json_dict_keep_nulls_for_non_finite_values():
     rows = result.to_json_dict()["rows"]
     expected = [[float(v) if np.isfinite(v) else None for v in row] for row in result.table]
     assert rows == expected
+
+
+def test_spooled_json_into_a_file_and_a_text_stream_are_the_same_bytes(tmp_path):
+    """write_json_spooled copies the rows by os.sendfile into a file (a real descriptor) and
+    block by block into a text-only stream; both give json.dumps(to_json_dict())."""
+    result = synthetic(2 * sweep_output.CHUNK_ROWS + 7)
+    expected = json.dumps(result.to_json_dict()) + "\n"
+    texts = []
+    for target in ("file", "text"):
+        with open(tmp_path / "spool", "w+b") as spool:
+            rows = sweep_output.JsonRows(spool, result.axes)
+            rows(result.table)
+            summary = result.summary()
+            if target == "text":
+                stream = io.StringIO()
+                sweep_output.write_json_spooled(summary, spool, stream)
+                texts.append(stream.getvalue())
+                continue
+            with open(tmp_path / "out.json", "w", encoding="ascii") as stream:
+                sweep_output.write_json_spooled(summary, spool, stream)
+            texts.append((tmp_path / "out.json").read_text(encoding="ascii"))
+    assert texts == [expected, expected]
