@@ -61,10 +61,13 @@ _EXPORTS = {
     "SimulationResult": ("fts_analysis.simulation.continuous", "SimulationResult"),
     # sweeps (feasibility maps)
     "run_sweep": ("fts_analysis.sweep.evaluate", "run_sweep"),
-    "parse_grids": ("fts_analysis.sweep.evaluate", "parse_grids"),
+    "parse_grids": ("fts_analysis.sweep.grid", "parse_grids"),
     "stream_sweep": ("fts_analysis.sweep.evaluate", "stream_sweep"),
+    "stream_rows": ("fts_analysis.sweep.stream", "stream_rows"),
+    "judged_points": ("fts_analysis.sweep.columns", "judged_points"),
     "design_verdict": ("fts_analysis.sweep.evaluate", "design_verdict"),
     "with_design_verdict": ("fts_analysis.sweep.evaluate", "with_design_verdict"),
+    "with_verdict": ("fts_analysis.sweep.summary", "with_verdict"),
     "analytic_boundaries": ("fts_analysis.sweep.evaluate", "analytic_boundaries"),
     "SweepResult": ("fts_analysis.sweep.evaluate", "SweepResult"),
     "sweep_columns": ("fts_analysis.sweep.columns", "sweep_columns"),
@@ -84,7 +87,7 @@ _EXPORTS = {
     "pole_map_figure": ("fts_analysis.plotting.poles", "pole_map_figure"),
     "analysis_text": ("fts_analysis.text.summaries", "analysis_text"),
     "simulation_text": ("fts_analysis.text.summaries", "simulation_text"),
-    "sweep_text": ("fts_analysis.text.summaries", "sweep_text"),
+    "sweep_text": ("fts_analysis.text.sweep", "sweep_text"),
     "tune_text": ("fts_analysis.text.tune", "tune_text"),
     # reports
     "case_section": ("fts_analysis.report.sections", "case_section"),

@@ -29,7 +29,7 @@ def _discriminant(p: np.ndarray, q: np.ndarray) -> np.ndarray:
 def _largest_real_cubic_root(b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Largest real root of t^3 + b t^2 + c t + d = 0 (real coefficients), per entry."""
     p = c - b * b / 3.0
-    q = 2.0 * b**3 / 27.0 - b * c / 3.0 + d
+    q = 2.0 * (b * b * b) / 27.0 - b * c / 3.0 + d  # products: ** 3 is libm's pow, ~60 ns
     disc = _discriminant(p, q)
     root_disc = np.sqrt(np.maximum(disc, 0.0))
     one_real = np.cbrt(-q / 2.0 + root_disc) + np.cbrt(-q / 2.0 - root_disc)
@@ -57,8 +57,9 @@ def _ferrari_split(a4, a3, a2, a1, a0):
     shift = b / 4.0
     # depressed quartic y^4 + p y^2 + q y + r, with s = y - b/4
     p = c - 6.0 * shift * shift
-    q = d - 2.0 * c * shift + 8.0 * shift**3
-    r = e - d * shift + c * shift * shift - 3.0 * shift**4
+    square = shift * shift  # powers as products (** 3, ** 4: libm's pow, ~60 ns an entry)
+    q = d - 2.0 * c * shift + 8.0 * (square * shift)
+    r = e - d * shift + c * square - 3.0 * (square * square)
     # (y^2 + m)^2 = (2m - p) y^2 - q y + (m^2 - r) is a perfect square on the resolvent's root
     m = _largest_real_cubic_root(-p / 2.0, -r, p * r / 2.0 - q * q / 8.0)
     w = np.sqrt(np.maximum(2.0 * m - p, 0.0))
@@ -91,7 +92,10 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
     """The four complex roots of each quartic, shape (N, 4), roots 0, 1 and 2, 3 those of a
     real quadratic factor (a conjugate pair or two real roots): Ferrari's split, each root
     polished by Newton steps on the undepressed polynomial; quartics whose roots keep a
-    residual above 1e-10 of the terms' size go to LAPACK's companion-matrix eigenvalues."""
+    residual above 1e-10 of the terms' size go to LAPACK's companion-matrix eigenvalues.
+    A conjugate pair's second root is the conjugate of its polished first (Newton's steps,
+    in real coefficients, keep the pair conjugate to the bit), so only a real pair's second
+    root is polished on its own."""
     k4, k3, k2, k1, k0 = (np.atleast_1d(np.asarray(c, dtype=float)) for c in (a4, a3, a2, a1, a0))
     shift, quadratics = _ferrari_split(k4, k3, k2, k1, k0)
     roots = []
@@ -100,8 +104,18 @@ def quartic_roots(a4, a3, a2, a1, a0, steps: int = 2) -> np.ndarray:
         roots += [re1 - shift + 1j * imag, re2 - shift - 1j * imag]
     z = np.stack(np.broadcast_arrays(*roots), axis=-1)
     c4, c3, c2, c1, c0 = (k[..., None] for k in np.broadcast_arrays(k4, k3, k2, k1, k0))
-    z = _newton(z, (c4, c3, c2, c1, c0), steps)
-    bad = ~np.all(_is_root(z, (c4, c3, c2, c1, c0)), axis=-1)
+    # complex copies made once: NumPy casts a real operand of a complex product the same way
+    complex_c = tuple(c.astype(complex) for c in (c4, c3, c2, c1, c0))
+    first = _newton(z[..., ::2], complex_c, steps)
+    good = _is_root(first, (c4, c3, c2, c1, c0))  # a conjugate's residual is the same
+    real = z[..., 1::2].imag == 0  # (N, 2): the pairs of real roots
+    second = np.conj(first)
+    if real.any():
+        own = [np.broadcast_to(c, real.shape)[real] for c in (c4, c3, c2, c1, c0)]
+        second[real] = _newton(z[..., 1::2][real], tuple(c.astype(complex) for c in own), steps)
+        good[real] &= _is_root(second[real], own)
+    z[..., ::2], z[..., 1::2] = first, second
+    bad = ~np.all(good, axis=-1)
     if bad.any():
         companions = np.zeros((int(bad.sum()), 4, 4))
         companions[:, 0, :] = -np.concatenate([c3, c2, c1, c0], axis=-1)[bad] / c4[bad]
