@@ -305,7 +305,7 @@ class FusedUrdf(UrdfPlant):
         """(the inverse kinematics' last pass, at q_d; q_d' = J^-1 x_d' (J^# x_d') by its LU)."""
         pose = self.inverse_kinematics(x_d)
         lu, piv = self._factor(pose)
-        dq_d = dgetrs(lu, piv, self._extended(dx_d))[0]
+        dq_d = dgetrs(lu, piv, dx_d if self.posture is None else self._extended(dx_d))[0]
         pose.rate, self._last = dx_d.copy(), (pose, dq_d)  # (odeint's z is its own buffer)
         return pose, dq_d
 
@@ -386,7 +386,9 @@ class FusedUrdf(UrdfPlant):
             if scale > 0.0:
                 s = dx.dot(pose.rate) / scale
                 dx = dx - (0.5 * s * s) * pose.curvature
-        return pose.q + dgetrs(*self._factor(pose), self._extended(dx))[0]
+        if self.posture is not None:
+            dx = self._extended(dx)
+        return pose.q + dgetrs(*self._factor(pose), dx)[0]
 
     # -- admittance --------------------------------------------------------------------------
     def admittance(self, x_d, dx_d, q_d, dq_d, f_b) -> np.ndarray:
