@@ -43,19 +43,27 @@ def random_states(loop, rng, count, spread=0.02):
 
 def compare_steps(fast, reference, rng, count=12, cold=False):
     """Set-points to the inverse kinematics' tolerance, plant and admittance on the same inputs
-    to 1e-12, the assembled right-hand side to 1e-8 (see ``close_rhs``)."""
+    to 1e-12, the assembled right-hand side and F_b to 1e-8 (see ``close_rhs``). A redundant
+    arm's set-points solve the null-space map of loops/setpoint.py too: Z^T (q_d - q0) = 0 and
+    q_d' = J^# x_d' (J J^# = I, Z^T J^# = 0)."""
     f_scale = np.concatenate([np.full(3, 10.0), np.full(fast.m - 3, 1.0)])[:fast.m]
+    mapping = reference.setpoint_map
     for z in random_states(fast, rng, count):
         f_ext = f_scale * rng.normal(size=fast.m)
         if cold:
             fast.model.workspace.solved = reference.model.workspace.solved = None
+            fast.twin._last = None  # a redundant arm starts from its map's origin
         q, dq, x_d, dx_d = fast.split(z)
         (q_f, dq_f), (q_r, _) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
         # both solve f(q_d) = x_d to IK_TOLERANCE (1e-12), from the same warm start
         kin = reference.model.kinematics(q_f.copy())
         assert np.abs(kin.x - x_d).max() < 1e-12
         np.testing.assert_allclose(q_f, q_r, rtol=0, atol=1e-10)
-        close(dq_f, np.linalg.solve(kin.jacobian, dx_d))
+        close(kin.jacobian @ dq_f, dx_d, scale=np.abs(dq_f).max())
+        if mapping is not None:
+            assert np.abs(mapping.posture_rows @ (q_f - mapping.q0)).max() < 1e-12
+            close(mapping.posture_rows @ dq_f, np.zeros(fast.n - fast.m),
+                  scale=np.abs(dq_f).max())
         for f in (f_ext, np.zeros(fast.m)):
             (ddq_f, fb_f), (ddq_r, fb_r) = (fast.plant(q, dq, q_f, dq_f, f),
                                             reference.plant(q, dq, q_f, dq_f, f))
@@ -63,6 +71,7 @@ def compare_steps(fast, reference, rng, count=12, cold=False):
             close(fast.admittance(x_d, dx_d, q_f, dq_f, fb_f),
                   reference.admittance(x_d, dx_d, q_f, dq_f, fb_f))
             close_rhs(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
+            close_rhs(fast.measured_wrench(z, f), reference.measured_wrench(z, f))
 
 
 def close_rhs(got, want):
@@ -185,30 +194,8 @@ def test_the_redundant_panda_steps_match_the_general_loop(overrides):
     loops/setpoint.py (f(q_d) = x_d and Z^T (q_d - q0) = 0, q_d' = J^# x_d' with J J^# = I and
     Z^T J^# = 0), and its plant, admittance and right-hand side equal the general loop's."""
     fast, reference = twins(load_case("panda", overrides))
-    mapping = reference.setpoint_map
-    rng = np.random.default_rng(11 + len(overrides))
-    f_scale = np.array([10.0, 10.0, 10.0, 1.0, 1.0, 1.0])
-    for z in random_states(fast, rng, 12):
-        q, dq, x_d, dx_d = fast.split(z)
-        (q_f, dq_f), (q_r, _) = fast.setpoints(x_d, dx_d), reference.setpoints(x_d, dx_d)
-        kin = reference.model.kinematics(q_f.copy())
-        assert np.abs(kin.x - x_d).max() < 1e-12
-        assert np.abs(mapping.posture_rows @ (q_f - mapping.q0)).max() < 1e-12
-        np.testing.assert_allclose(q_f, q_r, rtol=0, atol=1e-10)
-        close(kin.jacobian @ dq_f, dx_d)
-        close(mapping.posture_rows @ dq_f, np.zeros(fast.n - fast.m), scale=np.abs(dq_f).max())
-        for f in (f_scale * rng.normal(size=6), np.zeros(6)):
-            (ddq_f, fb_f), (ddq_r, fb_r) = (fast.plant(q, dq, q_f, dq_f, f),
-                                            reference.plant(q, dq, q_f, dq_f, f))
-            close(ddq_f, ddq_r), close(fb_f, fb_r)
-            close(fast.admittance(x_d, dx_d, q_f, dq_f, fb_f),
-                  reference.admittance(x_d, dx_d, q_f, dq_f, fb_f))
-            close_rhs(fast.rhs(0.0, z, f), reference.rhs(0.0, z, f))
-            close_rhs(fast.measured_wrench(z, f), reference.measured_wrench(z, f))
-    fast.twin._last = None  # a cold start: from the map's own warm start, as the general loop
-    q, dq, x_d, dx_d = fast.split(random_states(fast, rng, 1)[0])
-    np.testing.assert_allclose(fast.setpoints(x_d, dx_d)[0], reference.setpoints(x_d, dx_d)[0],
-                               rtol=0, atol=1e-10)
+    compare_steps(fast, reference, np.random.default_rng(11 + len(overrides)))
+    compare_steps(fast, reference, np.random.default_rng(7), count=3, cold=True)
 
 
 def test_a_miscalibrated_sensor_on_the_panda_runs_the_fused_plant_alone():
