@@ -44,12 +44,13 @@ import math
 import numpy as np
 from scipy.linalg.lapack import dgesv, dgetrf, dgetrs, dsygv
 
-from fts_analysis.errors import ConfigurationError
+from fts_analysis.models.base import setpoint_map_failure
 from fts_analysis.models.urdf_arm import (
     IK_MAX_ITERATIONS,
     IK_MAX_STEP,
     IK_TOLERANCE,
     UrdfArm,
+    inverse_kinematics_failure,
     inverse_left_jacobian_rate,
 )
 
@@ -310,8 +311,8 @@ class FusedUrdf(UrdfPlant):
         return pose, dq_d
 
     def _extended(self, task: np.ndarray) -> np.ndarray:
-        """A task vector (m,) as the right-hand side of J_e: (task, 0) on a redundant arm."""
-        return task if self.posture is None else np.concatenate((task, self.task_zeros))
+        """A task vector (m,) of a redundant arm as the right-hand side of J_e: (task, 0)."""
+        return np.concatenate((task, self.task_zeros))
 
     def inverse_kinematics(self, x: np.ndarray) -> _Pose:
         """UrdfArm.inverse_kinematics from its warm start; the converged pass is returned and
@@ -325,10 +326,7 @@ class FusedUrdf(UrdfPlant):
                 q_origin, x_origin, inverse = self.origin
                 pose = self._newton(q_origin + inverse.dot(x - x_origin), x)
             if pose is None:
-                raise ConfigurationError(
-                    f"the redundant set-point map did not converge for x_d = "
-                    f"{np.round(x, 6).tolist()} within {IK_MAX_ITERATIONS} steps (out of reach, "
-                    "or through a singularity of J or of the posture task)")
+                raise setpoint_map_failure(x, IK_MAX_ITERATIONS)
             return pose
         arm = self.arm
         solved, last = arm.workspace.solved, self._last
@@ -340,9 +338,7 @@ class FusedUrdf(UrdfPlant):
             q = solved[0] + _solve(solved[1].jacobian, x - solved[1].x)
         pose = self._newton(q, x)
         if pose is None:
-            raise ConfigurationError(
-                f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} "
-                f"within {IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
+            raise inverse_kinematics_failure(x)
         return pose
 
     def _newton(self, q: np.ndarray, x: np.ndarray) -> _Pose | None:

@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from fts_analysis.case.sections import PLANAR_TASK
-from fts_analysis.errors import ConfigurationError
+from fts_analysis.models.base import setpoint_map_failure
 
 TOLERANCE = 1e-12  # [m, rad]: residual of the task and null-space equations
 MAX_ITERATIONS = 60
@@ -99,10 +99,7 @@ class NullspaceSetpoint:
             q = self._newton(x_d, start)
             if q is not None:
                 return q
-        raise ConfigurationError(
-            f"the redundant set-point map did not converge for x_d = "
-            f"{np.round(x_d, 6).tolist()} within {MAX_ITERATIONS} steps (out of reach, or "
-            "through a singularity of J or of the posture task)")
+        raise setpoint_map_failure(x_d, MAX_ITERATIONS)
 
     def _newton(self, x_d: np.ndarray, start) -> np.ndarray | None:
         """The root from ``start`` = (q, x, J^#), kept as the last one, or None."""

@@ -17,6 +17,7 @@ from typing import Protocol
 import numpy as np
 
 from fts_analysis.case.sections import Contact
+from fts_analysis.errors import ConfigurationError
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,15 @@ class RobotModel(Protocol):
 
     def inverse_kinematics(self, x: np.ndarray, q_guess: np.ndarray | None = None,
                            elbow: str = "up") -> np.ndarray: ...
+
+
+def setpoint_map_failure(x_d: np.ndarray, iterations: int) -> ConfigurationError:
+    """The error of a redundant arm's set-point map (loops/setpoint.py, and its twin in
+    fast/urdf.py) that found no root for x_d within ``iterations`` Newton steps."""
+    return ConfigurationError(
+        f"the redundant set-point map did not converge for x_d = {np.round(x_d, 6).tolist()} "
+        f"within {iterations} steps (out of reach, or through a singularity of J or of the "
+        "posture task)")
 
 
 def tip_torques(kin: Kinematics, f_ext: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

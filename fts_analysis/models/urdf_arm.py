@@ -364,9 +364,15 @@ class UrdfArm:
             if step is None or abs(step).max() > IK_MAX_STEP:  # near a singularity: damp
                 step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-4 * np.eye(self.task_dim), error)
             q = q - step
-        raise ConfigurationError(
-            f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
-            f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
+        raise inverse_kinematics_failure(x)
+
+
+def inverse_kinematics_failure(x: np.ndarray) -> ConfigurationError:
+    """The error of UrdfArm.inverse_kinematics (and its twin in fast/urdf.py) that found no
+    root for x within IK_MAX_ITERATIONS Newton steps."""
+    return ConfigurationError(
+        f"inverse kinematics did not converge for x_d = {np.round(x, 6).tolist()} within "
+        f"{IK_MAX_ITERATIONS} steps (out of reach, or through a singularity)")
 
 
 def _inverse_left_jacobian_rate(r: np.ndarray, omega: np.ndarray, a: np.ndarray) -> np.ndarray:
