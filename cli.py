@@ -70,6 +70,14 @@ def _output(option: str, path: Optional[Path]):
     return fa.output_target(option, path)
 
 
+def _new_output(option: str, path: Optional[Path], force: bool):
+    """``_output`` of an option that writes a new file: an existing one only with --force."""
+    if path is not None and path.exists() and not force:
+        fail(f"{option} '{path}': the file exists; expected a new path, or --force to "
+             "overwrite it", key=option)
+    return _output(option, path)
+
+
 def _write(target, write: Callable) -> None:
     """Fill ``target`` through ``write(binary file object)``."""
     fa.write_output(target, write)
@@ -503,10 +511,7 @@ def tune(
     least violating one is shown), 2 bad input."""
     if executor not in ("local", "dask"):
         fail(f"--executor '{executor}': expected local or dask", key="--executor")
-    if output is not None and output.exists() and not force:
-        fail(f"-o '{output}': the file exists; expected a new path, or --force to overwrite "
-             "it", key="-o")
-    target = _output("-o", output)
+    target = _new_output("-o", output, force)
     loaded = _load(case, set_)
     progress = TuneProgress(not quiet, minimize or maximize or "smallest slack")
     result = fa.tune(loaded, free, log or [], minimize=minimize, maximize=maximize,
@@ -707,10 +712,7 @@ def init(
     if sample_time is not None and not 0 < sample_time <= 1:
         fail(f"--sample-time = {sample_time:g}: expected a period in seconds, > 0 and <= 1",
              key="--sample-time")
-    if out is not None and out.exists() and not force:
-        fail(f"-o '{out}': the file exists; expected a new path, or --force to overwrite it",
-             key="-o")
-    target = _output("-o", out)
+    target = _new_output("-o", out, force)
     values = _q0_values(q0) if q0 is not None else None
     case = fa.starting_case(urdf, task, end_effector, sensor_frame, values, sample_time,
                             _xacro_args(xacro_arg))

@@ -29,8 +29,7 @@ def _table(rows: list[tuple]) -> list[str]:
 
 def tune_text(result: TuneResult) -> str:
     """The summary ``fts-analyze tune`` prints."""
-    goal = ("maximize the smallest slack over the checks" if result.goal.name is None
-            else f"{result.goal.sense} {result.goal.name}")
+    goal = result.goal.text + (" over the checks" if result.goal.name is None else "")
     gate = "check --strict" if result.strict else "check"
     lines = [f"tune: {result.after.name or result.after.kind}: {goal}",
              f"searched: {result.evaluations} designs ({result.feasible_evaluations} "

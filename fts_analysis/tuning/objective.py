@@ -46,6 +46,12 @@ class Goal:
     def label(self) -> str:
         return "smallest slack" if self.name is None else self.name
 
+    @property
+    def text(self) -> str:
+        """The goal in words: "maximize the smallest slack", "minimize stiffness_error"."""
+        return ("maximize the smallest slack" if self.name is None
+                else f"{self.sense} {self.name}")
+
     def to_json_dict(self) -> dict:
         return {"sense": self.sense, "name": self.name, "label": self.label}
 
@@ -148,18 +154,13 @@ def _warning_shortfall(warning) -> float | None:
 
 @dataclass(frozen=True)
 class Point:
-    """One evaluated design: the free parameters' ``values``, its verdict, whether it is
-    ``feasible``, its ``objective`` (None where it has none), ``violation`` and what it
-    violates, and the ``score`` the search minimises. ``error``: why it was not analysed."""
+    """One evaluated design: the free parameters' ``values``, whether it is ``feasible``, its
+    ``objective`` (None where it has none) and the ``score`` the search minimises."""
 
     values: tuple
-    verdict: str
     feasible: bool
     objective: float | None
-    violation: float
-    violated: tuple
     score: float
-    error: str | None = None
 
 
 def score_of(feasible_: bool, objective: float | None, violation_: float, goal: Goal) -> float:
@@ -176,13 +177,11 @@ def point_of(values: tuple, result, goal: Goal, strict: bool) -> Point:
     """The Point of an analysis at ``values``."""
     ok = feasible(result, strict)
     objective = objective_of(result, goal)
-    amount, violated = (0.0, ()) if ok else violation(result, strict)
-    return Point(values, result.verdict, ok, objective, amount, violated,
-                 score_of(ok, objective, amount, goal))
+    amount = 0.0 if ok else violation(result, strict)[0]
+    return Point(values, ok, objective, score_of(ok, objective, amount, goal))
 
 
-def failed_point(values: tuple, message: str) -> Point:
+def failed_point(values: tuple) -> Point:
     """A design that could not be analysed (no equilibrium, a singular configuration):
     infeasible, with a violation above any analysed design's measured ones."""
-    return Point(values, "fail", False, None, 100.0, ("analysis",), INFEASIBLE + 100.0,
-                 message)
+    return Point(values, False, None, INFEASIBLE + 100.0)

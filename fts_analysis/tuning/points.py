@@ -61,6 +61,6 @@ def evaluate(evaluator: Evaluator, unit: tuple) -> Point:
     values = evaluator.values(unit)
     try:
         result = analysis_of(evaluator.document(values), evaluator.goal, evaluator.strict)
-    except (FtsError, np.linalg.LinAlgError) as err:  # no equilibrium, singular pose, ...
-        return failed_point(values, str(err))
+    except (FtsError, np.linalg.LinAlgError):  # no equilibrium, singular pose, ...
+        return failed_point(values)
     return point_of(values, result, evaluator.goal, evaluator.strict)

@@ -20,8 +20,6 @@ def tuned_document(doc: dict, free: tuple, values, goal, seed: int) -> dict:
     key they set, a ``[sources]`` entry ``tune: ...``."""
     tuned = document_at(doc, free, values)
     sources = dict(tuned.get("sources") or {})
-    goal_text = ("maximize the smallest slack" if goal.name is None
-                 else f"{goal.sense} {goal.name}")
     by_key: dict = {}
     for parameter, value in zip(free, values):
         scale = " (log)" if parameter.log else ""
@@ -29,7 +27,7 @@ def tuned_document(doc: dict, free: tuple, values, goal, seed: int) -> dict:
             f"{parameter.label} = {value:.6g} in [{parameter.low:g}, {parameter.high:g}]"
             f"{scale}")
     for dotted, parts in by_key.items():
-        sources[dotted] = f"tune: {'; '.join(parts)}; {goal_text}, seed {seed}"
+        sources[dotted] = f"tune: {'; '.join(parts)}; {goal.text}, seed {seed}"
     tuned["sources"] = sources
     return validate_document(tuned)
 

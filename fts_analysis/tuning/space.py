@@ -127,16 +127,13 @@ def _check_distinct(free: tuple) -> None:
     """No key freed twice: not the same label, nor a factor and an entry of one key."""
     seen: dict = {}
     for parameter in free:
-        claims = [(parameter.dotted, parameter.index)]
-        if parameter.factor:
-            claims = [(parameter.dotted, "*")]
-        for claim in claims:
-            others = [label for (dotted, index), label in seen.items()
-                      if dotted == claim[0] and (index == claim[1] or "*" in (index, claim[1]))]
-            if others:
-                raise CaseError(f"--free '{parameter.label}': the key is already freed by "
-                                f"'{others[0]}'; free each key or entry once", key="--free")
-            seen[claim] = parameter.label
+        claim = (parameter.dotted, "*" if parameter.factor else parameter.index)
+        others = [label for (dotted, index), label in seen.items()
+                  if dotted == claim[0] and (index == claim[1] or "*" in (index, claim[1]))]
+        if others:
+            raise CaseError(f"--free '{parameter.label}': the key is already freed by "
+                            f"'{others[0]}'; free each key or entry once", key="--free")
+        seen[claim] = parameter.label
 
 
 def document_at(doc: dict, free: tuple, values) -> dict:
