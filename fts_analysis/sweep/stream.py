@@ -46,9 +46,11 @@ def chunk_points(axes: tuple, first: int, stop: int) -> np.ndarray:
 
 
 def chunk_size(doc: dict, axes: tuple) -> int:
-    """Points per chunk; 1-DOF chunks of a two-axis grid hold whole rows of it where a row
-    fits (sweep._grid_block then computes the terms of one axis once per value)."""
-    if hardware_sections(doc, axes):
+    """Points per chunk: 8 where the points go through ``analyze`` one by one (hardware
+    sections, or a 1-DOF grid the closed forms do not cover: columns.judged_points); 1-DOF
+    chunks of a two-axis grid hold whole rows of it where a row fits
+    (closed_form_rows.grid_block then computes the terms of one axis once per value)."""
+    if hardware_sections(doc, axes) or (doc["kind"] == "one-dof" and judged_points(doc, axes)):
         return 8
     step, row = CHUNK[doc["kind"]], axes[-1].values.size
     if doc["kind"] == "one-dof" and len(axes) == 2 and row <= step:
@@ -141,8 +143,8 @@ def _ordered_parts(doc, axes, bounds, chunks, executor, scheduler, jobs,
         return ((rows, None) for rows in _chunks_by(evaluate, doc, axes, bounds, executor,
                                                     1, scheduler)), True
     cores = os.cpu_count() or 1
-    if jobs == 0 and doc["kind"] == "one-dof":  # vectorised: workers beside the writer
-        if texts is not None and _beside_pays(doc, executor, jobs, chunks):
+    if jobs == 0 and not judged_points(doc, axes):  # vectorised: workers beside the writer
+        if texts is not None and _beside_pays(doc, axes, executor, jobs, chunks):
             return _beside(doc, axes, bounds, texts, _workers(cores), evaluate), True
         jobs = 1
     if jobs == 0:  # automatic: every core for planar grids, worth a pool past a few chunks
@@ -163,11 +165,11 @@ def forks_workers(doc: dict, axes: tuple, executor: str = "local", jobs: int = 0
     """Whether stream_rows with ``overlap`` computes this sweep in worker processes
     beside the writer (_beside)."""
     chunks = -(-math.prod(a.values.size for a in axes) // chunk_size(doc, axes))
-    return _beside_pays(doc, executor, jobs, chunks)
+    return _beside_pays(doc, axes, executor, jobs, chunks)
 
 
-def _beside_pays(doc: dict, executor: str, jobs: int, chunks: int) -> bool:
-    return (executor == "local" and jobs == 0 and doc["kind"] == "one-dof" and chunks > 4
+def _beside_pays(doc: dict, axes: tuple, executor: str, jobs: int, chunks: int) -> bool:
+    return (executor == "local" and jobs == 0 and not judged_points(doc, axes) and chunks > 4
             and sys.platform == "linux" and _workers(os.cpu_count() or 1) > 0)
 
 
