@@ -117,6 +117,20 @@ def with_scaled(doc: dict, section: str, key: str, factor: float) -> dict:
     return doc
 
 
+def document_at(doc: dict, targets: tuple, values) -> dict:
+    """A copy of ``doc`` with each target (a sweep's GridAxis, tune's FreeParameter: its
+    section, key, index and ``whole``) at its value: rounded on an integer key; a free
+    parameter's ``factor`` multiplies the key's every entry as the case gives it (copies only
+    what changes)."""
+    for target, value in zip(targets, values):
+        if getattr(target, "factor", False):
+            doc = with_scaled(doc, target.section, target.key, float(value))
+        else:
+            value = int(round(value)) if target.whole else float(value)
+            doc = with_value(doc, target.section, target.key, target.index, value)
+    return doc
+
+
 def value_of(doc: dict, section: str, key: str, index: int | None) -> float:
     """The case's own value of a key or entry (a matrix key's diagonal entry); NaN if unset."""
     value = doc.get(section, {}).get(key)

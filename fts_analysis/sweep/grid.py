@@ -13,12 +13,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fts_analysis.case.document import build_case
 from fts_analysis.case.limits import MAX_SWEEP_POINTS, check_sweep, check_sweep_time, human_bytes
 from fts_analysis.case.limits import count as show_count
-from fts_analysis.case.overrides import numeric_keys, parse_key, value_of, with_value
-from fts_analysis.case.schema import validate_document
-from fts_analysis.errors import CaseError, FtsError, ResourceError, clip
+from fts_analysis.case.overrides import (
+    document_at,
+    numeric_keys,
+    parse_key,
+    validated,
+    value_of,
+)
+from fts_analysis.errors import CaseError, ResourceError, clip
 from fts_analysis.sweep.columns import sweep_columns
 
 MAX_POINTS = MAX_SWEEP_POINTS
@@ -136,19 +140,8 @@ def check_points(points: int, doc: dict, axes: tuple, plot: str | None = None,
 
 def _validate_point(doc: dict, axes: tuple, point) -> None:
     """A grid corner must be a valid case; every key is monotone along its axis."""
-    try:
-        build_case(validate_document(document_at(doc, axes, point)))
-    except FtsError as err:
-        at = ", ".join(f"{a.label} = {v:g}" for a, v in zip(axes, point))
-        raise CaseError(f"--grid: at {at}: {err}") from None
-
-
-def document_at(doc: dict, axes: tuple, point) -> dict:
-    """A copy of ``doc`` with the grid values of one point set (copies only what changes)."""
-    for axis, value in zip(axes, point):
-        value = int(round(value)) if axis.whole else float(value)
-        doc = with_value(doc, axis.section, axis.key, axis.index, value)
-    return doc
+    at = ", ".join(f"{a.label} = {v:g}" for a, v in zip(axes, point))
+    validated(document_at(doc, axes, point), f"--grid: at {at}")
 
 
 def grid_points(axes: tuple) -> np.ndarray:

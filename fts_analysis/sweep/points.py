@@ -10,6 +10,7 @@ import numpy as np
 from fts_analysis.analysis.cartesian import stiffness_at_rest, stiffness_bound
 from fts_analysis.analysis.run import analyze
 from fts_analysis.case.document import build_case
+from fts_analysis.case.overrides import document_at
 from fts_analysis.case.schema import validate_document
 from fts_analysis.errors import ConfigurationError
 from fts_analysis.loops.build import cartesian_loop
@@ -21,7 +22,6 @@ from fts_analysis.sweep.columns import (
     judged_points,
     sweep_columns,
 )
-from fts_analysis.sweep.grid import document_at
 
 
 @single_threaded

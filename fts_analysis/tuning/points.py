@@ -15,11 +15,11 @@ import numpy as np
 
 from fts_analysis.analysis.run import analyze
 from fts_analysis.case.document import build_case
+from fts_analysis.case.overrides import document_at
 from fts_analysis.case.schema import validate_document
 from fts_analysis.errors import FtsError
 from fts_analysis.numerics.threads import single_threaded
 from fts_analysis.tuning.objective import Goal, Point, failed_point, point_of
-from fts_analysis.tuning.space import document_at
 
 HARDWARE = ("implementation", "plant", "sensor", "environment")
 

@@ -7,10 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fts_analysis.analysis.verdict import slack
+from fts_analysis.case.overrides import document_at
 from fts_analysis.case.schema import validate_document
 from fts_analysis.case.toml_text import case_toml, relative_paths
 from fts_analysis.tuning.objective import feasible, objective_of, violation
-from fts_analysis.tuning.space import document_at
 
 BINDING_SLACK = 0.05  # a check binds within this slack of its limit (of the smallest slack)
 

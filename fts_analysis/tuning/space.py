@@ -12,12 +12,11 @@ import math
 from dataclasses import dataclass
 
 from fts_analysis.case.overrides import (
+    document_at,
     key_shape,
     parse_key,
     validated,
     value_of,
-    with_scaled,
-    with_value,
 )
 from fts_analysis.errors import CaseError, clip
 
@@ -136,13 +135,3 @@ def _check_distinct(free: tuple) -> None:
         seen[claim] = parameter.label
 
 
-def document_at(doc: dict, free: tuple, values) -> dict:
-    """A copy of ``doc`` with the free parameters at ``values`` (a factor multiplies the
-    key's every entry as the case gives it)."""
-    for parameter, value in zip(free, values):
-        if parameter.factor:
-            doc = with_scaled(doc, parameter.section, parameter.key, float(value))
-        else:
-            value = int(round(value)) if parameter.whole else float(value)
-            doc = with_value(doc, parameter.section, parameter.key, parameter.index, value)
-    return doc
