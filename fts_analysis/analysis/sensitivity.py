@@ -17,11 +17,11 @@ from dataclasses import replace
 
 import numpy as np
 
-from fts_analysis.case.sections import rotation_angles, task_axes_of
+from fts_analysis.case.sections import task_axes_of
 from fts_analysis.errors import FtsError
 from fts_analysis.loops.cartesian import CartesianLoop
 from fts_analysis.loops.plant import scaled_plant
-from fts_analysis.loops.sensor import SensorCalibration
+from fts_analysis.loops.sensor import sensor_calibration
 
 PERCENT = 0.01  # the error the sensitivity is quoted per
 
@@ -29,12 +29,6 @@ PERCENT = 0.01  # the error the sensitivity is quoted per
 def unloaded_drift(loop: CartesianLoop) -> np.ndarray:
     """x - x_0 (m,) of the loop's unloaded equilibrium."""
     return loop.pose(loop.equilibrium(np.zeros(loop.m))) - loop.x0
-
-
-def gain_calibration(loop: CartesianLoop, gain: float) -> SensorCalibration:
-    """A sensor reading ``gain`` too high on every axis, aligned and unbiased."""
-    return SensorCalibration(np.full(loop.m, gain), np.zeros(rotation_angles(loop.axes)),
-                             np.zeros(loop.m), loop.axes)
 
 
 def model_sensitivity(loop: CartesianLoop, case, stable: bool = True) -> dict:
@@ -56,8 +50,8 @@ def model_sensitivity(loop: CartesianLoop, case, stable: bool = True) -> dict:
 
     try:
         out["mass"] = central(lambda e: replace(ideal, plant_model=scaled_plant(case, 1.0 + e)))
-        out["sensor_gain"] = central(lambda e: replace(ideal,
-                                                       calibration=gain_calibration(ideal, e)))
+        out["sensor_gain"] = central(lambda e: replace(
+            ideal, calibration=sensor_calibration({"gain": e}, ideal.axes)))
     except (FtsError, np.linalg.LinAlgError) as err:
         return {**out, "mass": None, "sensor_gain": None, "reason": str(err)}
     return out

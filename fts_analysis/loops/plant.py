@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from fts_analysis.errors import CaseError
 from fts_analysis.models.base import RobotModel
 from fts_analysis.models.mass_on_sensor import MassOnSensor
+from fts_analysis.models.planar_arm import PlanarArm
 from fts_analysis.models.planar_urdf import planar_urdf
 from fts_analysis.models.urdf_arm import load_urdf_arm, planar_arm_from_xml
 
@@ -96,7 +97,8 @@ def scaled_plant(case, scale: float) -> RobotModel:
     if case.kind == "one-dof":
         return MassOnSensor(case.mass * scale)
     r = case.robot
-    if case.kind == "planar":
-        return planar_pinocchio_arm(r, [mass * scale for mass in r.link_masses], 0.0)
+    if case.kind == "planar":  # the closed-form arm, as the model: no Pinocchio for it
+        return PlanarArm(tuple(r.link_lengths), tuple(m * scale for m in r.link_masses),
+                         r.gravity, tuple(i * scale for i in r.link_inertias))
     return load_urdf_arm(r.urdf, r.base_link, r.end_effector, r.q0, r.gravity, r.task,
                          r.sensor_frame, 0.0, scale, r.locked_joints, r.xacro_args)
