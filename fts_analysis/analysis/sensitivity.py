@@ -42,7 +42,7 @@ def model_sensitivity(loop: CartesianLoop, case, stable: bool = True) -> dict:
            "unit": "m | rad", "assumes": "rigid base, unloaded, no environment"}
     if not stable:
         return {**out, "reason": "the loop is not stable"}
-    ideal = replace(loop, plant_model=None, plant_path=None, calibration=None)
+    ideal = replace(loop, plant_model=None, plant_path=None, calibration=None, pd_scale=1.0)
 
     def central(build) -> list[float]:
         up, down = unloaded_drift(build(PERCENT)), unloaded_drift(build(-PERCENT))

@@ -47,3 +47,13 @@ def test_paper_l_sensitivity_numbers():
     sensitivity = analyze(load_case("paper-L"), contacts=False).extra["model_sensitivity"]
     assert sensitivity["sensor_gain"][1] == pytest.approx(-0.002943, rel=1e-6)
     assert sensitivity["sensor_gain"][2] == pytest.approx(0.0192, rel=1e-2)
+
+
+def test_the_sensitivity_ignores_the_cases_own_plant_and_sensor():
+    """It is quoted for the controller's model on an ideal plant and sensor: a [plant] PD-gain
+    error or a miscalibrated [sensor] leaves it as it is (the same numbers, to round-off)."""
+    ideal = analyze(load_case("paper-L"), contacts=False).extra["model_sensitivity"]
+    for overrides in (["plant.pd_gain=0.5"], ["sensor.gain=0.02"]):
+        other = analyze(load_case("paper-L", overrides), contacts=False).extra["model_sensitivity"]
+        for key in ("mass", "sensor_gain"):
+            np.testing.assert_allclose(other[key], ideal[key], rtol=1e-9, atol=1e-12)
