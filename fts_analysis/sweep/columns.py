@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from fts_analysis.analysis.one_dof_batch import check_names as one_dof_checks
 from fts_analysis.case.sections import task_axes_of
+from fts_analysis.loops.sensor import CALIBRATION_KEYS
 
 HARDWARE_CHECKS = {  # in the order analyze appends them
     "implementation": ("sampled_stable", "delay_margin", "sample_time_margin"),
@@ -31,7 +32,6 @@ REQUIREMENT_CHECKS = (("response_fidelity", None), ("decay_rate", None),
 
 
 ROBUST_CHECKS = ("robust_stable", "robust_drift", "robust_requirements")  # with [uncertainty]
-CALIBRATION = ("gain", "misalignment", "bias")  # [sensor] keys that make the plant_stable check
 
 
 # the optional requirements the 1-DOF closed forms evaluate (sweep/closed_form_rows.py)
@@ -56,7 +56,7 @@ def _has(doc: dict, axes: tuple, section: str, keys=None) -> bool:
 
 def model_error_names(doc: dict, axes: tuple) -> tuple[str, ...]:
     """plant_stable for a miscalibrated [sensor], and the robust checks of [uncertainty]."""
-    return ((("plant_stable",) if _has(doc, axes, "sensor", CALIBRATION) else ())
+    return ((("plant_stable",) if _has(doc, axes, "sensor", CALIBRATION_KEYS) else ())
             + (ROBUST_CHECKS if _has(doc, axes, "uncertainty") else ()))
 
 
