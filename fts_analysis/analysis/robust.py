@@ -73,9 +73,14 @@ def _named(parameters, deviations) -> dict:
     return {p.name: float(d) for p, d in zip(parameters, deviations)}
 
 
+def point_text(values: dict) -> str:
+    """A point of the [uncertainty] set in words: "mass_scale = 0.05, payload = 0.5", or "the
+    nominal" where no parameter deviates (every half-width 0)."""
+    return ", ".join(f"{k} = {v:.4g}" for k, v in values.items()) or "the nominal"
+
+
 def _point(parameters, deviations) -> str:
-    return ", ".join(f"{k} = {v:.4g}" for k, v in _named(parameters, deviations).items()) \
-        or "the nominal"
+    return point_text(_named(parameters, deviations))
 
 
 def robust_checks(case, evaluate, m: int, executor: str = "local", jobs: int = 1,
@@ -187,13 +192,12 @@ def _stable_check(parameters, point, value: float, evaluations: int,
     """robust_stable at the worst point; ``as_runs`` names the part of the loop as it runs
     (sampled_stable, ...) that is unstable there although the rigid continuous loop is not."""
     stable = math.isfinite(value) and value < 0.0 and as_runs is None
-    where = ", ".join(f"{k} = {v:.4g}" for k, v in _named(parameters, point).items())
     shown = "no equilibrium" if math.isinf(value) else f"largest real part {value:.6g} 1/s"
     if as_runs is not None:
         shown += f" of the continuous loop, but {as_runs} fails there"
     return Check("robust_stable", bool(stable),
                  f"over the [uncertainty] set ({evaluations} plants analysed): least stable at "
-                 f"{where or 'the nominal'}: {shown}",
+                 f"{_point(parameters, point)}: {shown}",
                  {"value": None if math.isinf(value) else value, "stable": bool(stable),
                   "worst": _named(parameters, point), "evaluations": evaluations})
 
@@ -217,7 +221,7 @@ def _drift_check(parameters, points, results, m, limit, method):
                   else f"limit {limit:g} m or rad")
     detail = (f"largest unloaded drift over the [uncertainty] set: {value:.4g} "
               f"({'bound' if method == 'bound' else 'worst found'}, at "
-              f"{', '.join(f'{k} = {v:.4g}' for k, v in robust['worst']['values'].items())}); "
+              f"{point_text(robust['worst']['values'])}); "
               f"{limit_text}")
     return Check("robust_drift", bool(passed), detail,
                  {"drift": value, "limit": limit, "method": method}), robust, worst

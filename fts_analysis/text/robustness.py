@@ -3,9 +3,7 @@ of a case with [uncertainty] (analysis/robust.py)."""
 
 from __future__ import annotations
 
-
-def _point(values: dict) -> str:
-    return ", ".join(f"{k} = {v:.4g}" for k, v in values.items()) or "the nominal"
+from fts_analysis.analysis.robust import point_text
 
 
 def _value(value) -> str:
@@ -39,14 +37,14 @@ def robustness_rows(robust: dict | None) -> list[dict]:
         rows.append({"check": name, "method": entry["method"],
                      "evaluations": entry["evaluations"],
                      "value": _value(entry["worst"]["value"]),
-                     "at": _point(entry["worst"]["values"])})
+                     "at": point_text(entry["worst"]["values"])})
     requirements = robust["robust_requirements"]
     for name, entry in requirements["worst"].items():
         rows.append({"check": f"robust_requirements: {name}", "method": requirements["method"],
                      "evaluations": requirements["evaluations"],
                      "value": f"slack {_value(entry['value'])}"
                      + ("" if entry["passed"] else " (fails)"),
-                     "at": _point(entry["values"])})
+                     "at": point_text(entry["values"])})
     return rows
 
 
