@@ -65,7 +65,7 @@ PLOT_BYTES_PER_POINT = {"png": 300, "svg": 850}
 
 def sweep_bytes_per_point(columns: int, table: bool = True, plot: str | None = None) -> int:
     """Bytes a sweep holds per grid point: nothing for the streamed rows themselves (each
-    chunk is written and dropped, sweep_stream.py); 8 per table cell where the whole table is
+    chunk is written and dropped, sweep/stream.py); 8 per table cell where the whole table is
     kept (sweep.run_sweep); with a ``plot`` ("png" or "svg") the verdict (1) and margin (8)
     grids and matplotlib's drawing of them (PLOT_BYTES_PER_POINT)."""
     return (8 * columns if table else 0) + (9 + PLOT_BYTES_PER_POINT[plot] if plot else 0)

@@ -118,7 +118,7 @@ def run_sweep(doc: dict, axes: tuple, executor: str = "local", scheduler: str | 
     grids of more than four chunks) or "dask" (a distributed cluster at ``scheduler``).
     ``progress(done, total)`` is called after every chunk. ``compute_seconds`` excludes the
     one-time derivation of the 1-DOF closed forms. The table is filled chunk by chunk
-    (8 bytes per cell, once); sweep_stream.stream_sweep runs the same sweep without it.
+    (8 bytes per cell, once); stream_sweep runs the same sweep without it.
     """
     columns, checks = sweep_columns(doc, axes)
     shape = tuple(a.values.size for a in axes)

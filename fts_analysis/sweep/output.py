@@ -3,7 +3,7 @@
 The text is byte for byte what ``json.dumps(result.to_json_dict())`` and
 ``np.savetxt(..., delimiter=",", fmt="%.17g", header=..., comments="")`` write
 (sweep_text.RowText formats it). ``CsvRows`` and ``JsonRows`` are sinks of a streamed sweep
-(sweep_stream.stream_sweep): each chunk's rows are written as the chunk arrives, and no table
+(sweep/evaluate.stream_sweep): each chunk's rows are written as the chunk arrives, and no table
 is held. Their ``text`` (rows -> bytes) may run in a worker process and their ``write`` here,
 in grid order. The JSON object's head (counts, the nearest failure, the compute time) comes
 before its rows, so ``JsonRows`` writes the rows' text to a spool (a temporary file) and

@@ -1,6 +1,6 @@
 """What a sweep keeps once its rows are written: counts, extremes, the nearest failure, grids.
 
-A sweep's table is streamed chunk by chunk to its outputs (sweep_stream.py); ``SweepTally``
+A sweep's table is streamed chunk by chunk to its outputs (sweep/stream.py); ``SweepTally``
 reads every chunk as it passes and keeps only what the JSON head, the text summary, the
 report and the plot need. ``SweepSummary`` is the frozen result. The same tally serves a
 held table (``SweepResult.summary``), so the two routes give the same numbers.
