@@ -213,7 +213,9 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
     sensor = dict(point.get("sensor") or {})
     by_name = dict(zip((p.name for p in parameters), (float(d) for d in deviations)))
     scale = 1.0 + by_name.get("mass_scale", 0.0)
-    if doc["kind"] == "planar":
+    masses_move = "mass_scale" in by_name or any(
+        name.startswith(("link_masses[", "masses[")) for name in by_name)
+    if doc["kind"] == "planar" and masses_move:  # (else the model's arm stays the plant)
         masses = plant.get("link_masses", doc["robot"]["link_masses"])
         plant["link_masses"] = [mass * scale * (1.0 + by_name.get(f"link_masses[{i}]", 0.0))
                                 + by_name.get(f"masses[{i}]", 0.0)
@@ -247,4 +249,6 @@ def document_at(doc: dict, parameters: tuple[Uncertain, ...], deviations) -> dic
             sensor[key] = float(moved[0]) if moved.size == 1 else moved.tolist()
     if sensor:
         point["sensor"] = sensor
+    if not plant:  # nothing moved the plant: no [plant] section, the model is the plant
+        point.pop("plant")
     return validate_document(point)
