@@ -146,13 +146,15 @@ def loop_verdict(case: PlanarCase | UrdfCase, environment_margin: bool = True,
 
 
 def analyze_cartesian(case: PlanarCase | UrdfCase, environment_margin: bool = True,
-                      views: bool = True) -> AnalysisResult:
+                      views: bool = True, loaded: bool = False) -> AnalysisResult:
     """Eigenvalues, equilibrium, effective stiffness, checks and Bode data of a Cartesian case;
     ``views=False`` (sweep points) leaves out what only people read: the Bode data, the
-    contact port's perceived stiffness and the sampled loop's frequency response."""
+    contact port's perceived stiffness and the sampled loop's frequency response; ``loaded``:
+    the loaded equilibrium and effective stiffness without the views."""
     # a sweep point (views off) needs the loaded equilibrium only for a stiffness requirement
     # or, with hardware sections, for its stiffness column (the others read it at rest)
-    loaded = views or "max_stiffness_error" in (case.document.get("requirements") or {}) or any(
+    loaded = loaded or views or "max_stiffness_error" in (
+        case.document.get("requirements") or {}) or any(
         case.document.get(name) for name in ("implementation", "plant", "sensor", "environment"))
     head = loop_verdict(case, environment_margin, loaded=loaded)
     loop, verdict, k_d = head.loop, head.verdict, case.impedance.stiffness

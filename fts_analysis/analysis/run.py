@@ -29,7 +29,8 @@ from fts_analysis.numerics.threads import single_threaded
 
 @single_threaded
 def analyze(case: Case, environment_margin: bool = True,
-            contacts: bool | None = None, views: bool = True) -> AnalysisResult:
+            contacts: bool | None = None, views: bool = True,
+            loaded: bool = False) -> AnalysisResult:
     """Full linear analysis of a case: eigenvalues, equilibrium, stiffness, checks, Bode data,
     and the verdict's warnings (analysis/verdict.py).
 
@@ -37,11 +38,14 @@ def analyze(case: Case, environment_margin: bool = True,
     it (sweeps). ``contacts``: run the body-contact scan (True), not (False), or as the case
     says (None: with ``requirements.contacts = "required"``, or "warn" unless
     ``environment_margin`` is off). ``views=False`` (sweep points): a Cartesian result without
-    its Bode data and perceived stiffness (analysis/cartesian.analyze_cartesian)."""
+    its Bode data and perceived stiffness (analysis/cartesian.analyze_cartesian); ``loaded``:
+    with the loaded equilibrium and effective stiffness all the same (tune's
+    stiffness_error)."""
     if case.kind == "one-dof":
         result = finite_numerics(lambda: analyze_one_dof(case, environment_margin))
     else:
-        result = finite_numerics(lambda: analyze_cartesian(case, environment_margin, views))
+        result = finite_numerics(lambda: analyze_cartesian(case, environment_margin, views,
+                                                           loaded))
     if case.document.get("uncertainty"):
         result = with_robust(result, case)
     mode = requirements_of(case.document).contacts

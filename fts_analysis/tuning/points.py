@@ -21,8 +21,6 @@ from fts_analysis.errors import FtsError
 from fts_analysis.numerics.threads import single_threaded
 from fts_analysis.tuning.objective import Goal, Point, failed_point, point_of
 
-HARDWARE = ("implementation", "plant", "sensor", "environment")
-
 
 @dataclass(frozen=True)
 class Evaluator:
@@ -44,15 +42,13 @@ class Evaluator:
 
 def analysis_of(doc: dict, goal: Goal, strict: bool, full: bool = False):
     """``analyze`` of a case document: in full (as ``check``) with ``full`` or ``strict``,
-    else as a sweep point, with the loaded equilibrium wherever the goal reads the
-    effective stiffness."""
+    else as a sweep point, with the loaded equilibrium where the goal reads the effective
+    stiffness."""
     case = build_case(validate_document(doc))
     if full or strict:
         return analyze(case)
-    loaded = any(doc.get(name) for name in HARDWARE) or "max_stiffness_error" in (
-        doc.get("requirements") or {})
-    views = goal.name == "stiffness_error" and not loaded
-    return analyze(case, environment_margin=False, views=views)
+    return analyze(case, environment_margin=False, views=False,
+                   loaded=goal.name == "stiffness_error")
 
 
 @single_threaded
